@@ -17,6 +17,7 @@ from vilabot_warp.errors import UserError
 
 COMMAND_MODULES = (
     "vilabot_warp.scene.cli",
+    "vilabot_warp.scene.authoring_cli",
     "vilabot_warp.sensors.cli",
     "vilabot_warp.planner.cli",
     "vilabot_warp.skills.cli",
