@@ -1,0 +1,170 @@
+"""The classical skills: map kernels on analytic images, frontiers and paths on hand-made maps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.classical import path_planning as pp
+from vilabot_warp.skills.classical.frontier import frontier_mask
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, focal_px, unproject
+
+INTR = CameraIntrinsics(width=40, height=30, hfov_deg=42.0, max_range_m=10.0)
+
+
+def pixel_rays(intr: CameraIntrinsics, yaw: float, pitch: float) -> np.ndarray:
+    """(H, W, 3) world rays with unit optical-axis component (numpy reference of the kernel's)."""
+    f = focal_px(intr)
+    u = np.arange(intr.width) + 0.5
+    v = np.arange(intr.height) + 0.5
+    xn = (u[None, :] - 0.5 * intr.width) / f
+    yn = (0.5 * intr.height - v[:, None]) / f
+    fwd = np.array([np.cos(yaw) * np.cos(pitch), np.sin(yaw) * np.cos(pitch), np.sin(pitch)])
+    right = np.array([np.sin(yaw), -np.cos(yaw), 0.0])
+    up = np.cross(right, fwd)
+    return fwd + xn[..., None] * right + yn[..., None] * up
+
+
+def render_wall_and_floor(eye, yaw, pitch, wall_x):
+    """z-depth of the floor z = 0 and a wall x = wall_x (facing -x), analytic ray casting."""
+    rays = pixel_rays(INTR, yaw, pitch)
+    t = np.full(rays.shape[:2], np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_floor = np.where(rays[..., 2] < 0, -eye[2] / rays[..., 2], np.inf)
+        t_wall = np.where(rays[..., 0] > 0, (wall_x - eye[0]) / rays[..., 0], np.inf)
+    t = np.minimum(t_floor, t_wall)
+    return np.where(np.isfinite(t) & (t < INTR.max_range_m), t, 0.0).astype(np.float32), rays
+
+
+def test_wall_marks_the_right_cells():
+    cfg = MapConfig(size_cells=160)
+    eye = np.array([0.0, 0.0, 1.31])
+    wall_x = 2.02
+    depth, rays = render_wall_and_floor(eye, 0.0, 0.0, wall_x)
+    smap = SemanticMap(1, 1, INTR, cfg)
+    masks = np.zeros((1, 1, INTR.height, INTR.width), np.uint8)
+    masks[0, 0, :, : INTR.width // 2] = 1  # the left half of the image is "class of interest"
+    smap.update(depth[None], masks, np.array([[0, 0, 1.31, 0.0, 0.0]], np.float32))
+    obstacle = smap.obstacle.numpy()[0].astype(bool)
+    explored = smap.explored.numpy()[0].astype(bool)
+    semantic = smap.semantic.numpy()[0, 0].astype(bool)
+    wall_col = int(np.floor(wall_x / cfg.cell_m)) + 80
+    rows, cols = np.nonzero(obstacle)
+    assert cols.size > 0 and np.all(cols == wall_col)
+    # Wall points at x = wall_x span y = +-wall_x * tan(hfov / 2); heights in the obstacle band.
+    half_w = wall_x * np.tan(np.deg2rad(21.0))
+    assert abs(rows.min() - (np.floor(-half_w / cfg.cell_m) + 80)) <= 1
+    assert abs(rows.max() - (np.floor(half_w / cfg.cell_m) + 80)) <= 1
+    # Nothing beyond the wall is explored; the free wedge in front of it is.
+    assert not explored[:, wall_col + 1 :].any()
+    assert explored[80, 81:wall_col].all()
+    # The left half of the image (the +y side of the wall) is the semantic channel.
+    srows, scols = np.nonzero(semantic)
+    assert np.all(scols == wall_col) and np.all(srows >= 80)
+
+
+def test_map_matches_numpy_reference():
+    """Every obstacle/semantic cell equals a brute-force numpy unprojection's, tilted and turned."""
+    cfg = MapConfig(size_cells=200)
+    eye = np.array([0.3, -0.2, 1.31])
+    yaw, pitch = 0.35, -0.5
+    depth, rays = render_wall_and_floor(eye, yaw, pitch, 2.52)  # off a cell boundary
+    rng = np.random.default_rng(0)
+    masks = (rng.random((1, 2, INTR.height, INTR.width)) < 0.3).astype(np.uint8)
+    smap = SemanticMap(1, 2, INTR, cfg)
+    smap.update(depth[None], masks, np.array([[*eye, yaw, pitch]], np.float32))
+    pts = eye + depth[..., None] * rays
+    valid = (depth > 0) & (depth <= cfg.max_depth_m)
+    rc = smap.world_to_cell(pts[..., :2])
+    ref_obs = np.zeros((200, 200), bool)
+    band = valid & (pts[..., 2] >= cfg.obstacle_min_height_m) & (pts[..., 2] < cfg.obstacle_max_height_m)
+    ref_obs[rc[band][:, 0], rc[band][:, 1]] = True
+    got_obs = smap.obstacle.numpy()[0].astype(bool)
+    assert ref_obs.sum() > 20
+    assert np.array_equal(got_obs, ref_obs)
+    for ch in range(2):
+        sel = valid & masks[0, ch].astype(bool)
+        ref = np.zeros((200, 200), bool)
+        ref[rc[sel][:, 0], rc[sel][:, 1]] = True
+        assert np.array_equal(smap.semantic.numpy()[0, ch].astype(bool), ref)
+
+
+def test_unprojection_round_trip():
+    rng = np.random.default_rng(1)
+    b = 3
+    depth = rng.uniform(0.5, 6.0, (b, INTR.height, INTR.width)).astype(np.float32)
+    depth[0, 0, 0] = 0.0
+    cams = np.stack([rng.uniform(-2, 2, b), rng.uniform(-2, 2, b), np.full(b, 1.31),
+                     rng.uniform(-np.pi, np.pi, b), rng.uniform(-0.8, 0.3, b)], axis=1).astype(np.float32)
+    pts = unproject(depth, cams, INTR)
+    assert np.all(np.isnan(pts[0, 0, 0]))
+    f = focal_px(INTR)
+    for i in range(b):
+        yaw, pitch = float(cams[i, 3]), float(cams[i, 4])
+        fwd = np.array([np.cos(yaw) * np.cos(pitch), np.sin(yaw) * np.cos(pitch), np.sin(pitch)])
+        right = np.array([np.sin(yaw), -np.cos(yaw), 0.0])
+        up = np.cross(right, fwd)
+        rel = pts[i].astype(np.float64) - cams[i, :3]
+        z = rel @ fwd
+        u = 0.5 * INTR.width + f * (rel @ right) / z - 0.5
+        v = 0.5 * INTR.height - f * (rel @ up) / z - 0.5
+        ok = ~np.isnan(z)
+        uu, vv = np.meshgrid(np.arange(INTR.width), np.arange(INTR.height))
+        assert np.allclose(z[ok], depth[i][ok], rtol=1e-4)
+        assert np.allclose(u[ok], uu[ok], atol=1e-2) and np.allclose(v[ok], vv[ok], atol=1e-2)
+
+
+def test_reset_clears_only_given_envs():
+    smap = SemanticMap(2, 1, INTR, MapConfig(size_cells=120))
+    depth, _ = render_wall_and_floor(np.array([0, 0, 1.31]), 0.0, -0.4, 2.0)
+    smap.update(np.stack([depth, depth]), np.ones((2, 1, INTR.height, INTR.width), np.uint8),
+                np.array([[0, 0, 1.31, 0, -0.4]] * 2, np.float32))
+    smap.reset([1])
+    assert smap.explored.numpy()[0].any() and not smap.explored.numpy()[1].any()
+    assert not smap.semantic.numpy()[1].any()
+
+
+def test_path_length_matches_analytic():
+    free = np.ones((60, 60), bool)
+    free[10:50, 30] = False  # a wall with gaps at both ends
+    src = np.zeros_like(free)
+    src[30, 40] = True
+    dist, nxt = pp.grid_dijkstra(free, src)
+    # Straight, unobstructed: 8-connected distance = max + (sqrt2 - 1) min.
+    assert dist[30, 45] == pytest.approx(5.0)
+    assert dist[33, 44] == pytest.approx(4 + (np.sqrt(2) - 1) * 3)
+    # Around the wall: from (30, 20) to (30, 40) through the nearer gap, at row 50 (row 9 is 21 away).
+    # Octile distance (30,20)->(50,30) + (50,30)->(30,40) = 2 * (20 + (sqrt2-1) * 10).
+    expect = 2 * (20 + (np.sqrt(2) - 1) * 10)
+    assert dist[30, 20] == pytest.approx(expect, rel=1e-9)
+    path = pp.trace_path(nxt, (30, 20))
+    assert tuple(path[0]) == (30, 20) and tuple(path[-1]) == (30, 40)
+    assert np.all(free[path[:, 0], path[:, 1]])
+    steps = np.diff(path, axis=0)
+    length = np.sum(np.where(np.abs(steps).sum(1) == 2, np.sqrt(2), 1.0))
+    assert length == pytest.approx(expect)
+    blocked = free.copy()
+    blocked[:, 30] = False
+    d2, _ = pp.grid_dijkstra(blocked, src)
+    assert np.isinf(d2[30, 20])
+
+
+def test_frontier_mask_on_hand_made_map():
+    explored = np.zeros((40, 40), bool)
+    explored[10:30, 10:20] = True
+    obstacle = np.zeros_like(explored)
+    obstacle[10:30, 10] = True  # the west edge is a wall: no frontier there
+    fr = frontier_mask(explored, obstacle)
+    assert fr[15, 19] and fr[10, 15] and fr[29, 15]
+    assert not fr[15, 10] and not fr[15, 11] and not fr[20, 15]
+    # north and south edges (cols 11..19) and the east edge between them (rows 11..28)
+    assert fr.sum() == 9 + 9 + 18
+
+
+def test_heading_action():
+    assert pp.heading_action(0.0, (0, 0), (1, 0)) == pp.MOVE_FORWARD
+    assert pp.heading_action(0.0, (0, 0), (0, 1)) == pp.TURN_LEFT
+    assert pp.heading_action(0.0, (0, 0), (0, -1)) == pp.TURN_RIGHT
+    assert pp.heading_action(np.pi - 0.01, (0, 0), (-1, -0.05)) == pp.MOVE_FORWARD
+    assert pp.turn_toward(0.0, 0.05) == pp.STOP

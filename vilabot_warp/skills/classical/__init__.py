@@ -1,0 +1,1 @@
+"""The classical skills: a semantic map, frontier exploration, shortest paths, heuristic controllers."""
