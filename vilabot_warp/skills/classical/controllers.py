@@ -1,0 +1,363 @@
+"""Heuristic controllers for the six skills (HomeRobot's classical baseline), one batch at a time.
+
+They read exactly the policies' observations (``vilabot_warp.skills.base``): the ``image`` group
+(depth in metres, then the skill's binary semantic channels) and the ``proprio`` group (pose
+relative to the episode start, head joints, arm joints, gripper). No privileged map, object
+position or viewpoint.
+
+Navigation skills (FindPer, FindObj, FindTar) keep a top-down semantic map per env
+(``SemanticMap``, a Warp kernel), explore the nearest frontier by geodesic distance until the
+target is seen, then walk the shortest path on the inflated obstacle map to a stand-off spot and
+stop facing the target. GazeAtObj, PickObj and PlaceObj are scripted in image space.
+
+Interface: ``controller.reset(env_ids)`` at every episode start, ``controller.act(obs) -> (N,)``
+long action indices into the skill's ``action_names``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from scipy import ndimage
+
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, FORWARD_STEP_M, TURN_STEP_RAD
+from vilabot_warp.errors import UserError
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.classical import path_planning as pp
+from vilabot_warp.skills.classical.frontier import crop_box, frontier_mask
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
+
+#: Names of the controller's own navigation actions, in ``path_planning``'s code order.
+_NAV_NAMES = ("stop", "move_forward", "turn_left", "turn_right")
+
+
+def read_proprio(proprio: torch.Tensor) -> dict[str, np.ndarray]:
+    """Split the (N, 10) ``proprio`` group into named numpy arrays (see ``skills.base``)."""
+    p = proprio.detach().cpu().numpy().astype(np.float64)
+    return {
+        "xy": p[:, 0:2],
+        "yaw": np.arctan2(p[:, 2], p[:, 3]),
+        "pan": p[:, 4],
+        "tilt": p[:, 5],
+        "lift": p[:, 6],
+        "extension": p[:, 7],
+        "gripper_closed": p[:, 8] > 0.5,
+        "holding": p[:, 9] > 0.5,
+    }
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    """Attributes:
+    map: the semantic map's configuration.
+    inflate_m: obstacles grown by this for planning (base radius plus a margin), m.
+    lookahead_m: how far along the path the next waypoint lies, m.
+    approach_m: stand-off from the target's nearest observed cell the robot walks to, m.
+    stop_m: stop once the nearest target cell is this close (and the target is faced), m.
+    face_tol_rad: the target centroid's bearing must be this close to the camera heading.
+    initial_spin_steps: turns in place at the start, to map the surroundings.
+    plan_margin_cells: the planning window is the seen area plus this margin.
+    """
+
+    map: MapConfig = MapConfig()
+    inflate_m: float = 0.22
+    lookahead_m: float = 0.75
+    approach_m: float = 0.6
+    stop_m: float = 0.75
+    face_tol_rad: float = float(np.deg2rad(12.0))
+    initial_spin_steps: int = 36
+    plan_margin_cells: int = 20
+
+
+class NavController:
+    """Map, explore, approach, stop: the shared machinery of the three Find* skills.
+
+    Subclasses say which map cells are the target (``target_cells``).
+    """
+
+    #: the skill's semantic channels the controller maps (subset of the skill's ``channels``)
+    mapped_channels: tuple[str, ...] = ()
+
+    def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
+                 intrinsics: CameraIntrinsics, config: NavConfig = NavConfig()):
+        missing = [c for c in self.mapped_channels if c not in channels]
+        if missing:
+            raise UserError(f"{type(self).__name__} needs semantic channels {missing}; the skill has {channels}")
+        bad = [a for a in _NAV_NAMES if a not in action_names]
+        if bad:
+            raise UserError(f"{type(self).__name__} needs actions {bad}; the skill has {action_names}")
+        self.num_envs = num_envs
+        self.channels = tuple(channels)
+        self.channel_index = {c: channels.index(c) for c in self.mapped_channels}
+        self.action_index = np.array([action_names.index(a) for a in _NAV_NAMES], np.int64)
+        self.intrinsics = intrinsics
+        self.config = config
+        self.map = SemanticMap(num_envs, len(self.mapped_channels), intrinsics, config.map)
+        g = config.map.size_cells
+        self.bumps = np.zeros((num_envs, g, g), bool)
+        self.visited = np.zeros((num_envs, g, g), bool)
+        self.steps = np.zeros(num_envs, np.int64)
+        self.last_action = np.full(num_envs, -1, np.int64)
+        self.last_xy = np.zeros((num_envs, 2))
+        self.inflate_cells = int(round(config.inflate_m / config.map.cell_m))
+        self._inflate_disk = pp.disk(self.inflate_cells)
+
+    def reset(self, env_ids) -> None:
+        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        self.map.reset(ids)
+        self.bumps[ids] = False
+        self.visited[ids] = False
+        self.steps[ids] = 0
+        self.last_action[ids] = -1
+
+    # -- what subclasses decide -------------------------------------------------------------
+
+    def target_cells(self, env: int, semantic: np.ndarray) -> np.ndarray:
+        """(G, G) bool map cells of the thing to reach in env ``env`` (``semantic`` (C, G, G))."""
+        raise NotImplementedError
+
+    # -- the loop ---------------------------------------------------------------------------
+
+    def act(self, obs) -> torch.Tensor:
+        image = obs["image"].detach().cpu().numpy()
+        prop = read_proprio(obs["proprio"])
+        n = image.shape[0]
+        depth = image[:, 0].astype(np.float32)
+        masks = np.stack([image[:, 1 + self.channels.index(c)] for c in self.mapped_channels], axis=1) \
+            if self.mapped_channels else np.zeros((n, 0) + depth.shape[1:], np.uint8)
+        cam_yaw = prop["yaw"] + prop["pan"]
+        camera = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M), cam_yaw, prop["tilt"]],
+                          axis=1).astype(np.float32)
+        self._note_bumps(prop)
+        self.map.update(depth, masks > 0.5, camera)
+        obstacle = self.map.obstacle.numpy().astype(bool)
+        explored = self.map.explored.numpy().astype(bool)
+        semantic = self.map.semantic.numpy().astype(bool)
+        actions = np.zeros(n, np.int64)
+        for e in range(n):
+            a = self._decide(e, obstacle[e] | self.bumps[e], explored[e], semantic[e], prop["xy"][e], cam_yaw[e],
+                             prop["yaw"][e])
+            actions[e] = a
+            self.last_action[e] = a
+            self.last_xy[e] = prop["xy"][e]
+            self.steps[e] += 1
+        return torch.as_tensor(self.action_index[actions], dtype=torch.long)
+
+    def _note_bumps(self, prop) -> None:
+        """A forward step that barely moved hit something the map missed: mark it in front."""
+        moved = np.linalg.norm(prop["xy"] - self.last_xy, axis=1)
+        hit = (self.last_action == pp.MOVE_FORWARD) & (moved < 0.5 * FORWARD_STEP_M)
+        cell = self.config.map.cell_m
+        for e in np.flatnonzero(hit):
+            yaw = prop["yaw"][e]
+            fwd = np.array([np.cos(yaw), np.sin(yaw)])
+            left = np.array([-fwd[1], fwd[0]])
+            pts = [prop["xy"][e] + a * fwd + b * left for a in np.arange(0.20, 0.36, cell)
+                   for b in np.arange(-0.15, 0.151, cell)]
+            rc = self.map.world_to_cell(np.array(pts))
+            g = self.config.map.size_cells
+            ok = (rc >= 0).all(1) & (rc < g).all(1)
+            self.bumps[e, rc[ok, 0], rc[ok, 1]] = True
+
+    def _decide(self, e, obstacle, explored, semantic, xy, cam_yaw, base_yaw) -> int:
+        cfg = self.config
+        cell = cfg.map.cell_m
+        robot_rc = tuple(self.map.world_to_cell(xy))
+        target = self.target_cells(e, semantic)
+        if target.any():
+            rc = np.argwhere(target)
+            pts = self.map.cell_to_world(rc)
+            d = np.linalg.norm(pts - xy, axis=1)
+            near = d.min()
+            # Face the part of the target nearest to us (a long counter: its near end).
+            close = pts[d <= near + 0.5]
+            centre = close.mean(axis=0)
+            bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
+            if near <= cfg.stop_m:
+                return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            goal_dist = ndimage.distance_transform_edt(~target) * cell
+            sources = goal_dist <= cfg.approach_m
+            act = self._follow(obstacle, explored, sources, robot_rc, xy, base_yaw, [target])
+            if act is not None:
+                return act
+        if self.steps[e] < cfg.initial_spin_steps:
+            return pp.TURN_LEFT
+        frontier = frontier_mask(explored, obstacle) & ~self.visited[e]
+        if not frontier.any():
+            return pp.TURN_LEFT if self.steps[e] % 72 < 36 else pp.STOP
+        act = self._follow(obstacle, explored, frontier, robot_rc, xy, base_yaw, [frontier], exploring=e)
+        return pp.TURN_LEFT if act is None else act
+
+    def _follow(self, obstacle, explored, sources, robot_rc, xy, base_yaw, extent, exploring=None):
+        """One action along the shortest path from the robot to the nearest source cell.
+
+        Returns None when no source is reachable. While exploring, a frontier reached is
+        struck off (``visited``) so the robot moves on rather than dithering at it.
+        """
+        cfg = self.config
+        g = cfg.map.size_cells
+        rows, cols = crop_box([explored] + extent, [robot_rc], cfg.plan_margin_cells, (g, g))
+        blocked = ndimage.binary_dilation(obstacle[rows, cols], structure=self._inflate_disk)
+        free = ~blocked
+        rr, cc = robot_rc[0] - rows.start, robot_rc[1] - cols.start
+        # The robot stands where it is: keep a small disc around it enterable so it can leave.
+        r0, r1 = max(0, rr - 2), min(free.shape[0], rr + 3)
+        c0, c1 = max(0, cc - 2), min(free.shape[1], cc + 3)
+        free[r0:r1, c0:c1] |= ~obstacle[rows, cols][r0:r1, c0:c1]
+        src = sources[rows, cols] & free
+        dist, nxt = pp.grid_dijkstra(free, src)
+        if not np.isfinite(dist[rr, cc]):
+            if exploring is not None:
+                self.visited[exploring][rows, cols] |= sources[rows, cols]
+            return None
+        path = pp.trace_path(nxt, (rr, cc))
+        if exploring is not None and dist[rr, cc] * cfg.map.cell_m < 0.4:
+            # Arrived at a frontier: strike off the frontier around here, look around.
+            near = pp.disk(int(0.8 / cfg.map.cell_m))
+            mark = np.zeros((g, g), bool)
+            mark[robot_rc] = True
+            mark = ndimage.binary_dilation(mark, structure=near)
+            self.visited[exploring] |= mark
+            return pp.TURN_LEFT
+        if len(path) < 2:
+            return None
+        way = pp.waypoint_on_path(path, free, int(cfg.lookahead_m / cfg.map.cell_m))
+        way_xy = self.map.cell_to_world(np.array([way[0] + rows.start, way[1] + cols.start]))
+        return pp.heading_action(base_yaw, xy, way_xy, 0.6 * TURN_STEP_RAD)
+
+
+class FindPersonController(NavController):
+    """FindPer: explore until person pixels are seen, walk to within ~0.75 m, face them, stop."""
+
+    mapped_channels = ("person",)
+
+    def target_cells(self, env, semantic):
+        return semantic[self.channel_index["person"]]
+
+
+class FindObjectController(NavController):
+    """FindObj: explore until a goal object is seen on a start-receptacle instance, approach to
+    ``approach_m`` of the object's observed cells, face it, stop.
+
+    An object counts as "on a start receptacle" when some start-receptacle cell lies within
+    ``on_m`` of it in the map.
+    """
+
+    mapped_channels = ("goal_object", "start_receptacle")
+    on_m: float = 0.3
+
+    def target_cells(self, env, semantic):
+        obj = semantic[self.channel_index["goal_object"]]
+        rec = semantic[self.channel_index["start_receptacle"]]
+        if not obj.any() or not rec.any():
+            return np.zeros_like(obj)
+        near_rec = ndimage.distance_transform_edt(~rec) * self.config.map.cell_m <= self.on_m
+        return obj & near_rec
+
+
+class FindTargetController(NavController):
+    """FindTar: explore until a target receptacle is seen, approach it, face it, stop."""
+
+    mapped_channels = ("target_receptacle",)
+
+    def target_cells(self, env, semantic):
+        return semantic[self.channel_index["target_receptacle"]]
+
+
+class ScriptedImageController:
+    """GazeAtObj, PickObj, PlaceObj: steer by the target's pixels, no map.
+
+    Centre the target channel's pixels with base turns (and head tilt where the skill has it),
+    walk closer while the target is farther than ``reach_m`` (horizontal, from its depth), then take
+    the skill's terminal action (``stop`` for GazeAtObj, ``grasp`` for PickObj, ``release`` for
+    PlaceObj). While the target is not visible: tilt down to look at the surfaces, then turn.
+    """
+
+    def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
+                 intrinsics: CameraIntrinsics, target_channel: str, terminal: str, reach_m: float,
+                 centre_px: float = 0.05):
+        if target_channel not in channels:
+            raise UserError(f"the skill has no {target_channel!r} channel (it has {channels})")
+        self.num_envs = num_envs
+        self.channel = channels.index(target_channel)
+        self.actions = {a: i for i, a in enumerate(action_names)}
+        if terminal not in self.actions:
+            raise UserError(f"the skill has no {terminal!r} action (it has {action_names})")
+        self.terminal = terminal
+        self.reach_m = reach_m
+        self.intrinsics = intrinsics
+        self.centre_frac = centre_px
+        self.steps = np.zeros(num_envs, np.int64)
+
+    def reset(self, env_ids) -> None:
+        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        self.steps[ids] = 0
+
+    def _code(self, name: str, fallback: str) -> int:
+        return self.actions.get(name, self.actions.get(fallback, self.actions[self.terminal]))
+
+    def act(self, obs) -> torch.Tensor:
+        image = obs["image"].detach().cpu().numpy()
+        prop = read_proprio(obs["proprio"])
+        n, _, h, w = image.shape
+        depth = image[:, 0]
+        mask = image[:, 1 + self.channel] > 0.5
+        cams = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M),
+                         prop["yaw"] + prop["pan"], prop["tilt"]], axis=1).astype(np.float32)
+        points = unproject(depth.astype(np.float32), cams, self.intrinsics)
+        out = np.zeros(n, np.int64)
+        for e in range(n):
+            out[e] = self._decide(e, mask[e], depth[e], points[e], prop, h, w)
+            self.steps[e] += 1
+        return torch.as_tensor(out, dtype=torch.long)
+
+    def _decide(self, e, mask, depth, points, prop, h, w) -> int:
+        sel = mask & (depth > 0)
+        if not sel.any():
+            if prop["tilt"][e] > np.deg2rad(-45.0) and "tilt_down" in self.actions:
+                return self.actions["tilt_down"]
+            return self._code("turn_left", "turn_left")
+        vv, uu = np.nonzero(sel)
+        cu, cv = uu.mean() + 0.5, vv.mean() + 0.5
+        du, dv = (cu - 0.5 * w) / w, (cv - 0.5 * h) / h
+        if abs(du) > self.centre_frac:
+            return self._code("turn_left" if du < 0 else "turn_right", "turn_left")
+        if abs(dv) > 2 * self.centre_frac and {"tilt_up", "tilt_down"} <= set(self.actions):
+            return self.actions["tilt_down" if dv > 0 else "tilt_up"]
+        pts = points[sel]
+        pts = pts[np.isfinite(pts[:, 0])]
+        horiz = np.linalg.norm(pts[:, :2] - prop["xy"][e], axis=1).min() if len(pts) else np.inf
+        if horiz > self.reach_m and "move_forward" in self.actions:
+            return self.actions["move_forward"]
+        return self.actions[self.terminal]
+
+
+#: Skill name -> (controller class, extra keyword arguments).
+NAV_CONTROLLERS = {
+    "find_per": FindPersonController,
+    "find_obj": FindObjectController,
+    "find_tar": FindTargetController,
+}
+SCRIPTED = {
+    "gaze_at_obj": dict(target_channel="goal_object", terminal="stop", reach_m=0.7),
+    "pick_obj": dict(target_channel="goal_object", terminal="grasp", reach_m=0.65),
+    "place_obj": dict(target_channel="target_receptacle", terminal="release", reach_m=0.6),
+}
+
+
+def make_controller(skill: str, num_envs: int, channels, action_names, intrinsics: CameraIntrinsics,
+                    terminal_action: str | None = None):
+    """The heuristic controller of ``skill`` for a batch of ``num_envs``."""
+    if skill in NAV_CONTROLLERS:
+        return NAV_CONTROLLERS[skill](num_envs, tuple(channels), tuple(action_names), intrinsics)
+    if skill in SCRIPTED:
+        kw = dict(SCRIPTED[skill])
+        if terminal_action is not None:
+            kw["terminal"] = terminal_action
+        if kw["target_channel"] not in channels and "person" in channels:
+            kw["target_channel"] = "person"
+        return ScriptedImageController(num_envs, tuple(channels), tuple(action_names), intrinsics, **kw)
+    raise UserError(f"no heuristic controller for skill {skill!r}; known: "
+                    f"{sorted(NAV_CONTROLLERS) + sorted(SCRIPTED)}")
