@@ -47,7 +47,7 @@ class RayCaster:
         self.max_dynamic = int(max_dynamic)
         self.scene_set = build_scene_set(scenes)
         if backend == "auto":
-            backend = "warp"  # taichi becomes the CPU default once its backend lands
+            backend = "taichi" if device == "cpu" else "warp"
         self.backend = backend
         rays_c = pixel_rays_c(intrinsics)
         if backend == "warp":

@@ -1,0 +1,120 @@
+"""Taichi ray-cast backend: a numpy-built SAH BVH (``bvh.py``) traversed in a Taichi kernel.
+
+One BVH per home over all its triangles (moved instances are masked out during the static
+traversal: the exact "no longer seen where it was"), plus one small BVH per movable instance for
+the ``DynamicInstances`` slots; all live in one set of flat arrays, addressed by root node.
+Traversal is closest-hit, near child first, with a short stack; each ray first tests the
+triangle its neighbour hit, which gives a tight range before the tree walk (camera rays are
+coherent: neighbours mostly hit the same triangle). On the CPU the outer loop runs on every core.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from vilabot_warp.errors import UserError
+from vilabot_warp.sensors.bvh import build_bvh
+from vilabot_warp.sensors.scene_set import SceneSet, TriangleSet
+
+_TI_ARCH: str | None = None
+_KERNELS = None
+
+
+def init_taichi(device: str) -> None:
+    """``ti.init`` once per process for this device ("cpu" or "cuda"); UserError on a second arch."""
+    global _TI_ARCH, _KERNELS
+    arch = "cpu" if device == "cpu" else "cuda"
+    if _TI_ARCH is not None:
+        if _TI_ARCH != arch:
+            raise UserError(f"Taichi was started for {_TI_ARCH} in this process; it cannot also run on {arch}")
+        return
+    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+    import taichi as ti
+
+    ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda, default_fp=ti.f32, log_level=ti.WARN,
+            offline_cache=True)
+    _TI_ARCH = arch
+    from vilabot_warp.sensors import taichi_kernels
+
+    _KERNELS = taichi_kernels
+
+
+class _Packed:
+    """Flat arrays of many BVHs (one per home, one per movable instance)."""
+
+    def __init__(self):
+        self.lo, self.hi, self.index = [], [], []
+        self.v0, self.e1, self.e2, self.cls, self.inst = [], [], [], [], []
+        self.num_nodes = 0
+        self.num_tris = 0
+
+    def add(self, tris: TriangleSet) -> int:
+        """Append a BVH over ``tris``; its root node index."""
+        corners = tris.corners().astype(np.float64)
+        bvh = build_bvh(corners)
+        root = self.num_nodes
+        index = bvh.node_index.copy()
+        inner = index[:, 1] == 0
+        index[inner, 0] += root
+        index[~inner, 0] += self.num_tris
+        c = corners[bvh.order]
+        self.lo.append(bvh.node_lo)
+        self.hi.append(bvh.node_hi)
+        self.index.append(index)
+        self.v0.append(c[:, 0])
+        self.e1.append(c[:, 1] - c[:, 0])
+        self.e2.append(c[:, 2] - c[:, 0])
+        self.cls.append(tris.face_class[bvh.order])
+        self.inst.append(tris.face_instance[bvh.order])
+        self.num_nodes += bvh.num_nodes
+        self.num_tris += corners.shape[0]
+        return root
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        f32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.float32))  # noqa: E731
+        i32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.int32))  # noqa: E731
+        return dict(node_lo=f32(self.lo), node_hi=f32(self.hi), node_index=i32(self.index),
+                    tri_v0=f32(self.v0), tri_e1=f32(self.e1), tri_e2=f32(self.e2),
+                    tri_class=i32(self.cls), tri_instance=i32(self.inst))
+
+
+class TaichiBackend:
+    """Holds the packed BVHs and runs ``taichi_kernels.cast``; see ``RayCaster``."""
+
+    def __init__(self, scene_set: SceneSet, rays_c: np.ndarray, max_range: float, device: str):
+        init_taichi(device)
+        packed = _Packed()
+        scene_roots = [packed.add(full) for full in scene_set.full]
+        inst_roots = [packed.add(mm.mesh) for mm in scene_set.movable_meshes]
+        self.geometry = packed.arrays()
+        mm = scene_set.movable_meshes
+        self.scene_root = np.array(scene_roots, np.int32)
+        self.inst_root = np.array(inst_roots or [0], np.int32)
+        self.inst_centre = np.array([m.centre_w for m in mm] or [[0, 0, 0]], np.float32)
+        self.inst_class = np.array([m.class_id for m in mm] or [0], np.int32)
+        self.inst_instance = np.array([m.instance_id for m in mm] or [0], np.int32)
+        self.rays_c = np.ascontiguousarray(rays_c, np.float32)
+        self.max_range = float(max_range)
+        self.height, self.width = rays_c.shape[:2]
+
+    def cast(self, eye, yaw, pitch, scene_index, slot_instance, slot_mesh, slot_motion):
+        """Numpy in, numpy out: depth (B,H,W), class (B,H,W), instance (B,H,W), normal (B,H,W,3)."""
+        b = eye.shape[0]
+        h, w = self.height, self.width
+        depth = np.zeros((b, h, w), np.float32)
+        cls = np.zeros((b, h, w), np.int32)
+        inst = np.zeros((b, h, w), np.int32)
+        normal = np.zeros((b, h, w, 3), np.float32)
+        g = self.geometry
+        _KERNELS.cast(
+            g["node_lo"], g["node_hi"], g["node_index"], g["tri_v0"], g["tri_e1"], g["tri_e2"],
+            g["tri_class"], g["tri_instance"], self.scene_root, self.inst_root, self.inst_centre,
+            self.inst_class, self.inst_instance, self.rays_c,
+            np.ascontiguousarray(eye, np.float32), np.ascontiguousarray(yaw, np.float32),
+            np.ascontiguousarray(pitch, np.float32), np.ascontiguousarray(scene_index, np.int32),
+            np.ascontiguousarray(slot_instance, np.int32), np.ascontiguousarray(slot_mesh, np.int32),
+            np.ascontiguousarray(slot_motion, np.float32), self.max_range,
+            depth, cls, inst, normal)
+        return depth, cls, inst, normal
