@@ -1,0 +1,218 @@
+"""``vilabot skill-eval``: success rate, SPL and episode length of one skill on the test homes.
+
+    vilabot skill-eval --skill find_per --policy heuristic --split test --episodes 110 --json
+
+Episodes are spread evenly over the split's homes (11 test homes: episode k runs in home
+k mod 11, seeded from (home, episode) by the env). ``--policy heuristic`` runs the classical
+controller (``vilabot_warp.skills.classical.controllers``); a PATH runs an rsl-rl checkpoint.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from vilabot_warp.errors import UserError
+
+#: Homes per split when no splits file names them (the paper: 11 unseen test scenes).
+DEFAULT_SPLIT_SIZES = {"train": 40, "val": 5, "test": 11}
+
+
+def split_scene_names(split: str, scenes_dir: str | None = None) -> tuple[str, ...]:
+    """The home names of ``split``.
+
+    A ``--scenes DIR`` of ``.usda`` files gives the stems of the files whose name starts with the
+    split (all files when none does); otherwise the scene package's splits (``scene.splits``) when
+    it has them, else ``<split>_000`` .. (generated in memory from their names).
+    """
+    if scenes_dir is not None:
+        d = Path(scenes_dir)
+        if not d.is_dir():
+            raise UserError(f"--scenes {scenes_dir}: no such directory")
+        stems = sorted(p.stem for p in d.glob("*.usda"))
+        if not stems:
+            raise UserError(f"--scenes {scenes_dir}: no .usda homes in it")
+        chosen = [s for s in stems if s.startswith(split)]
+        return tuple(chosen or stems)
+    try:
+        from vilabot_warp.scene import splits as scene_splits  # A's splits, once they exist
+    except ImportError:
+        scene_splits = None
+    if scene_splits is not None and hasattr(scene_splits, "scene_names"):
+        return tuple(scene_splits.scene_names(split))
+    if split not in DEFAULT_SPLIT_SIZES:
+        raise UserError(f"unknown split {split!r}; choose one of {', '.join(DEFAULT_SPLIT_SIZES)}")
+    return tuple(f"{split}_{i:03d}" for i in range(DEFAULT_SPLIT_SIZES[split]))
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("skill-eval", help="evaluate one skill (heuristic or a checkpoint) on the test homes")
+    p.add_argument("--skill", required=True, help="find_per, find_obj, gaze_at_obj, pick_obj, find_tar, place_obj")
+    p.add_argument("--policy", default="heuristic", help="'heuristic' or the path of an rsl-rl checkpoint")
+    p.add_argument("--split", default="test", help="which homes (default: test, the 11 unseen homes)")
+    p.add_argument("--episodes", type=int, default=110, help="episodes in all, spread over the homes")
+    p.add_argument("--num-envs", type=int, default=None, help="robots stepped at once (default: one per home)")
+    p.add_argument("--segmentation", choices=("gt", "predicted"), default="gt")
+    p.add_argument("--scenes", default=None, help="a directory of .usda homes instead of generated ones")
+    p.add_argument("--max-steps", type=int, default=None, help="episode time-out, steps (default: the env's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=run_skill_eval_cli)
+
+
+def run_skill_eval_cli(args) -> int:
+    if args.episodes < 1:
+        raise UserError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.num_envs is not None and args.num_envs < 1:
+        raise UserError(f"--num-envs must be >= 1, got {args.num_envs}")
+    names = split_scene_names(args.split, args.scenes)
+    result = skill_eval(skill=args.skill, policy=args.policy, scenes=names, episodes=args.episodes,
+                        num_envs=args.num_envs, segmentation=args.segmentation, scenes_dir=args.scenes,
+                        max_steps=args.max_steps, seed=args.seed)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for k, v in result.items():
+            print(f"{k:>14}: {v}")
+    return 0
+
+
+def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed):
+    try:
+        from vilabot_warp.env.batched_env import HomeEnv
+        from vilabot_warp.env.config import EnvConfig
+        from vilabot_warp.skills.registry import SKILLS
+    except ImportError as error:
+        raise UserError(f"the batched env is not available ({error})") from error
+    if skill not in SKILLS:
+        raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(sorted(SKILLS))}")
+    kw = dict(num_envs=num_envs, scenes=tuple(scenes), skill=skill, segmentation=segmentation, seed=seed)
+    if scenes_dir is not None:
+        kw["scenes_dir"] = scenes_dir
+    if max_steps is not None:
+        kw["max_episode_steps"] = max_steps
+    return HomeEnv(EnvConfig(**kw))
+
+
+def _make_policy(policy: str, env):
+    """(act(obs) -> actions, reset(env_ids)) for 'heuristic' or a checkpoint path."""
+    if policy == "heuristic":
+        from vilabot_warp.env.world import intrinsics_of
+        from vilabot_warp.skills.classical.controllers import make_controller
+
+        task = env.task
+        ctrl = make_controller(env.cfg.skill, env.num_envs, task.channels, task.action_names,
+                               intrinsics_of(env.cfg), terminal_action=task.terminal_action)
+        return ctrl.act, ctrl.reset
+    path = Path(policy)
+    if not path.is_file():
+        raise UserError(f"no such checkpoint: {policy} (or say --policy heuristic)")
+    try:
+        from vilabot_warp.skills.policy import load_policy
+    except ImportError as error:
+        raise UserError(f"cannot load checkpoints yet: {error}") from error
+    act = load_policy(str(path), env)
+
+    def reset(env_ids):
+        return None
+
+    return act, reset
+
+
+def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
+               scenes_dir=None, max_steps=None, seed=0, progress=True) -> dict:
+    """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
+
+    Env ``i`` lives in home ``i mod len(scenes)``; each env runs its share of episodes (env i gets
+    the episodes k = i, i + K, ...), so home h runs episodes h, h + H, ... whatever K is when K is a
+    multiple of the number of homes (the default, K = number of homes).
+    """
+    from tqdm import tqdm
+
+    k = num_envs or min(len(scenes), episodes) or 1
+    env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed)
+    act, reset = _make_policy(policy, env)
+    quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
+    finished = np.zeros(k, np.int64)
+    successes, spls, lengths = [], [], []
+    reset(torch.arange(k))
+    obs = env.get_observations()
+    state = env.state
+    path_len = np.zeros(k)
+    last_xy = state.base_xy.cpu().numpy().astype(np.float64).copy()
+    shortest = _shortest(env)
+    t0 = time.time()
+    bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
+    with torch.inference_mode():
+        while (finished < quota).any():
+            actions = act(obs)
+            obs, _, dones, extras = env.step(actions)
+            xy = state.base_xy.cpu().numpy().astype(np.float64)
+            done = dones.cpu().numpy().astype(bool)
+            ok = _episode_success(extras, state, k)
+            ep_steps = _episode_steps(extras, state, k)
+            step_xy = np.where(done[:, None], _final_xy(extras, xy, k), xy)
+            path_len += np.linalg.norm(step_xy - last_xy, axis=1)
+            ids = np.flatnonzero(done)
+            for i in ids:
+                if finished[i] < quota[i]:
+                    s = bool(ok[i])
+                    successes.append(s)
+                    lengths.append(int(ep_steps[i]))
+                    spl = 0.0
+                    if s:
+                        best = float(shortest[i]) if np.isfinite(shortest[i]) else path_len[i]
+                        spl = best / max(path_len[i], best, 1e-6)
+                    spls.append(spl)
+                    finished[i] += 1
+                    bar.update(1)
+            if ids.size:
+                reset(torch.as_tensor(ids))
+                path_len[ids] = 0.0
+                fresh = _shortest(env)
+                shortest[ids] = fresh[ids]
+            last_xy = xy.copy()
+    bar.close()
+    if progress:
+        print(f"skill-eval: {len(successes)} episodes in {time.time() - t0:.1f} s", file=sys.stderr)
+    return {
+        "skill": skill,
+        "policy": policy,
+        "episodes": len(successes),
+        "success_rate": round(float(np.mean(successes)), 4),
+        "spl": round(float(np.mean(spls)), 4),
+        "mean_steps": round(float(np.mean(lengths)), 2),
+    }
+
+
+def _shortest(env) -> np.ndarray:
+    """(N,) geodesic start-to-goal distance of each env's current episode, m (inf when unknown)."""
+    v = getattr(env.state, "geo_start", None)
+    if v is None:
+        v = env.state.geo_prev
+    return v.cpu().numpy().astype(np.float64).copy()
+
+
+def _episode_success(extras, state, k) -> np.ndarray:
+    for key in ("success", "episode_success"):
+        if key in extras:
+            return torch.as_tensor(extras[key]).cpu().numpy().astype(bool).reshape(k)
+    return state.success.cpu().numpy().astype(bool)
+
+
+def _episode_steps(extras, state, k) -> np.ndarray:
+    if "episode_steps" in extras:
+        return torch.as_tensor(extras["episode_steps"]).cpu().numpy().reshape(k)
+    return state.step.cpu().numpy()
+
+
+def _final_xy(extras, xy, k) -> np.ndarray:
+    """Where each env's finished episode ended (before its auto-reset), when the env says."""
+    if "final_base_xy" in extras:
+        return torch.as_tensor(extras["final_base_xy"]).cpu().numpy().astype(np.float64).reshape(k, 2)
+    return xy
