@@ -1,0 +1,86 @@
+"""Frozen configuration of the batched home-robot env. Passed down explicitly, never global.
+
+The resolved config is written next to every training run (``dataclasses.asdict``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from vilabot_warp.conventions import (
+    CAMERA_HFOV_DEG,
+    MAX_EPISODE_STEPS,
+    POLICY_IMAGE_HEIGHT,
+    POLICY_IMAGE_WIDTH,
+)
+from vilabot_warp.errors import UserError
+
+SEGMENTATION_MODES = ("gt", "predicted")
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Scales of the raw reward terms (each term is logged raw in ``extras["log"]``).
+
+    Attributes:
+        slack: per step (the paper's -0.005).
+        success: bonus on the step the success test passes.
+        geodesic: per metre of geodesic distance to the goal gained this step.
+        collision: per blocked move (0 by default: the paper has no such term).
+    """
+
+    slack: float = -0.005
+    success: float = 2.5
+    geodesic: float = 1.0
+    collision: float = 0.0
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """What to simulate.
+
+    Attributes:
+        num_envs: robots in the batch.
+        scenes: home names; env ``i`` lives in ``scenes[i % len(scenes)]``. A name is loaded from
+            ``scenes_dir/<name>.usda`` when that file exists, else generated from the name.
+        skill: a registered skill name (``vilabot_warp.skills.registry.SKILLS``).
+        image_width, image_height, hfov_deg, max_range_m: the head camera at policy resolution.
+        segmentation: "gt" (ray-cast labels) or "predicted" (a segmenter on the rendered RGB).
+        max_episode_steps: time-out, steps (the paper's 2050 for a whole plan).
+        seed: mixed into every (home, episode) seed, so two seeds give two episode streams.
+        humans_walk: V2 behaviour: a person may walk to another activity spot after the request.
+        human_speed_m_per_step: how far a walking person moves per env step, m.
+        caster_backend: ``RayCaster`` backend ("auto", "warp", "taichi", ...).
+        device: torch device of the state and observations ("cpu").
+        scenes_dir: where committed homes live.
+        rewards: reward scales.
+    """
+
+    num_envs: int = 16
+    scenes: tuple[str, ...] = ("train_000",)
+    skill: str = "find_per"
+    image_width: int = POLICY_IMAGE_WIDTH
+    image_height: int = POLICY_IMAGE_HEIGHT
+    hfov_deg: float = CAMERA_HFOV_DEG
+    max_range_m: float = 10.0
+    segmentation: str = "gt"
+    max_episode_steps: int = 500
+    seed: int = 0
+    humans_walk: bool = False
+    human_speed_m_per_step: float = 0.1
+    caster_backend: str = "auto"
+    device: str = "cpu"
+    scenes_dir: str = "scenes_usd/homes"
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+
+    def __post_init__(self):
+        if int(self.num_envs) < 1:
+            raise UserError(f"num_envs must be >= 1, got {self.num_envs}")
+        if not self.scenes:
+            raise UserError("EnvConfig.scenes is empty: name at least one home")
+        if self.segmentation not in SEGMENTATION_MODES:
+            raise UserError(f"segmentation must be one of {SEGMENTATION_MODES}, got {self.segmentation!r}")
+        if not 1 <= self.max_episode_steps <= 100 * MAX_EPISODE_STEPS:
+            raise UserError(f"max_episode_steps out of range: {self.max_episode_steps}")
+        if not (1 <= self.image_width <= 640 and 1 <= self.image_height <= 480):
+            raise UserError(f"image size {self.image_width}x{self.image_height} outside 1..640 x 1..480")

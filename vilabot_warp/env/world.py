@@ -1,0 +1,56 @@
+"""World: the homes of a batch, their free-space grids, and the one ray caster over all of them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from vilabot_warp.conventions import seed_for
+from vilabot_warp.env.config import EnvConfig
+from vilabot_warp.errors import UserError
+from vilabot_warp.robot.base import BASE_RADIUS_M
+from vilabot_warp.sensors.types import CameraIntrinsics
+
+
+@dataclass(frozen=True)
+class World:
+    """Attributes:
+        scenes: the homes (``SceneGeometry``), env ``i`` in ``scenes[i % len(scenes)]``.
+        grids: one ``FreeSpaceGrid`` per home, for the robot centre (eroded by the base radius).
+        caster: a ``RayCaster`` built over ``scenes`` (anything with its ``render``).
+    """
+
+    scenes: tuple
+    grids: tuple
+    caster: object
+
+
+def intrinsics_of(cfg: EnvConfig) -> CameraIntrinsics:
+    return CameraIntrinsics(width=cfg.image_width, height=cfg.image_height, hfov_deg=cfg.hfov_deg,
+                            max_range_m=cfg.max_range_m)
+
+
+def load_scene(name: str, scenes_dir: str):
+    """A home by name: ``scenes_dir/<name>.usda`` if it exists, else generated from the name."""
+    path = Path(scenes_dir) / f"{name}.usda"
+    if path.exists():
+        from vilabot_warp.scene.usd_loader import load_stage
+        return load_stage(str(path))
+    try:
+        from vilabot_warp.scene.generator import generate_home
+    except ImportError as error:  # pragma: no cover - until the generator lands
+        raise UserError(f"no home {path} and no scene generator to make {name!r}") from error
+    return generate_home(name, seed_for("home", name))
+
+
+def build_world(cfg: EnvConfig, scenes=None) -> World:
+    """Load (or take) the homes, build their free-space grids and the ray caster."""
+    from vilabot_warp.scene.free_space import build_free_space
+    from vilabot_warp.sensors.caster import RayCaster
+
+    if scenes is None:
+        scenes = tuple(load_scene(n, cfg.scenes_dir) for n in cfg.scenes)
+    grids = tuple(build_free_space(s, robot_radius_m=BASE_RADIUS_M) for s in scenes)
+    caster = RayCaster(scenes, intrinsics_of(cfg), backend=cfg.caster_backend, device=cfg.device,
+                       max_dynamic=4)
+    return World(scenes=tuple(scenes), grids=grids, caster=caster)

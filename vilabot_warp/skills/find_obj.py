@@ -1,0 +1,76 @@
+"""FindObj: find an object of the goal category on a start receptacle and stop at a viewpoint.
+
+Description:
+    The robot explores until it finds an instance of the goal object category resting on a
+    receptacle of the given start-receptacle category, and stops at one of that receptacle's
+    viewpoints facing the object. Actions: stop, move_forward, turn_left, turn_right.
+    Observations: depth, two semantic channels (``goal_object``: all instances of the goal
+    category; ``start_receptacle``: all instances of the start-receptacle category), pose
+    relative to the start, joints, and the text embeddings of the goal-object and the
+    start-receptacle category names (384 each).
+
+Randomizations:
+    The goal object (uniform over the home's objects that rest on a receptacle with viewpoints);
+    the start cell and heading as in FindPer.
+
+Success:
+    On ``stop``: the base centre is within 0.1 m of a viewpoint of a receptacle of the start
+    category that holds an object of the goal category, and that object's centre is within half
+    the camera hfov of the camera heading.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
+from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, SkillTask, facing, near_any
+
+VIEWPOINT_RADIUS_M = 0.1
+
+
+def object_viewpoints(scene, category: str, receptacle_category: str):
+    """(K, 2) viewpoints of receptacles of ``receptacle_category`` holding a ``category`` object,
+    (K, 2) the centre of that object for each, and the object ids."""
+    vps, faces, ids = [], [], []
+    for oid in scene.objects:
+        if scene.class_name(oid) != category:
+            continue
+        rec = scene.object_on[int(oid)]
+        if scene.class_name(rec) != receptacle_category:
+            continue
+        v = scene.viewpoints(rec)[:, :2]
+        vps.append(v)
+        faces.append(np.repeat(scene.center[oid, None, :2], len(v), axis=0))
+        ids.append(int(oid))
+    if not vps:
+        return np.zeros((0, 2), np.float32), np.zeros((0, 2), np.float32), np.zeros(0, np.int64)
+    return (np.concatenate(vps).astype(np.float32), np.concatenate(faces).astype(np.float32),
+            np.array(ids, np.int64))
+
+
+class FindObj(SkillTask):
+    name = "find_obj"
+    action_names = NAV_ACTIONS
+    channels = ("goal_object", "start_receptacle")
+    embeddings = ("goal_object", "start_receptacle")
+    terminal_action = "stop"
+
+    def sample_episode(self, scene, rng):
+        if len(scene.objects) == 0:
+            raise NoEpisode(f"home {scene.scene.name!r} has no object on a receptacle with viewpoints")
+        oid = int(rng.choice(scene.objects))
+        category = scene.class_name(oid)
+        rec_cat = scene.class_name(scene.object_on[oid])
+        vps, faces, ids = object_viewpoints(scene, category, rec_cat)
+        geo = scene.geodesic(vps, f"{category}@{rec_cat}")
+        xy, yaw = scene.sample_start(rng, geo, min_distance_m=1.0)
+        return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M,
+                           classes={"goal_object": category, "start_receptacle": rec_cat},
+                           embed_names=(category, rec_cat), viewpoints=vps, face=faces, instances=ids,
+                           geo_goals=vps, geo_key=f"{category}@{rec_cat}")
+
+    def evaluate(self, env, ended):
+        s = env.state
+        face_ok = facing(s.base_xy, env.camera_yaw(), env.vp_face, env.half_fov)
+        return near_any(s.base_xy, env.vp_xy, env.vp_valid, VIEWPOINT_RADIUS_M, face_ok)

@@ -1,0 +1,59 @@
+"""FindPer: find the person in an unseen home and stop near them, facing them.
+
+Description:
+    The robot starts somewhere in the home and explores until it sees the person, then walks up
+    to them and stops. Actions: stop, move_forward (0.25 m), turn_left, turn_right (10 deg).
+    Observations: depth, one semantic channel (``person``: every pixel of class person), the pose
+    relative to the start and the joint states.
+
+Randomizations:
+    Which person of the home (when it has several); the start cell (uniform over free cells of
+    the home's robot start region, at least 1 m of geodesic distance from the goal) and heading
+    (uniform). In V2 (``EnvConfig.humans_walk``) the person walks to another activity spot.
+
+Success:
+    On ``stop``: the horizontal distance from the base centre to the person's centre is at most
+    1 m, and the person's centre is within half the camera hfov (21 deg) of the camera heading.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
+from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, SkillTask, facing, ring_points
+
+SUCCESS_DISTANCE_M = 1.0
+
+
+class FindPer(SkillTask):
+    name = "find_per"
+    action_names = NAV_ACTIONS
+    channels = ("person",)
+    embeddings = ()
+    terminal_action = "stop"
+
+    def sample_episode(self, scene, rng):
+        if len(scene.people) == 0:
+            raise NoEpisode(f"home {scene.scene.name!r} has no person")
+        pid = int(rng.choice(scene.people))
+        goals = ring_points(scene.center[pid, :2], radii=(0.5, 0.75, 0.95))
+        goals = goals[scene.is_free(goals)]
+        if len(goals) == 0:
+            raise NoEpisode("no free cell within 1 m of the person")
+        geo = scene.geodesic(goals, f"person:{pid}")
+        xy, yaw = scene.sample_start(rng, geo, min_distance_m=1.0)
+        return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M,
+                           person=pid, classes={"person": "person"}, geo_goals=goals, geo_key=str(pid))
+
+    def evaluate(self, env, ended):
+        return person_reached(env.state.base_xy, env.camera_yaw(), env.state.human_xy, env.half_fov)
+
+
+def person_reached(base_xy, cam_yaw, person_xy, half_fov) -> torch.Tensor:
+    """(N,) bool: within SUCCESS_DISTANCE_M of the person and facing them."""
+    near = torch.linalg.norm(person_xy - base_xy, dim=-1) <= SUCCESS_DISTANCE_M
+    return near & facing(base_xy, cam_yaw, person_xy[:, None, :], half_fov)[:, 0]
+
+
+
