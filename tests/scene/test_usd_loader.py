@@ -209,9 +209,10 @@ def test_polygon_meshes_are_fan_triangulated(tmp_path):
     np.testing.assert_allclose(g.robot_start_region_w, [[-5, -4], [6, 3]])
 
 
-def test_fan_triangulate_brute_force():
+@pytest.mark.parametrize("sizes", [(0, 9), (3, 4), (4, 5)], ids=["mixed", "triangles", "quads"])
+def test_fan_triangulate_brute_force(sizes):
     rng = np.random.default_rng(0)
-    counts = rng.integers(0, 9, size=50)  # includes degenerate faces of 0, 1, 2 corners
+    counts = rng.integers(*sizes, size=50)  # "mixed" has degenerate faces of 0, 1, 2 corners
     indices = rng.integers(0, 1000, size=int(counts.sum()))
     expected, start = [], 0
     for n in counts:
@@ -294,6 +295,9 @@ def test_vilabot_metadata(tmp_path):
     assert_box(inst["/World/Person"], [2.8, 2.8, 0.0], [3.2, 3.2, 1.7])
     np.testing.assert_allclose(g.human_anchors_w, [[1, 2, 0.5, 0], [3, 4, -1, 1]])
     np.testing.assert_allclose(g.robot_start_region_w, [[-1, -1], [2, 1.5]])
+    # Every root attribute, as plain values, for whoever needs the rest (rooms, room_bounds).
+    assert g.attributes["rooms"] == ["kitchen", "living_room"]
+    assert set(g.attributes) == {"human_anchors", "robot_start_region", "rooms"}
     # Counter box mesh as written.
     assert_box(counter, [0, 0, 0], [1.8, 0.6, 0.9])
 

@@ -55,6 +55,9 @@ class SceneGeometry:
         robot_start_region_w: (2, 2) float32 [[xmin, ymin], [xmax, ymax]] where robots start,
             or the floor's bounds when the stage says nothing.
         up_axis, meters_per_unit: what the source stage declared (the geometry is converted).
+        attributes: stage-level metadata from the root prim's custom attributes (e.g.
+            ``{"rooms": ["kitchen_0", ...], "room_bounds": [[xmin, ymin, xmax, ymax], ...]}``),
+            plain Python values only; empty when the stage has none.
     """
 
     name: str
@@ -68,6 +71,7 @@ class SceneGeometry:
     robot_start_region_w: np.ndarray = field(default_factory=lambda: np.zeros((2, 2), np.float32))
     up_axis: str = "Z"
     meters_per_unit: float = 1.0
+    attributes: dict = field(default_factory=dict)
 
     @property
     def num_triangles(self) -> int:

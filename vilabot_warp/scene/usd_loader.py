@@ -30,7 +30,8 @@ What it reads, and how:
 - Metadata (``vilabot:*`` custom attributes, the schema in the team brief): on an instance prim,
   into ``Instance.attributes`` (namespace stripped, plain Python values), ``vilabot:viewpoints``
   also into ``Instance.viewpoints_w``; on the root prim (the default prim, else ``/World``),
-  ``vilabot:human_anchors`` and ``vilabot:robot_start_region`` into ``SceneGeometry``. These are
+  ``vilabot:human_anchors`` and ``vilabot:robot_start_region`` into ``SceneGeometry``, and all of
+  them (``rooms``, ``room_bounds``, ...) into ``SceneGeometry.attributes``. These are
   world Z-up metres as authored (our writer's convention) and are not converted.
 """
 
@@ -202,6 +203,7 @@ def stage_to_geometry(
         robot_start_region_w=start_region.astype(np.float32),
         up_axis=up_axis,
         meters_per_unit=meters_per_unit,
+        attributes=root_attributes,
     )
 
 
@@ -321,6 +323,12 @@ def fan_triangulate(counts: np.ndarray, indices: np.ndarray) -> np.ndarray:
             f"mesh faceVertexCounts sum to {int(counts.sum())} but there are {len(indices)} "
             "faceVertexIndices"
         )
+    if len(counts) and (counts == counts[0]).all() and counts[0] in (3, 4):
+        # The common cases, without the general gather: all triangles, or all quads.
+        if counts[0] == 3:
+            return indices.reshape(-1, 3)
+        quads = indices.reshape(-1, 4)
+        return np.stack([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]], axis=1).reshape(-1, 3)
     starts = np.cumsum(counts) - counts
     per_face = np.maximum(counts - 2, 0)
     face = np.repeat(np.arange(len(counts)), per_face)
