@@ -487,11 +487,14 @@ def _floor_region(vertices_w, triangles, face_class, floor_class_id) -> np.ndarr
 
 
 def _first_usd_message(error: Exception) -> str:
-    """The first quoted message of a Tf error ("Error in '...' at line N in file F : 'msg'")."""
-    for line in str(error).splitlines():
-        match = re.search(r":\s*'(.*)'\s*$", line.strip())
-        if match:
-            return match.group(1)
-    text = " ".join(str(error).split())
-    return text[:200] if text else type(error).__name__
+    """The first message of a Tf error ("Error in 'F' at line N in file P : 'message'"), on one line.
 
+    The first error is the cause (a parse error with its line and column); later ones repeat it
+    ("Failed to open layer").
+    """
+    text = str(error)
+    match = re.search(r"Error in '.*?' at line \d+ in file .*? : '(.*?)'\s*(?=\n\s*Error in|\Z)",
+                      text, re.DOTALL)
+    message = match.group(1) if match else text
+    message = " ".join(message.split())
+    return message[:300] if message else type(error).__name__
