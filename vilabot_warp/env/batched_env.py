@@ -10,13 +10,16 @@ Usage::
 
     env = HomeEnv(EnvConfig(num_envs=16, scenes=("train_000",), skill="find_per"))
     obs = env.reset()                      # TensorDict: image (N, 1+C, H, W), proprio (N, 10)[, goal]
-    obs, reward, terminated, truncated, extras = env.step(actions)   # actions (N,) ints
+    obs, reward, dones, extras = env.step(actions)   # actions (N,) ints; rsl-rl's step signature
 
 The observations are described in ``vilabot_warp.skills.base``; ``env.action_names`` and
 ``env.channel_names`` name the action indices and the semantic channels. ``extras["log"]`` holds
 each raw reward term per step and, for the envs that finished, ``/success/<skill>``,
-``/spl/<skill>`` and ``/episode_steps/<skill>``; ``extras["episode"]`` holds the same per env as
-tensors (``done``, ``success``, ``spl``, ``steps``, ``episode``) for evaluators.
+``/spl/<skill>`` and ``/episode_steps/<skill>``. Per env (N,) tensors for evaluators, describing
+the step just taken (before any auto-reset): ``time_outs`` (truncated), ``terminated``,
+``success``, ``episode_steps``, ``final_base_xy`` (N, 2), and ``episode_stats`` (a dict with
+``done``, ``success``, ``spl``, ``steps``, ``episode``, ``scene``, ``collisions``). After the step,
+finished envs have already started their next episode (``state.geo_start`` is its shortest path).
 """
 
 from __future__ import annotations
@@ -88,8 +91,6 @@ class HomeEnv:
         self.state.scene[:] = torch.arange(n, device=dev) % len(self.scenes)
         self.state.episode[:] = torch.arange(n, device=dev) // len(self.scenes)
         self._episode_stride = math.ceil(n / len(self.scenes))
-        self.path_length = torch.zeros(n, device=dev)
-        self.start_geo = torch.zeros(n, device=dev)
         # Per-episode success tables (padded).
         self.vp_xy = torch.zeros(n, MAX_VIEWPOINTS, 2, device=dev)
         self.vp_face = torch.zeros(n, MAX_VIEWPOINTS, 2, device=dev)
@@ -139,14 +140,19 @@ class HomeEnv:
             raise UserError(f"skill {self.skill.name} has no action {name!r}; it has {self.action_names}")
         return self.action_names.index(name)
 
-    def step(self, actions) -> tuple[TensorDict, torch.Tensor, torch.Tensor, torch.Tensor, dict]:
+    @property
+    def task(self):
+        """The skill task (alias of ``skill``)."""
+        return self.skill
+
+    def step(self, actions) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         """Advance every env one step.
 
         Args:
             actions: (N,) or (N, 1) action indices into ``action_names`` (ints, or integral floats).
 
         Returns:
-            obs, reward (N,), terminated (N,) bool, truncated (N,) bool, extras.
+            obs, reward (N,), dones (N,) bool (terminated or timed out; those envs are reset), extras.
         """
         code = self._validate_actions(actions)
         s = self.state
@@ -162,12 +168,14 @@ class HomeEnv:
         s.done[:] = done
         s.success[:] = success
         extras = self._extras(terms, done, truncated, success)
+        extras["terminated"] = terminated
+        extras["final_base_xy"] = s.base_xy.clone()
         ids = torch.nonzero(done).flatten()
         if len(ids):
             self._reset_idx(ids)
         self._update_humans()
         self._render()
-        return self._get_observations(), reward, terminated, truncated, extras
+        return self._get_observations(), reward, done, extras
 
     # ---- step pieces -----------------------------------------------------------------------------
     def _validate_actions(self, actions) -> torch.Tensor:
@@ -197,7 +205,7 @@ class HomeEnv:
             walking = (self.walk_len > 1)[:, None]
             blockers = torch.where(walking, s.human_xy, torch.full_like(s.human_xy, float("nan")))[:, None, :]
         new_xy, hit = move_base(self.grids, s.scene, s.base_xy, delta, blockers, PERSON_RADIUS_M + BASE_RADIUS_M)
-        self.path_length += torch.linalg.norm(new_xy - s.base_xy, dim=-1)
+        self.state.path_length += torch.linalg.norm(new_xy - s.base_xy, dim=-1)
         s.base_xy[:] = new_xy
         collided = hit & fwd
         direction = (code == ACTION_CODE["turn_left"]).long() - (code == ACTION_CODE["turn_right"]).long()
@@ -290,8 +298,8 @@ class HomeEnv:
     def _extras(self, terms, done, truncated, success) -> dict:
         name = self.skill.name
         log = {f"/reward/{k}": v.clone() for k, v in terms.items()}
-        spl = torch.where(success, self.start_geo / torch.maximum(self.path_length, self.start_geo).clamp_min(1e-6),
-                          torch.zeros_like(self.start_geo))
+        spl = torch.where(success, self.state.geo_start / torch.maximum(self.state.path_length, self.state.geo_start).clamp_min(1e-6),
+                          torch.zeros_like(self.state.geo_start))
         spl = torch.where(torch.isfinite(spl), spl, torch.zeros_like(spl))
         if done.any():
             log[f"/success/{name}"] = success[done].float()
@@ -300,7 +308,8 @@ class HomeEnv:
         episode = {"done": done.clone(), "success": success.clone(), "spl": spl,
                    "steps": self.state.step.clone(), "episode": self.state.episode.clone(),
                    "scene": self.state.scene.clone(), "collisions": self.state.collisions.clone()}
-        return {"time_outs": truncated.clone(), "log": log, "episode_stats": episode}
+        return {"time_outs": truncated.clone(), "log": log, "episode_stats": episode,
+                "success": success.clone(), "episode_steps": self.state.step.clone()}
 
     # ---- resets ----------------------------------------------------------------------------------
     def _reset_idx(self, env_ids: torch.Tensor, advance: bool = True) -> None:
@@ -357,7 +366,7 @@ class HomeEnv:
         s.human_home_xy[i] = home
         s.human_xy[i] = home
         s.human_dyaw[i] = 0.0
-        self.path_length[i] = 0.0
+        self.state.path_length[i] = 0.0
         if spec.walk_path is not None and len(spec.walk_path) > 1:
             path = t(spec.walk_path)
             if path.shape[0] > self.walk.shape[1]:
@@ -402,7 +411,7 @@ class HomeEnv:
         row, col, inside = self.grids.cell_of(s.scene[i: i + 1], s.base_xy[i: i + 1])
         d0 = self.geo[i, row[0], col[0]] if bool(inside[0]) else torch.tensor(float("inf"))
         s.geo_prev[i] = d0
-        self.start_geo[i] = d0 if torch.isfinite(d0) else 0.0
+        self.state.geo_start[i] = d0
 
     def _onehot(self, i: int) -> torch.Tensor:
         m = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)

@@ -1,7 +1,9 @@
-"""A small analytic test home for the env tests: one room, furniture, objects on it, a person.
+"""``box_home``: a small analytic home (one room, furniture, objects on it, a person).
 
-Built from ``vilabot_warp.sensors.box_scene`` boxes; viewpoints and ``on_receptacle`` are set by
-hand the way the scene generator writes them, so every skill can draw episodes here.
+For tests, smoke runs and benchmarks without generated homes: ``EnvConfig(scenes=("box_home",))``.
+Built from ``vilabot_warp.sensors.box_scene`` boxes; viewpoints, ``on_receptacle`` and the
+human anchors are set by hand the way the scene generator writes them, so every skill can draw
+episodes here.
 """
 
 from __future__ import annotations
@@ -10,7 +12,6 @@ from dataclasses import replace
 
 import numpy as np
 
-from vilabot_warp.scene.free_space import build_free_space
 from vilabot_warp.sensors.box_scene import Box, box_scene, room_boxes
 
 # Room 6 x 5 m. Receptacles: counter along the south wall, a table in the middle-west, a couch
@@ -34,7 +35,7 @@ VIEWPOINTS = {
 ON = {"apple": "counter", "cup": "dining_table", "book": "couch"}
 
 
-def test_home(name: str = "test_home"):
+def box_home(name: str = "box_home"):
     scene = box_scene(BOXES, name=name)
     prim_of = {i.class_name: i.prim for i in scene.instances}
     instances = []
@@ -49,13 +50,3 @@ def test_home(name: str = "test_home"):
     anchors = np.array([[5.025, 1.95, np.pi, 0], [3.0, 1.0, 0.0, 0]], np.float32)
     return replace(scene, instances=tuple(instances), human_anchors_w=anchors,
                    robot_start_region_w=np.array([[0.3, 0.3], [5.7, 4.7]], np.float32))
-
-
-def test_world(cfg, names=("test_home",)):
-    from vilabot_warp.env.world import World, intrinsics_of
-    from vilabot_warp.sensors.caster import RayCaster
-
-    scenes = tuple(test_home(n) for n in names)
-    grids = tuple(build_free_space(s, robot_radius_m=0.17) for s in scenes)
-    caster = RayCaster(scenes, intrinsics_of(cfg), backend=cfg.caster_backend, max_dynamic=4)
-    return World(scenes=scenes, grids=grids, caster=caster)

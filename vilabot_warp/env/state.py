@@ -35,6 +35,8 @@ class EnvState:
         done: (N,) bool the episode ended on the last step (terminated or timed out).
         success: (N,) bool the skill's success test passed on the last step.
         geo_prev: (N,) float32 geodesic distance to the goal before the last step, m.
+        geo_start: (N,) float32 geodesic distance from the start to the goal, m (inf: no goal map).
+        path_length: (N,) float32 distance the base travelled since reset, m.
     """
 
     scene: torch.Tensor
@@ -62,6 +64,8 @@ class EnvState:
     done: torch.Tensor
     success: torch.Tensor
     geo_prev: torch.Tensor
+    geo_start: torch.Tensor
+    path_length: torch.Tensor
 
     @staticmethod
     def zeros(num_envs: int, device: str = "cpu") -> "EnvState":
@@ -82,6 +86,7 @@ class EnvState:
             human_dyaw=torch.zeros(n, **f),
             step=torch.zeros(n, **i), collisions=torch.zeros(n, **i),
             done=torch.zeros(n, **b), success=torch.zeros(n, **b), geo_prev=torch.zeros(n, **f),
+            geo_start=torch.zeros(n, **f), path_length=torch.zeros(n, **f),
         )
 
     def clone(self) -> "EnvState":

@@ -31,7 +31,11 @@ def intrinsics_of(cfg: EnvConfig) -> CameraIntrinsics:
 
 
 def load_scene(name: str, scenes_dir: str):
-    """A home by name: ``scenes_dir/<name>.usda`` if it exists, else generated from the name."""
+    """A home by name: ``scenes_dir/<name>.usda`` if it exists, the built-in analytic
+    ``box_home`` (``box_home`` or ``box_home_<k>``), else generated from the name."""
+    if name == "box_home" or name.startswith("box_home_"):
+        from vilabot_warp.env.box_home import box_home
+        return box_home(name)
     path = Path(scenes_dir) / f"{name}.usda"
     if path.exists():
         from vilabot_warp.scene.usd_loader import load_stage
