@@ -18,6 +18,7 @@ from usd_fixtures import (
     write_many_boxes,
     write_meshes,
     write_metadata,
+    write_newer_gprims,
     write_stage_text,
     write_taxonomies,
     write_transform_ops,
@@ -194,6 +195,28 @@ def test_gprim_volumes_approach_the_analytic_ones(tmp_path):
     for prim, analytic in cases.items():
         volume = signed_volume(g, inst[prim].id)
         assert 0.95 * analytic < volume <= analytic * (1 + 1e-6), prim
+
+
+def test_newer_gprim_schemas(tmp_path):
+    g = load_stage(write_newer_gprims(tmp_path))
+    inst = by_prim(g)
+    # Cylinder_1: bottom radius 1 at z -1, top radius 0.5 at z +1 -> x, y -1..1, z -1..1; the top
+    # rim stays within 0.5 of the axis.
+    assert_box(inst["/World/Tapered"], [-1, -1, -1], [1, 1, 1])
+    tapered = g.vertices_w[np.unique(g.triangles[g.face_instance == inst["/World/Tapered"].id])]
+    assert np.abs(tapered[tapered[:, 2] > 0.999][:, :2]).max() == pytest.approx(0.5)
+    # Capsule_1 along X: bottom cap r 0.5 below x -1 -> x -1.5; top cap r 0.25 above x 1
+    #   -> x 1.25; across, the larger radius: y, z -0.5..0.5.
+    assert_box(inst["/World/Pill"], [-1.5, -0.5, -0.5], [1.25, 0.5, 0.5])
+    # Plane, axis X: width 2 along z, length 4 along y (the schema's rule), at x = 5; faces +X.
+    sheet = inst["/World/Sheet"]
+    assert_box(sheet, [5, -2, -1], [5, 2, 1])
+    v = g.vertices_w[g.triangles[g.face_instance == sheet.id]].astype(np.float64)
+    assert (np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])[:, 0] > 0).all()
+    # Both closed shapes wind outward: Cylinder_1 is a frustum, pi h (R^2 + R r + r^2) / 3.
+    volume = signed_volume(g, inst["/World/Tapered"].id)
+    assert 0.95 * np.pi * 2 * (1 + 0.5 + 0.25) / 3 < volume < np.pi * 2 * (1 + 0.5 + 0.25) / 3
+    assert signed_volume(g, inst["/World/Pill"].id) > 0
 
 
 def test_polygon_meshes_are_fan_triangulated(tmp_path):

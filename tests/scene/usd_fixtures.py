@@ -417,6 +417,37 @@ def write_metadata(folder: Path) -> Path:
     return path
 
 
+def write_newer_gprims(folder: Path) -> Path:
+    """A Z-up metre stage of the newer gprim schemas (USD 24+), each at the origin.
+
+    /World
+      Tapered   Cylinder_1 radiusBottom 1, radiusTop 0.5, height 2, label "tapered"
+      Pill      Capsule_1 radiusBottom 0.5, radiusTop 0.25, height 2, axis X, label "pill"
+      Sheet     Plane width 2, length 4, axis X, translate (5, 0, 0), label "sheet"
+    """
+    path = folder / "newer_gprims.usda"
+    stage, _ = _new_stage(path, "Z", 1.0)
+    tapered = UsdGeom.Cylinder_1.Define(stage, "/World/Tapered")
+    tapered.CreateRadiusBottomAttr(1.0)
+    tapered.CreateRadiusTopAttr(0.5)
+    tapered.CreateHeightAttr(2.0)
+    label(tapered.GetPrim(), "tapered")
+    pill = UsdGeom.Capsule_1.Define(stage, "/World/Pill")
+    pill.CreateRadiusBottomAttr(0.5)
+    pill.CreateRadiusTopAttr(0.25)
+    pill.CreateHeightAttr(2.0)
+    pill.CreateAxisAttr(UsdGeom.Tokens.x)
+    label(pill.GetPrim(), "pill")
+    sheet = UsdGeom.Plane.Define(stage, "/World/Sheet")
+    sheet.CreateWidthAttr(2.0)
+    sheet.CreateLengthAttr(4.0)
+    sheet.CreateAxisAttr(UsdGeom.Tokens.x)
+    sheet.AddTranslateOp().Set(Gf.Vec3d(5, 0, 0))
+    label(sheet.GetPrim(), "sheet")
+    stage.Save()
+    return path
+
+
 def write_many_boxes(folder: Path, num_prims: int = 2500) -> Path:
     """A Z-up metre stage of ``num_prims`` labelled box Meshes (12 triangles each) in a grid,
     each under its own Xform: 2500 prims give 30,000 triangles, about a home's worth."""
