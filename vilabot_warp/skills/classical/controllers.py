@@ -58,6 +58,11 @@ class NavConfig:
     stop_m: stop once the nearest target cell is this close (and the target is faced), m.
     face_tol_rad: the target centroid's bearing must be this close to the camera heading.
     initial_spin_steps: turns in place at the start, to map the surroundings.
+    arrive_m: a goal cell this close (geodesically) counts as reached.
+    visit_radius_m: frontier within this of a reached frontier goal is struck off.
+    inspect_range_m: an inspect-channel cell within this and inside the camera's horizontal view
+        counts as looked at.
+    inspect_stand_m: where to stand to look at an inspect-channel cell, m from it.
     plan_margin_cells: the planning window is the seen area plus this margin.
     """
 
@@ -69,6 +74,10 @@ class NavConfig:
     face_tol_rad: float = float(np.deg2rad(12.0))
     initial_spin_steps: int = 36
     plan_margin_cells: int = 20
+    arrive_m: float = 0.2
+    visit_radius_m: float = 0.8
+    inspect_range_m: float = 1.3
+    inspect_stand_m: float = 0.9
 
 
 class NavController:
@@ -79,6 +88,9 @@ class NavController:
 
     #: the skill's semantic channels the controller maps (subset of the skill's ``channels``)
     mapped_channels: tuple[str, ...] = ()
+    #: a channel whose cells must be looked at from close by before the search gives up on them
+    #: (FindObj: small objects on a receptacle are only seen within ~1.3 m at the stow tilt)
+    inspect_channel: str | None = None
 
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
                  intrinsics: CameraIntrinsics, config: NavConfig = NavConfig()):
@@ -98,18 +110,23 @@ class NavController:
         g = config.map.size_cells
         self.bumps = np.zeros((num_envs, g, g), bool)
         self.visited = np.zeros((num_envs, g, g), bool)
+        self.inspected = np.zeros((num_envs, g, g), bool)
         self.steps = np.zeros(num_envs, np.int64)
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.inflate_cells = int(round(config.inflate_m / config.map.cell_m))
         self._inflate_disk = pp.disk(self.inflate_cells)
+        self._visit_disk = pp.disk(int(round(config.visit_radius_m / config.map.cell_m)))
+        self.no_frontier = np.zeros(num_envs, np.int64)
 
     def reset(self, env_ids) -> None:
         ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
         self.map.reset(ids)
         self.bumps[ids] = False
         self.visited[ids] = False
+        self.inspected[ids] = False
         self.steps[ids] = 0
+        self.no_frontier[ids] = 0
         self.last_action[ids] = -1
 
     # -- what subclasses decide -------------------------------------------------------------
@@ -164,66 +181,111 @@ class NavController:
     def _decide(self, e, obstacle, explored, semantic, xy, cam_yaw, base_yaw) -> int:
         cfg = self.config
         cell = cfg.map.cell_m
-        robot_rc = tuple(self.map.world_to_cell(xy))
+        robot_rc = tuple(int(v) for v in self.map.world_to_cell(xy))
         target = self.target_cells(e, semantic)
-        if target.any():
+        frontier = None
+        pending = None
+        if not target.any():
+            if self.steps[e] < cfg.initial_spin_steps:
+                return pp.TURN_LEFT
+            frontier = frontier_mask(explored, obstacle) & ~self.visited[e]
+            if self.inspect_channel is not None:
+                pending = self._mark_inspected(e, semantic, xy, cam_yaw)
+                if pending.any():
+                    stand = ndimage.distance_transform_edt(~pending) * cell <= cfg.inspect_stand_m
+                    frontier = frontier | (stand & ~obstacle & ~self.visited[e])
+        plan = self._plan(obstacle, explored, [target] if frontier is None else [frontier], robot_rc)
+        rows, cols, free, dist, nxt = plan
+        if frontier is None:
             rc = np.argwhere(target)
             pts = self.map.cell_to_world(rc)
             d = np.linalg.norm(pts - xy, axis=1)
             near = d.min()
             # Face the part of the target nearest to us (a long counter: its near end).
-            close = pts[d <= near + 0.5]
-            centre = close.mean(axis=0)
+            centre = pts[d <= near + 0.5].mean(axis=0)
             bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
-            if near <= cfg.stop_m:
+            goal_dist = ndimage.distance_transform_edt(~target[rows, cols]) * cell
+            reach = np.isfinite(dist)
+            if near <= cfg.stop_m or not reach.any():
                 return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
-            goal_dist = ndimage.distance_transform_edt(~target) * cell
-            sources = goal_dist <= cfg.approach_m
-            act = self._follow(obstacle, explored, sources, robot_rc, xy, base_yaw, [target])
-            if act is not None:
-                return act
-        if self.steps[e] < cfg.initial_spin_steps:
+            # Stand-off spots: reachable cells within approach_m of the target, else the reachable
+            # cells nearest to it (a deep counter keeps the base farther away).
+            best = goal_dist[reach].min()
+            spots = reach & (goal_dist <= max(cfg.approach_m, best + 0.1))
+            goal = np.unravel_index(np.argmin(np.where(spots, dist, np.inf)), dist.shape)
+            if dist[goal] * cell <= cfg.arrive_m:
+                return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            return self._step_to(goal, plan, xy, base_yaw)
+        cand = frontier[rows, cols] & np.isfinite(dist)
+        if not cand.any():
+            self.visited[e] |= frontier
+            self.no_frontier[e] += 1
+            # Nothing left to explore: look around once more, then give up.
+            return pp.TURN_LEFT if self.no_frontier[e] < 36 else pp.STOP
+        goal = np.unravel_index(np.argmin(np.where(cand, dist, np.inf)), dist.shape)
+        if pending is not None and pending.any() and dist[goal] * cell < cfg.arrive_m:
+            # At a stand-off spot of a receptacle not yet looked at: face its nearest part.
+            rc = np.argwhere(pending)
+            pts = self.map.cell_to_world(rc)
+            d = np.linalg.norm(pts - xy, axis=1)
+            if d.min() <= cfg.inspect_stand_m + 0.3:
+                c = pts[d <= d.min() + 0.3].mean(axis=0)
+                act = pp.turn_toward(cam_yaw, np.arctan2(c[1] - xy[1], c[0] - xy[0]), cfg.face_tol_rad)
+                if act != pp.STOP:
+                    return act
+        if dist[goal] * cell < cfg.arrive_m:
+            # Arrived at a frontier: strike off the frontier around here and move on.
+            mark = np.zeros(dist.shape, bool)
+            mark[goal] = True
+            self.visited[e][rows, cols] |= ndimage.binary_dilation(mark, structure=self._visit_disk)
             return pp.TURN_LEFT
-        frontier = frontier_mask(explored, obstacle) & ~self.visited[e]
-        if not frontier.any():
-            return pp.TURN_LEFT if self.steps[e] % 72 < 36 else pp.STOP
-        act = self._follow(obstacle, explored, frontier, robot_rc, xy, base_yaw, [frontier], exploring=e)
-        return pp.TURN_LEFT if act is None else act
+        return self._step_to(goal, plan, xy, base_yaw)
 
-    def _follow(self, obstacle, explored, sources, robot_rc, xy, base_yaw, extent, exploring=None):
-        """One action along the shortest path from the robot to the nearest source cell.
+    def _mark_inspected(self, e, semantic, xy, cam_yaw) -> np.ndarray:
+        """Strike off the inspect-channel cells in view and close; return those still pending."""
+        cfg = self.config
+        cells = semantic[self.channel_index[self.inspect_channel]]
+        pending = cells & ~self.inspected[e]
+        rc = np.argwhere(pending)
+        if len(rc):
+            pts = self.map.cell_to_world(rc)
+            rel = pts - xy
+            d = np.linalg.norm(rel, axis=1)
+            bearing = pp.wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw)
+            half_fov = 0.5 * np.deg2rad(self.intrinsics.hfov_deg)
+            seen = (d <= cfg.inspect_range_m) & (np.abs(bearing) <= 0.8 * half_fov)
+            self.inspected[e, rc[seen, 0], rc[seen, 1]] = True
+            pending[rc[seen, 0], rc[seen, 1]] = False
+        return pending
 
-        Returns None when no source is reachable. While exploring, a frontier reached is
-        struck off (``visited``) so the robot moves on rather than dithering at it.
+    def _plan(self, obstacle, explored, extent, robot_rc):
+        """Geodesic distance from the robot over the inflated map, in a window around what matters.
+
+        Returns (rows, cols) slices of the window, its free mask, distances (cells, inf where
+        unreachable) and each cell's next step back toward the robot.
         """
         cfg = self.config
         g = cfg.map.size_cells
         rows, cols = crop_box([explored] + extent, [robot_rc], cfg.plan_margin_cells, (g, g))
-        blocked = ndimage.binary_dilation(obstacle[rows, cols], structure=self._inflate_disk)
-        free = ~blocked
+        obs = obstacle[rows, cols]
+        free = ~ndimage.binary_dilation(obs, structure=self._inflate_disk)
         rr, cc = robot_rc[0] - rows.start, robot_rc[1] - cols.start
         # The robot stands where it is: keep a small disc around it enterable so it can leave.
         r0, r1 = max(0, rr - 2), min(free.shape[0], rr + 3)
         c0, c1 = max(0, cc - 2), min(free.shape[1], cc + 3)
-        free[r0:r1, c0:c1] |= ~obstacle[rows, cols][r0:r1, c0:c1]
-        src = sources[rows, cols] & free
+        free[r0:r1, c0:c1] |= ~obs[r0:r1, c0:c1]
+        src = np.zeros_like(free)
+        src[rr, cc] = free[rr, cc] = True
         dist, nxt = pp.grid_dijkstra(free, src)
-        if not np.isfinite(dist[rr, cc]):
-            if exploring is not None:
-                self.visited[exploring][rows, cols] |= sources[rows, cols]
-            return None
-        path = pp.trace_path(nxt, (rr, cc))
-        if exploring is not None and dist[rr, cc] * cfg.map.cell_m < 0.4:
-            # Arrived at a frontier: strike off the frontier around here, look around.
-            near = pp.disk(int(0.8 / cfg.map.cell_m))
-            mark = np.zeros((g, g), bool)
-            mark[robot_rc] = True
-            mark = ndimage.binary_dilation(mark, structure=near)
-            self.visited[exploring] |= mark
-            return pp.TURN_LEFT
+        return rows, cols, free, dist, nxt
+
+    def _step_to(self, goal, plan, xy, base_yaw) -> int:
+        """One action along the shortest path from the robot to window cell ``goal``."""
+        rows, cols, free, dist, nxt = plan
+        path = pp.trace_path(nxt, goal)[::-1]  # robot first
         if len(path) < 2:
-            return None
-        way = pp.waypoint_on_path(path, free, int(cfg.lookahead_m / cfg.map.cell_m))
+            return pp.TURN_LEFT
+        way = pp.waypoint_on_path(path, free, int(self.config.lookahead_m / self.config.map.cell_m))
         way_xy = self.map.cell_to_world(np.array([way[0] + rows.start, way[1] + cols.start]))
         return pp.heading_action(base_yaw, xy, way_xy, 0.6 * TURN_STEP_RAD)
 
@@ -246,6 +308,7 @@ class FindObjectController(NavController):
     """
 
     mapped_channels = ("goal_object", "start_receptacle")
+    inspect_channel = "start_receptacle"
     on_m: float = 0.3
 
     def target_cells(self, env, semantic):
