@@ -453,7 +453,7 @@ def write_many_boxes(folder: Path, num_prims: int = 2500) -> Path:
     each under its own Xform: 2500 prims give 30,000 triangles, about a home's worth."""
     path = folder / "many_boxes.usdc"
     stage, _ = _new_stage(path, "Z", 1.0)
-    side = int(math.ceil(math.sqrt(num_prims)))
+    side = math.ceil(math.sqrt(num_prims))
     for i in range(num_prims):
         xform = UsdGeom.Xform.Define(stage, f"/World/Item_{i}")
         xform.AddTranslateOp().Set(Gf.Vec3d(i % side, i // side, 0))

@@ -271,7 +271,7 @@ def _label(prim: Usd.Prim, taxonomy: str, taxonomies: set[str]) -> str | None:
     for prop in prim.GetAuthoredPropertyNames():
         if prop.startswith(LABELS_PREFIX):
             values = prim.GetAttribute(prop).Get()
-            if not values:
+            if not values or not str(values[0]):
                 continue
             name = prop[len(LABELS_PREFIX):]
             taxonomies.add(name)
