@@ -134,6 +134,24 @@ class HomeEnv:
     def get_observations(self) -> TensorDict:
         return self._get_observations()
 
+    def set_episode(self, env_id: int, spec: EpisodeSpec) -> TensorDict:
+        """Start env ``env_id`` on a hand-made episode (scripted checks, demos); re-renders."""
+        self._write_spec(int(env_id), self.scenes[int(self.state.scene[env_id])], spec)
+        self._render()
+        return self._get_observations()
+
+    def draw_episode(self, env_id: int, episode: int) -> EpisodeSpec:
+        """The episode the skill draws for env ``env_id``'s home at episode number ``episode``."""
+        scene = self.scenes[int(self.state.scene[env_id])]
+        return self.skill.sample_episode(scene, rng_for(self.cfg.seed, scene.scene.name, self.skill.name,
+                                                        int(episode), 0))
+
+    def refresh(self) -> TensorDict:
+        """Re-render after the state was edited by hand (tests, scripted checks)."""
+        self._update_held()
+        self._render()
+        return self._get_observations()
+
     def action_index(self, name: str) -> int:
         """The action index of a named action in this skill's action set."""
         if name not in self.action_names:

@@ -28,9 +28,9 @@ BOXES = room_boxes((6.0, 5.0, 2.6)) + [
 PERSON_XY = np.array([5.025, 1.95])
 
 VIEWPOINTS = {
-    "counter": [(0.9, 1.1, -np.pi / 2), (0.5, 1.1, -np.pi / 2)],
-    "dining_table": [(1.6, 1.45, np.pi / 2), (1.6, 3.35, -np.pi / 2), (0.45, 2.4, 0.0)],
-    "couch": [(4.0, 3.65, np.pi / 2), (3.5, 3.65, np.pi / 2)],
+    "counter": [(0.64, 0.95, -np.pi / 2), (1.2, 0.95, -np.pi / 2)],
+    "dining_table": [(1.55, 1.7, np.pi / 2), (1.55, 3.1, -np.pi / 2), (0.8, 2.35, 0.0)],
+    "couch": [(4.0, 3.9, np.pi / 2), (3.6, 3.9, np.pi / 2)],
 }
 ON = {"apple": "counter", "cup": "dining_table", "book": "couch"}
 

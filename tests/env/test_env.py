@@ -1,0 +1,142 @@
+"""The batched env on the built-in box_home: every skill steps, determinism, bad actions,
+partial resets, walls, the predicted-segmentation seam, and the rsl-rl adapter."""
+
+import numpy as np
+import pytest
+import torch
+
+from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.env.box_home import BOXES
+from vilabot_warp.env.config import EnvConfig
+from vilabot_warp.env.world import build_world
+from vilabot_warp.errors import UserError
+from vilabot_warp.skills.registry import SKILLS
+
+BLOCKING = {"counter", "dining_table", "couch", "person", "wall"}
+
+
+@pytest.fixture(scope="module")
+def world():
+    return build_world(EnvConfig(num_envs=1, scenes=("box_home",)))
+
+
+def make(world, skill="find_per", n=4, **kw):
+    return HomeEnv(EnvConfig(num_envs=n, scenes=("box_home",), skill=skill, **kw), world=world)
+
+
+@pytest.mark.parametrize("skill", sorted(SKILLS))
+def test_every_skill_builds_resets_and_steps_without_nan(world, skill):
+    env = make(world, skill, n=3)
+    obs = env.reset()
+    g = torch.Generator().manual_seed(1)
+    for _ in range(12):
+        obs, rew, dones, extras = env.step(torch.randint(0, env.num_actions, (3,), generator=g))
+        for key in obs.keys():
+            assert torch.isfinite(obs[key]).all(), key
+        assert torch.isfinite(rew).all()
+        assert extras["time_outs"].dtype == torch.bool
+    assert obs["image"].shape == (3, 1 + len(env.channel_names), 120, 160)
+    assert obs["proprio"].shape == (3, 10)
+    assert ("goal" in obs.keys()) == bool(env.skill.embeddings)
+
+
+def test_same_seed_same_trajectory_bit_for_bit(world):
+    actions = torch.randint(1, 4, (20, 4), generator=torch.Generator().manual_seed(3))
+    runs = []
+    for _ in range(2):
+        env = make(world)
+        frames = [env.get_observations()["image"].clone()]
+        for a in actions:
+            obs, *_ = env.step(a)
+            frames.append(obs["image"].clone())
+        runs.append((torch.stack(frames), env.state.base_xy.clone()))
+    assert torch.equal(runs[0][0], runs[1][0])
+    assert torch.equal(runs[0][1], runs[1][1])
+    other = make(world, seed=7)
+    assert not torch.equal(other.state.start_xy, make(world).state.start_xy)
+
+
+@pytest.mark.parametrize("bad", [
+    torch.tensor([0.0, float("nan"), 1.0, 1.0]),
+    torch.tensor([0, 1, 4, 1]),
+    torch.tensor([0, -1, 1, 1]),
+    torch.tensor([0.5, 1.0, 1.0, 1.0]),
+    torch.tensor([0, 1, 1]),
+])
+def test_bad_actions_raise_a_clear_user_error(world, bad):
+    env = make(world)
+    with pytest.raises(UserError):
+        env.step(bad)
+
+
+def test_partial_resets_touch_only_the_given_envs(world):
+    env = make(world)
+    for _ in range(3):
+        env.step(torch.ones(4, dtype=torch.long))
+    before = env.state.clone()
+    env._reset_idx(torch.tensor([1, 3]))
+    for name in ("base_xy", "base_yaw", "step", "episode", "collisions", "head_tilt"):
+        a, b = getattr(before, name), getattr(env.state, name)
+        assert torch.equal(a[[0, 2]], b[[0, 2]]), name
+    assert (env.state.step[[1, 3]] == 0).all()
+    assert (env.state.episode[[1, 3]] > before.episode[[1, 3]]).all()
+
+
+def test_driving_into_walls_never_puts_the_base_inside_an_obstacle(world):
+    env = make(world, n=8, max_episode_steps=2000)
+    fwd, left = env.action_index("move_forward"), env.action_index("turn_left")
+    boxes = np.array([(b.lo[:2], b.hi[:2]) for b in BOXES if b.class_name in BLOCKING])
+    for k in range(80):
+        a = torch.full((8,), fwd if k % 13 else left)
+        env.step(a)
+        xy = env.state.base_xy.numpy()[:, None, :]
+        # distance from each base centre to each box footprint
+        d = np.linalg.norm(np.maximum(0, np.maximum(boxes[None, :, 0] - xy, xy - boxes[None, :, 1])), axis=-1)
+        assert (d > 0).all(), "base centre inside an obstacle"
+        assert (d >= 0.17 - 0.05).all(), "base disc overlaps an obstacle by more than a grid cell"
+    assert env.state.collisions.sum() > 0
+
+
+def test_predicted_segmentation_without_a_model_is_a_user_error(world):
+    with pytest.raises(UserError, match="segmentation"):
+        make(world, segmentation="predicted")
+
+
+def test_predicted_segmentation_seam_uses_the_segmenter(world):
+    def all_person(rgb, depth):
+        assert rgb.shape[-1] == 3
+        return np.full(depth.shape, world.caster.class_names.index("person"), np.int64)
+
+    env = HomeEnv(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="predicted"), world=world,
+                  segmenter=all_person)
+    assert (env.get_observations()["image"][:, 1] == 1).all()
+
+
+def test_rsl_rl_vec_env_and_categorical_ppo_iteration(world, tmp_path):
+    from rsl_rl.runners import OnPolicyRunner
+
+    from train.rsl_train import train_config
+    from vilabot_warp.env.vec_env import HomeVecEnv
+
+    env = HomeVecEnv(make(world, n=2))
+    cfg = train_config(env.num_categories, steps_per_env=4, save_interval=10, has_goal=False)
+    cfg["algorithm"]["num_mini_batches"] = 1
+    runner = OnPolicyRunner(env, cfg, log_dir=None, device="cpu")
+    runner.learn(num_learning_iterations=1)
+    policy = runner.get_inference_policy()
+    a = policy(env.get_observations())
+    assert a.shape == (2, 1) and ((a >= 0) & (a < env.num_categories)).all()
+
+
+def test_categorical_distribution_log_prob_and_entropy():
+    from vilabot_warp.env.categorical import CategoricalDistribution
+
+    d = CategoricalDistribution(1, num_categories=4)
+    logits = torch.log(torch.tensor([[0.1, 0.2, 0.3, 0.4]]))
+    d.update(logits)
+    lp = d.log_prob(torch.tensor([[3.0]]))
+    assert torch.allclose(lp, torch.log(torch.tensor([0.4])), atol=1e-6)
+    p = torch.tensor([0.1, 0.2, 0.3, 0.4])
+    assert torch.allclose(d.entropy, -(p * p.log()).sum()[None], atol=1e-6)
+    assert d.sample().shape == (1, 1)
+    assert d.kl_divergence(d.params, d.params).abs().max() < 1e-6
