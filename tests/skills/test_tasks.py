@@ -1,0 +1,147 @@
+"""Each skill's success test on scripted cases in box_home that must pass and must fail."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.env.box_home import PERSON_XY
+from vilabot_warp.env.config import EnvConfig
+from vilabot_warp.env.world import build_world
+from vilabot_warp.robot import arm
+
+APPLE = np.array([0.64, 0.29, 0.94])
+
+
+@pytest.fixture(scope="module")
+def world():
+    return build_world(EnvConfig(num_envs=1, scenes=("box_home",)))
+
+
+def env_for(world, skill):
+    return HomeEnv(EnvConfig(num_envs=1, scenes=("box_home",), skill=skill, max_episode_steps=100), world=world)
+
+
+def spec_where(env, pred):
+    for k in range(200):
+        spec = env.draw_episode(0, k)
+        if pred(spec):
+            return spec
+    raise AssertionError("no such episode")
+
+
+def run(env, spec, xy, yaw, actions, tilt=None, pan=0.0):
+    """Start ``spec`` with the base at (xy, yaw), take ``actions`` by name; the last step's success."""
+    env.set_episode(0, spec)
+    s = env.state
+    s.base_xy[0] = torch.tensor(xy, dtype=torch.float32)
+    s.base_yaw[0] = yaw
+    s.head_pan[0] = pan
+    if tilt is not None:
+        s.head_tilt[0] = tilt
+    env.refresh()
+    for name in actions:
+        _, _, done, extras = env.step(torch.tensor([env.action_index(name)]))
+    assert bool(done[0]) == (actions[-1] == env.skill.terminal_action)
+    return bool(extras["success"][0])
+
+
+def tilt_at(xy, target):
+    return math.atan2(target[2] - 1.31, math.dist(xy, target[:2]))
+
+
+# ---- FindPer ---------------------------------------------------------------------------------------
+def test_find_per(world):
+    env = env_for(world, "find_per")
+    spec = env.draw_episode(0, 0)
+    px, py = PERSON_XY
+    assert run(env, spec, (px - 0.9, py), 0.0, ["stop"])
+    assert not run(env, spec, (px - 1.1, py), 0.0, ["stop"])  # too far
+    assert not run(env, spec, (px - 0.9, py), math.pi, ["stop"])  # facing away
+    assert not run(env, spec, (px - 0.9, py), math.radians(25), ["stop"])  # just outside hfov/2
+    assert run(env, spec, (px - 0.9, py), math.radians(18), ["stop"])
+    assert run(env, spec, (px - 0.9, py), math.pi / 2, ["stop"], pan=-math.pi / 2)  # head turned to them
+    assert not run(env, spec, (px - 0.9, py), 0.0, ["move_forward"])  # not stopped: no success yet
+
+
+# ---- FindObj ---------------------------------------------------------------------------------------
+def test_find_obj(world):
+    env = env_for(world, "find_obj")
+    spec = spec_where(env, lambda s: s.classes["goal_object"] == "apple")
+    assert spec.classes["start_receptacle"] == "counter"
+    assert run(env, spec, (0.64, 0.95), -math.pi / 2, ["stop"])
+    assert run(env, spec, (0.70, 0.90), -math.pi / 2, ["stop"])  # 0.078 m from the viewpoint
+    assert not run(env, spec, (0.64, 1.10), -math.pi / 2, ["stop"])  # 0.15 m from the viewpoint
+    assert not run(env, spec, (0.64, 0.95), math.pi / 2, ["stop"])  # facing away from the apple
+    assert not run(env, spec, (1.55, 1.7), math.pi / 2, ["stop"])  # a viewpoint of another receptacle
+
+
+# ---- GazeAtObj --------------------------------------------------------------------------------------
+def test_gaze_at_obj(world):
+    env = env_for(world, "gaze_at_obj")
+    spec = spec_where(env, lambda s: s.classes["goal_object"] == "apple")
+    xy = (0.64, 0.95)
+    assert run(env, spec, xy, -math.pi / 2, ["stop"], tilt=tilt_at(xy, APPLE))
+    assert not run(env, spec, xy, -math.pi / 2, ["stop"], tilt=tilt_at(xy, APPLE) + math.radians(20))
+    far = (0.64, 1.25)  # 0.96 m from the apple, still centred on it
+    assert not run(env, spec, far, -math.pi / 2, ["stop"], tilt=tilt_at(far, APPLE))
+    # tilting the head down onto the apple, then stopping, succeeds
+    assert run(env, spec, xy, -math.pi / 2, ["tilt_down", "stop"], tilt=tilt_at(xy, APPLE) + math.radians(10))
+
+
+# ---- PickObj -----------------------------------------------------------------------------------------
+def test_pick_obj(world):
+    env = env_for(world, "pick_obj")
+    spec = spec_where(env, lambda s: s.classes["goal_object"] == "apple")
+    xy = (0.64, 0.95)
+    assert run(env, spec, xy, -math.pi / 2, ["grasp"], tilt=tilt_at(xy, APPLE))
+    assert not run(env, spec, xy, math.pi / 2, ["grasp"], tilt=tilt_at(xy, APPLE))  # not visible
+    far = (0.64, 1.5)  # visible but 1.21 m away
+    assert not run(env, spec, far, -math.pi / 2, ["grasp"], tilt=tilt_at(far, APPLE))
+
+
+def test_a_held_object_moves_with_the_gripper(world):
+    env = env_for(world, "find_tar")
+    assert env.state.held[0] > 0
+    for name in ["move_forward", "turn_left", "turn_left", "move_forward"]:
+        env.step(torch.tensor([env.action_index(name)]))
+        s = env.state
+        g = arm.gripper_point_w(s.base_xy, s.base_yaw, s.lift, s.extension)[0]
+        c = env.inst_center[s.scene[0], s.held[0]]
+        assert torch.allclose(c + s.object_motion[0, :3], g, atol=1e-5)
+        assert s.moved_object[0] == s.held[0]
+
+
+# ---- FindTar -----------------------------------------------------------------------------------------
+def test_find_tar(world):
+    env = env_for(world, "find_tar")
+    spec = spec_where(env, lambda s: s.classes["target_receptacle"] == "couch")
+    assert run(env, spec, (4.0, 3.9), 0.0, ["stop"])
+    assert run(env, spec, (3.6, 3.9), 2.0, ["stop"])  # facing does not matter
+    assert not run(env, spec, (4.0, 3.7), 0.0, ["stop"])  # 0.2 m off
+    assert not run(env, spec, (0.64, 0.95), 0.0, ["stop"])  # a counter viewpoint
+
+
+# ---- PlaceObj ----------------------------------------------------------------------------------------
+def test_place_obj_on_a_receptacle(world):
+    env = env_for(world, "place_obj")
+    spec = spec_where(env, lambda s: not s.to_person and s.classes["target_receptacle"] == "dining_table")
+    up3, ext4 = ["lift_up"] * 3, ["extend"] * 4
+    assert run(env, spec, (1.55, 1.7), math.pi / 2, up3 + ext4 + ["release"])
+    # extending into the table first is refused and counts a collision: fails even if it ends well
+    assert not run(env, spec, (1.55, 1.7), math.pi / 2, ["extend"] + up3 + ext4 + ["release"])
+    # releasing over the floor fails
+    assert not run(env, spec, (1.55, 1.7), math.pi / 2, up3 + ["release"])
+    # too high above the table (0.35 m limit): lift to 1.1
+    assert not run(env, spec, (1.55, 1.7), math.pi / 2, ["lift_up"] * 5 + ext4 + ["release"])
+
+
+def test_place_obj_hand_over_to_the_person(world):
+    env = env_for(world, "place_obj")
+    spec = spec_where(env, lambda s: s.to_person)
+    px, py = PERSON_XY
+    assert run(env, spec, (px - 0.9, py), 0.0, ["extend"] * 3 + ["release"])
+    assert not run(env, spec, (px - 0.9, py), 0.0, ["release"])  # arm not held out
+    assert not run(env, spec, (px - 0.9, py), math.pi / 2, ["extend"] * 3 + ["release"])  # held out sideways
