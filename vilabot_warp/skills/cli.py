@@ -105,9 +105,8 @@ def _make_policy(policy: str, env):
         from vilabot_warp.env.world import intrinsics_of
         from vilabot_warp.skills.classical.controllers import make_controller
 
-        task = env.task
-        ctrl = make_controller(env.cfg.skill, env.num_envs, task.channels, task.action_names,
-                               intrinsics_of(env.cfg), terminal_action=task.terminal_action)
+        ctrl = make_controller(env.cfg.skill, env.num_envs, env.channel_names, env.action_names,
+                               intrinsics_of(env.cfg), terminal_action=env.task.terminal_action)
         return ctrl.act, ctrl.reset
     path = Path(policy)
     if not path.is_file():
@@ -142,41 +141,23 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     successes, spls, lengths = [], [], []
     reset(torch.arange(k))
     obs = env.get_observations()
-    state = env.state
-    path_len = np.zeros(k)
-    last_xy = state.base_xy.cpu().numpy().astype(np.float64).copy()
-    shortest = _shortest(env)
     t0 = time.time()
     bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
     with torch.inference_mode():
         while (finished < quota).any():
             actions = act(obs)
             obs, _, dones, extras = env.step(actions)
-            xy = state.base_xy.cpu().numpy().astype(np.float64)
-            done = dones.cpu().numpy().astype(bool)
-            ok = _episode_success(extras, state, k)
-            ep_steps = _episode_steps(extras, state, k)
-            step_xy = np.where(done[:, None], _final_xy(extras, xy, k), xy)
-            path_len += np.linalg.norm(step_xy - last_xy, axis=1)
-            ids = np.flatnonzero(done)
+            stats = extras["episode_stats"]
+            ids = torch.nonzero(dones).flatten().tolist()
             for i in ids:
                 if finished[i] < quota[i]:
-                    s = bool(ok[i])
-                    successes.append(s)
-                    lengths.append(int(ep_steps[i]))
-                    spl = 0.0
-                    if s:
-                        best = float(shortest[i]) if np.isfinite(shortest[i]) else path_len[i]
-                        spl = best / max(path_len[i], best, 1e-6)
-                    spls.append(spl)
+                    successes.append(bool(stats["success"][i]))
+                    spls.append(float(stats["spl"][i]))
+                    lengths.append(int(stats["steps"][i]))
                     finished[i] += 1
                     bar.update(1)
-            if ids.size:
+            if ids:
                 reset(torch.as_tensor(ids))
-                path_len[ids] = 0.0
-                fresh = _shortest(env)
-                shortest[ids] = fresh[ids]
-            last_xy = xy.copy()
     bar.close()
     if progress:
         print(f"skill-eval: {len(successes)} episodes in {time.time() - t0:.1f} s", file=sys.stderr)
@@ -188,31 +169,3 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
         "spl": round(float(np.mean(spls)), 4),
         "mean_steps": round(float(np.mean(lengths)), 2),
     }
-
-
-def _shortest(env) -> np.ndarray:
-    """(N,) geodesic start-to-goal distance of each env's current episode, m (inf when unknown)."""
-    v = getattr(env.state, "geo_start", None)
-    if v is None:
-        v = env.state.geo_prev
-    return v.cpu().numpy().astype(np.float64).copy()
-
-
-def _episode_success(extras, state, k) -> np.ndarray:
-    for key in ("success", "episode_success"):
-        if key in extras:
-            return torch.as_tensor(extras[key]).cpu().numpy().astype(bool).reshape(k)
-    return state.success.cpu().numpy().astype(bool)
-
-
-def _episode_steps(extras, state, k) -> np.ndarray:
-    if "episode_steps" in extras:
-        return torch.as_tensor(extras["episode_steps"]).cpu().numpy().reshape(k)
-    return state.step.cpu().numpy()
-
-
-def _final_xy(extras, xy, k) -> np.ndarray:
-    """Where each env's finished episode ended (before its auto-reset), when the env says."""
-    if "final_base_xy" in extras:
-        return torch.as_tensor(extras["final_base_xy"]).cpu().numpy().astype(np.float64).reshape(k, 2)
-    return xy

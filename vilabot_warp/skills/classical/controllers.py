@@ -92,8 +92,11 @@ class NavController:
     #: (FindObj: small objects on a receptacle are only seen within ~1.3 m at the stow tilt)
     inspect_channel: str | None = None
 
+    default_config = NavConfig()
+
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
-                 intrinsics: CameraIntrinsics, config: NavConfig = NavConfig()):
+                 intrinsics: CameraIntrinsics, config: NavConfig | None = None):
+        config = config or self.default_config
         missing = [c for c in self.mapped_channels if c not in channels]
         if missing:
             raise UserError(f"{type(self).__name__} needs semantic channels {missing}; the skill has {channels}")
@@ -294,6 +297,8 @@ class FindPersonController(NavController):
     """FindPer: explore until person pixels are seen, walk to within ~0.75 m, face them, stop."""
 
     mapped_channels = ("person",)
+    #: success is measured to the person's centre, the map sees their near surface (~0.2 m closer)
+    default_config = NavConfig(approach_m=0.45, stop_m=0.55)
 
     def target_cells(self, env, semantic):
         return semantic[self.channel_index["person"]]
