@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from pxr import Gf, Usd, UsdGeom
 from usd_fixtures import (
     write_foreign_home,
     write_instanced,
@@ -168,6 +169,40 @@ def test_every_xform_op_kind(tmp_path):
     assert_box(inst["/World/Pivot"], [1, -11, -1], [3, -9, 1])
 
 
+@pytest.mark.parametrize("write", [write_foreign_home, write_transform_ops, write_instanced,
+                                   write_visibility, write_newer_gprims, write_meshes])
+def test_boxes_agree_with_usd_bbox_cache(tmp_path, write):
+    # An independent reference: USD's own world bounds (extents through the same transforms),
+    # in the stage's units and up axis, converted here by hand. Every shape in these stages is
+    # unrotated or turned by quarter turns, so its box is exact both ways.
+    path = write(tmp_path)
+    stage = Usd.Stage.Open(str(path))
+    cache = UsdGeom.BBoxCache(Usd.TimeCode.Default(), [UsdGeom.Tokens.default_, UsdGeom.Tokens.render])
+    up_y = UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.y
+    scale = UsdGeom.GetStageMetersPerUnit(stage)
+    g = load_stage(path)
+    paths = [i.prim for i in g.instances]
+    for instance in g.instances:
+        # The union of the gprims under this instance that no nearer label claims.
+        nested = [p for p in paths if p.startswith(instance.prim + "/")]
+        box = Gf.Range3d()
+        prims = Usd.PrimRange(stage.GetPrimAtPath(instance.prim),
+                              Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate))
+        for prim in prims:
+            path_text = str(prim.GetPath())
+            if not prim.IsA(UsdGeom.Gprim) or any(path_text.startswith(p) for p in nested):
+                continue
+            imageable = UsdGeom.Imageable(prim)  # USD's own verdicts on what is geometry
+            if (imageable.ComputeVisibility() == UsdGeom.Tokens.invisible
+                    or imageable.ComputePurpose() in (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)):
+                continue
+            box.UnionWith(cache.ComputeWorldBound(prim).ComputeAlignedRange())
+        lo, hi = np.array(box.GetMin()), np.array(box.GetMax())
+        if up_y:  # (x, y, z) -> (x, -z, y): -z swaps the ends of the z range
+            lo, hi = np.array([lo[0], -hi[2], lo[1]]), np.array([hi[0], -lo[2], hi[1]])
+        assert_box(instance, lo * scale, hi * scale)
+
+
 def test_winding_stays_outward_under_mirrors_and_left_handed_meshes(tmp_path):
     ops = load_stage(write_transform_ops(tmp_path))
     inst = by_prim(ops)
@@ -205,9 +240,13 @@ def test_newer_gprim_schemas(tmp_path):
     assert_box(inst["/World/Tapered"], [-1, -1, -1], [1, 1, 1])
     tapered = g.vertices_w[np.unique(g.triangles[g.face_instance == inst["/World/Tapered"].id])]
     assert np.abs(tapered[tapered[:, 2] > 0.999][:, :2]).max() == pytest.approx(0.5)
-    # Capsule_1 along X: bottom cap r 0.5 below x -1 -> x -1.5; top cap r 0.25 above x 1
-    #   -> x 1.25; across, the larger radius: y, z -0.5..0.5.
-    assert_box(inst["/World/Pill"], [-1.5, -0.5, -0.5], [1.25, 0.5, 0.5])
+    # Capsule_1 along X (USD 26): a frustum from radius 0.5 at x -1 to 0.25 at x 1, closed by
+    # spheres tangent to its slant. Slope s = (0.5 - 0.25) / 2 = 0.125, sec = sqrt(1 + 1/64)
+    # = 1.0077822. Bottom sphere: radius 0.5 sec = 0.5038911 centred at -1 - s 0.5 = -1.0625,
+    # so x from -1.5663911. Top sphere: radius 0.25 sec = 0.2519456 centred at 1 - s 0.25
+    # = 0.96875, so x to 1.2206956. Across: the bigger sphere's radius, +-0.5038911.
+    r = 0.5 * np.sqrt(1 + 1 / 64)
+    assert_box(inst["/World/Pill"], [-1.0625 - r, -r, -r], [0.96875 + r / 2, r, r])
     # Plane, axis X: width 2 along z, length 4 along y (the schema's rule), at x = 5; faces +X.
     sheet = inst["/World/Sheet"]
     assert_box(sheet, [5, -2, -1], [5, 2, 1])

@@ -100,16 +100,33 @@ def cone(radius: float, height: float) -> tuple[np.ndarray, np.ndarray]:
 
 def capsule(radius_bottom: float, radius_top: float, height: float,
             segments: int = SEGMENTS) -> tuple[np.ndarray, np.ndarray]:
-    """UsdGeom.Capsule (or Capsule_1): a cylinder of ``height`` capped by hemispheres, along +Z.
+    """UsdGeom.Capsule (equal radii) or Capsule_1, along +Z, as USD 26 defines it.
 
-    The whole extent along the axis is ``height + radius_bottom + radius_top``.
+    A conical frustum of radius ``radius_bottom`` at z = -height/2 and ``radius_top`` at
+    +height/2, closed by two spheres tangent to its slant at those rims. With the slope
+    s = (rb - rt) / height each sphere has radius r sqrt(1 + s^2) and its centre moves s r
+    towards the bottom; the tangent points sit at latitude atan(s) on both spheres. With equal
+    radii this is a cylinder of ``height`` capped by hemispheres.
     """
     h = 0.5 * height
-    quarter = np.linspace(0.0, 0.5 * np.pi, segments // 4 + 1)
-    below = np.stack([radius_bottom * np.sin(quarter), -h - radius_bottom * np.cos(quarter)], axis=1)
-    above = np.stack([radius_top * np.cos(quarter), h + radius_top * np.sin(quarter)], axis=1)
+    slope = (radius_bottom - radius_top) / height if height > 0 else 0.0
+    secant = float(np.sqrt(1.0 + slope * slope))
+    tangent = float(np.arctan(slope))
+    n = segments // 4
+    bottom_lat = np.linspace(-0.5 * np.pi, tangent, n + 1)
+    top_lat = np.linspace(tangent, 0.5 * np.pi, n + 1)
+    # Keep the larger sphere's equator (the widest ring) so the box across the axis is exact.
+    if tangent > 0:
+        bottom_lat = np.union1d(bottom_lat, [0.0])
+    elif tangent < 0:
+        top_lat = np.union1d(top_lat, [0.0])
+    r_bottom, c_bottom = radius_bottom * secant, -h - slope * radius_bottom
+    r_top, c_top = radius_top * secant, h - slope * radius_top
+    below = np.stack([r_bottom * np.cos(bottom_lat), c_bottom + r_bottom * np.sin(bottom_lat)], 1)
+    above = np.stack([r_top * np.cos(top_lat), c_top + r_top * np.sin(top_lat)], 1)
     profile = np.concatenate([below, above])
     profile[0, 0] = profile[-1, 0] = 0.0
+    profile[np.isclose(profile, 0.0, atol=1e-12)] = 0.0
     return revolve(profile, segments)
 
 
