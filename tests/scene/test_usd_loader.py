@@ -416,6 +416,20 @@ def test_scene_info_table_and_people_summary(tmp_path, capsys):
     assert json.loads(out)["summary"] == {"people": 1, "receptacles": 1, "objects": 1}
 
 
+def test_unauthored_units_and_labels_follow_usd_fallbacks(tmp_path):
+    # No upAxis, no metersPerUnit, no labels: USD's fallbacks are Y-up and centimetres, and
+    # everything is unlabeled geometry. A 100-unit cube at y = 50 (resting on the Y-up ground)
+    # is a 1 m cube standing on Z = 0, X, Y -0.5..0.5.
+    text = ('#usda 1.0\ndef Cube "Box"\n{\n    double size = 100\n'
+            '    double3 xformOp:translate = (0, 50, 0)\n'
+            '    uniform token[] xformOpOrder = ["xformOp:translate"]\n}\n')
+    g = load_stage(write_stage_text(tmp_path, "bare.usda", text))
+    assert (g.up_axis, g.meters_per_unit) == ("Y", 0.01)
+    assert g.num_instances == 0 and (g.face_class == UNLABELED_CLASS_ID).all()
+    np.testing.assert_allclose(g.bounds_w()[0], [-0.5, -0.5, 0.0], atol=1e-6)
+    np.testing.assert_allclose(g.bounds_w()[1], [0.5, 0.5, 1.0], atol=1e-6)
+
+
 NO_GEOMETRY = '#usda 1.0\n(\n    upAxis = "Z"\n)\ndef Xform "World"\n{\n    def Xform "Empty" {}\n}\n'
 NAN_POINTS = (
     '#usda 1.0\n(\n    upAxis = "Z"\n    metersPerUnit = 1\n)\ndef Xform "World"\n{\n'
@@ -438,9 +452,12 @@ BAD_INDICES = NAN_POINTS.replace("(nan, 0, 0)", "(0, 1, 0)").replace("[0, 1, 2]"
         (lambda d: write_stage_text(d, "indices.usda", BAD_INDICES), [], "outside its 3 points"),
         (write_taxonomies, ["--taxonomy", "room"], "taxonomies present: class, coarse"),
         (lambda d: d, [], "is a directory"),
+        (lambda d: write_stage_text(d, "zero_units.usda", NAN_POINTS.replace(
+            "(nan, 0, 0)", "(0, 1, 0)").replace("metersPerUnit = 1", "metersPerUnit = 0")), [],
+         "metersPerUnit must be a positive number"),
     ],
     ids=["missing", "not_usd", "garbage", "truncated", "no_geometry", "nan", "indices",
-         "taxonomy", "directory"],
+         "taxonomy", "directory", "zero_units"],
 )
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, make, argv, message):
     status, out, err = run_cli(capsys, make(tmp_path), *argv)

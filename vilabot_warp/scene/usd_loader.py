@@ -148,6 +148,8 @@ def stage_to_geometry(
 
     up_axis = str(UsdGeom.GetStageUpAxis(stage))
     meters_per_unit = float(UsdGeom.GetStageMetersPerUnit(stage))
+    if not np.isfinite(meters_per_unit) or meters_per_unit <= 0:
+        raise UserError(f"{where}: metersPerUnit must be a positive number, got {meters_per_unit}")
     vertices = np.concatenate(pieces.points)
     if up_axis == "Y":
         vertices = y_up_to_z_up(vertices)
