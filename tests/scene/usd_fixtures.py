@@ -450,16 +450,33 @@ def write_newer_gprims(folder: Path) -> Path:
 
 def write_many_boxes(folder: Path, num_prims: int = 2500) -> Path:
     """A Z-up metre stage of ``num_prims`` labelled box Meshes (12 triangles each) in a grid,
-    each under its own Xform: 2500 prims give 30,000 triangles, about a home's worth."""
-    path = folder / "many_boxes.usdc"
-    stage, _ = _new_stage(path, "Z", 1.0)
+    each under its own Xform: 2500 prims give 30,000 triangles, about a home's worth.
+
+    Written as text directly (the pxr authoring API would take seconds for this many prims).
+    """
+    path = folder / "many_boxes.usda"
     side = math.ceil(math.sqrt(num_prims))
+    points = [(x, y, z) for z in (0, 0.5) for y in (0, 0.5) for x in (0, 0.5)]
+    quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]]
+    geom = (
+        '        def Mesh "Geom"\n        {\n'
+        f"            int[] faceVertexCounts = {[4] * 6}\n"
+        f"            int[] faceVertexIndices = {[i for q in quads for i in q]}\n"
+        f"            point3f[] points = [{', '.join(str(p) for p in points)}]\n"
+        "        }\n"
+    )
+    lines = ['#usda 1.0\n(\n    defaultPrim = "World"\n    metersPerUnit = 1\n    upAxis = "Z"\n)\n',
+             'def Xform "World"\n{\n']
     for i in range(num_prims):
-        xform = UsdGeom.Xform.Define(stage, f"/World/Item_{i}")
-        xform.AddTranslateOp().Set(Gf.Vec3d(i % side, i // side, 0))
-        label(xform.GetPrim(), "box")
-        box_mesh(stage, f"/World/Item_{i}/Geom", (0, 0, 0), (0.5, 0.5, 0.5))
-    stage.Save()
+        lines.append(
+            f'    def Xform "Item_{i}" (\n        prepend apiSchemas = ["SemanticsLabelsAPI:class"]\n    )\n'
+            "    {\n"
+            '        token[] semantics:labels:class = ["box"]\n'
+            f"        double3 xformOp:translate = ({i % side}, {i // side}, 0)\n"
+            '        uniform token[] xformOpOrder = ["xformOp:translate"]\n'
+            + geom + "    }\n")
+    lines.append("}\n")
+    path.write_text("".join(lines))
     return path
 
 

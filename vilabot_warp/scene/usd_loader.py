@@ -251,11 +251,12 @@ def _traverse(stage: Usd.Stage, taxonomy: str, time: Usd.TimeCode):
             continue
         if not np.isfinite(points).all():
             raise UserError(f"prim {prim.GetPath()} has non-finite (NaN or inf) points")
-        matrix = np.array(xform_cache.GetLocalToWorldTransform(prim), dtype=np.float64)
+        world_matrix = xform_cache.GetLocalToWorldTransform(prim)
+        matrix = np.array(world_matrix, dtype=np.float64)
         # Row vectors, as Gf: p_world = p @ M[:3, :3] + M[3, :3].
         world = points @ matrix[:3, :3] + matrix[3, :3]
         left_handed = UsdGeom.Gprim(prim).GetOrientationAttr().Get(time) == UsdGeom.Tokens.leftHanded
-        mirrored = np.linalg.det(matrix[:3, :3]) < 0.0
+        mirrored = world_matrix.GetDeterminant3() < 0.0  # the transform mirrors
         if left_handed != mirrored:
             triangles = triangles[:, [0, 2, 1]]
         pieces.points.append(world)
@@ -446,10 +447,9 @@ def _vilabot_attributes(prim: Usd.Prim | None, time: Usd.TimeCode) -> dict:
     if prim is None:
         return {}
     out = {}
-    for attribute in prim.GetAttributes():
-        attr_name = attribute.GetName()
-        if attr_name.startswith(VILABOT_NAMESPACE) and attribute.HasAuthoredValue():
-            out[attr_name[len(VILABOT_NAMESPACE):]] = plain_value(attribute.Get(time))
+    for prop in prim.GetAuthoredPropertiesInNamespace(VILABOT_NAMESPACE.rstrip(":")):
+        if isinstance(prop, Usd.Attribute) and prop.HasAuthoredValue():
+            out[prop.GetName()[len(VILABOT_NAMESPACE):]] = plain_value(prop.Get(time))
     return out
 
 
