@@ -122,3 +122,84 @@ def furnished_room(seed: int = 0, num_objects: int = 6) -> SceneGeometry:
         boxes.append(Box(objects[k % len(objects)], (x, y, z), (x + 0.1, y + 0.08, z + rng.uniform(0.06, 0.2))))
     boxes.append(Box("person", (4.3, 1.0, 0.0), (4.75, 1.3, 1.75)))
     return box_scene(boxes, name=f"furnished_room_{seed}")
+
+
+def synthetic_home(seed: int = 0, rooms=(3, 2), room_size=(5.0, 4.0), subdivide: int = 5) -> SceneGeometry:
+    """A stand-in home: a grid of box rooms with walls (door gaps), furniture, objects, people.
+
+    Faces are split ``subdivide`` x ``subdivide`` so the triangle count is like a meshed home's
+    (about 30k with the defaults). Used by the benchmark when no generated home is at hand.
+    """
+    rng = np.random.default_rng(seed)
+    nx, ny = rooms
+    sx, sy = room_size
+    h, t = 2.6, 0.1
+    boxes = [Box("floor", (0, 0, -t), (nx * sx, ny * sy, 0), subdivide * 2),
+             Box("ceiling", (0, 0, h), (nx * sx, ny * sy, h + t), subdivide * 2)]
+    # Walls on the grid lines, each with a 1 m door gap in the middle of interior walls.
+    for i in range(nx + 1):
+        for j in range(ny):
+            y0, y1 = j * sy, (j + 1) * sy
+            x = i * sx
+            if 0 < i < nx:
+                m = 0.5 * (y0 + y1)
+                boxes += [Box("wall", (x - t / 2, y0, 0), (x + t / 2, m - 0.5, h), subdivide),
+                          Box("wall", (x - t / 2, m + 0.5, 0), (x + t / 2, y1, h), subdivide),
+                          Box("door_frame", (x - t / 2, m - 0.5, 2.0), (x + t / 2, m + 0.5, h), subdivide)]
+            else:
+                boxes.append(Box("wall", (x - t / 2, y0, 0), (x + t / 2, y1, h), subdivide))
+    for j in range(ny + 1):
+        for i in range(nx):
+            x0, x1 = i * sx, (i + 1) * sx
+            y = j * sy
+            if 0 < j < ny:
+                m = 0.5 * (x0 + x1)
+                boxes += [Box("wall", (x0, y - t / 2, 0), (m - 0.5, y + t / 2, h), subdivide),
+                          Box("wall", (m + 0.5, y - t / 2, 0), (x1, y + t / 2, h), subdivide),
+                          Box("door_frame", (m - 0.5, y - t / 2, 2.0), (m + 0.5, y + t / 2, h), subdivide)]
+            else:
+                boxes.append(Box("wall", (x0, y - t / 2, 0), (x1, y + t / 2, h), subdivide))
+    furniture = ("counter", "couch", "dining_table", "shelf", "bed", "cabinet", "chair", "fridge")
+    furniture = tuple(f for f in furniture if f in CLASS_NAMES)
+    objects = tuple(o for o in ("apple", "cup", "book", "bowl", "banana", "mug", "soda_can") if o in CLASS_NAMES)
+    for i in range(nx):
+        for j in range(ny):
+            ox, oy = i * sx, j * sy
+            for k in range(6):
+                w, d, hh = rng.uniform(0.4, 1.8), rng.uniform(0.4, 0.9), rng.uniform(0.4, 1.9)
+                x, y = ox + rng.uniform(0.2, sx - w - 0.2), oy + rng.uniform(0.2, sy - d - 0.2)
+                boxes.append(Box(furniture[k % len(furniture)], (x, y, 0), (x + w, y + d, hh), subdivide))
+                # Table-like legs under every other piece: thin boxes, many small triangles.
+                for lx, ly in ((x, y), (x + w - 0.05, y), (x, y + d - 0.05), (x + w - 0.05, y + d - 0.05)):
+                    if k % 2:
+                        boxes.append(Box(furniture[k % len(furniture)], (lx, ly, -0.0), (lx + 0.05, ly + 0.05, 0.02),
+                                         max(1, subdivide // 2)))
+                for _ in range(2):
+                    px, py = x + rng.uniform(0, w - 0.1), y + rng.uniform(0, d - 0.1)
+                    boxes.append(Box(objects[rng.integers(len(objects))], (px, py, hh),
+                                     (px + 0.08, py + 0.08, hh + rng.uniform(0.05, 0.25)), max(1, subdivide // 2)))
+            px, py = ox + rng.uniform(1, sx - 1), oy + rng.uniform(1, sy - 1)
+            boxes.append(Box("person", (px, py, 0), (px + 0.45, py + 0.3, 1.7), subdivide))
+    return box_scene(boxes, name=f"synthetic_home_{seed}")
+
+
+def tile_scene(scene: SceneGeometry, copies_x: int, copies_y: int = 1) -> SceneGeometry:
+    """The home repeated on a grid (for bigger benchmark meshes); instance ids renumbered."""
+    lo, hi = scene.bounds_w()
+    step = hi - lo
+    verts, tris, fcls, finst, instances = [], [], [], [], []
+    n_inst = scene.num_instances
+    for k, (i, j) in enumerate((i, j) for i in range(copies_x) for j in range(copies_y)):
+        shift = np.array([i * step[0], j * step[1], 0.0], np.float32)
+        verts.append(scene.vertices_w + shift)
+        tris.append(scene.triangles + k * scene.vertices_w.shape[0])
+        fcls.append(scene.face_class)
+        finst.append(np.where(scene.face_instance > 0, scene.face_instance + k * n_inst, 0))
+        for inst in scene.instances:
+            instances.append(Instance(id=inst.id + k * n_inst, prim=f"{inst.prim}_{k}", class_name=inst.class_name,
+                                      class_id=inst.class_id, aabb_min=inst.aabb_min + shift,
+                                      aabb_max=inst.aabb_max + shift))
+    return SceneGeometry(name=f"{scene.name}_x{copies_x * copies_y}", vertices_w=np.concatenate(verts),
+                         triangles=np.concatenate(tris).astype(np.int32), face_class=np.concatenate(fcls),
+                         face_instance=np.concatenate(finst).astype(np.int32), class_names=scene.class_names,
+                         instances=tuple(instances))

@@ -41,11 +41,39 @@ def init_taichi(device: str) -> None:
     _KERNELS = taichi_kernels
 
 
+def pair_layout(bvh, tri_offset: int, node_offset: int) -> tuple[np.ndarray, np.ndarray]:
+    """Re-lay a BVH as inner nodes that hold both children's boxes ("child boxes in the parent").
+
+    Returns (M, 12) float32 boxes (lo0, hi0, lo1, hi1) and (M, 4) int32 (ref0, count0, ref1,
+    count1): count 0 means ref is an inner node (offset by ``node_offset``), count > 0 a leaf over
+    triangles ref .. ref + count - 1 (offset by ``tri_offset``), count -1 an empty slot. One visit
+    fetches one 64-byte row and tests two boxes; leaves cost no visit of their own.
+    """
+    inner = np.flatnonzero(bvh.node_index[:, 1] == 0)
+    if inner.size == 0:  # a one-leaf tree: give it an inner root with an empty second slot
+        boxes = np.array([[*bvh.node_lo[0], *bvh.node_hi[0], 1e30, 1e30, 1e30, -1e30, -1e30, -1e30]], np.float32)
+        refs = np.array([[bvh.node_index[0, 0] + tri_offset, bvh.node_index[0, 1], 0, -1]], np.int32)
+        return boxes, refs
+    inner_id = np.full(bvh.num_nodes, -1, np.int64)
+    inner_id[inner] = np.arange(inner.size)
+    boxes = np.zeros((inner.size, 12), np.float32)
+    refs = np.zeros((inner.size, 4), np.int32)
+    for k in range(2):
+        child = bvh.node_index[inner, 0] + k
+        boxes[:, 6 * k:6 * k + 3] = bvh.node_lo[child]
+        boxes[:, 6 * k + 3:6 * k + 6] = bvh.node_hi[child]
+        count = bvh.node_index[child, 1]
+        is_leaf = count > 0
+        refs[:, 2 * k] = np.where(is_leaf, bvh.node_index[child, 0] + tri_offset, inner_id[child] + node_offset)
+        refs[:, 2 * k + 1] = count
+    return boxes, refs
+
+
 class _Packed:
     """Flat arrays of many BVHs (one per home, one per movable instance)."""
 
     def __init__(self):
-        self.lo, self.hi, self.index = [], [], []
+        self.boxes, self.refs = [], []
         self.v0, self.e1, self.e2, self.cls, self.inst = [], [], [], [], []
         self.num_nodes = 0
         self.num_tris = 0
@@ -55,28 +83,25 @@ class _Packed:
         corners = tris.corners().astype(np.float64)
         bvh = build_bvh(corners)
         root = self.num_nodes
-        index = bvh.node_index.copy()
-        inner = index[:, 1] == 0
-        index[inner, 0] += root
-        index[~inner, 0] += self.num_tris
+        boxes, refs = pair_layout(bvh, self.num_tris, root)
         c = corners[bvh.order]
-        self.lo.append(bvh.node_lo)
-        self.hi.append(bvh.node_hi)
-        self.index.append(index)
+        self.boxes.append(boxes)
+        self.refs.append(refs)
         self.v0.append(c[:, 0])
         self.e1.append(c[:, 1] - c[:, 0])
         self.e2.append(c[:, 2] - c[:, 0])
         self.cls.append(tris.face_class[bvh.order])
         self.inst.append(tris.face_instance[bvh.order])
-        self.num_nodes += bvh.num_nodes
+        self.num_nodes += boxes.shape[0]
         self.num_tris += corners.shape[0]
         return root
 
     def arrays(self) -> dict[str, np.ndarray]:
         f32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.float32))  # noqa: E731
         i32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.int32))  # noqa: E731
-        return dict(node_lo=f32(self.lo), node_hi=f32(self.hi), node_index=i32(self.index),
-                    tri_v0=f32(self.v0), tri_e1=f32(self.e1), tri_e2=f32(self.e2),
+        # One row of 9 floats per triangle: v0, e1, e2 (one cache line's worth of fetch).
+        tri = np.concatenate([f32(self.v0), f32(self.e1), f32(self.e2)], axis=1)
+        return dict(node_box=f32(self.boxes), node_ref=i32(self.refs), tri=np.ascontiguousarray(tri),
                     tri_class=i32(self.cls), tri_instance=i32(self.inst))
 
 
@@ -109,8 +134,7 @@ class TaichiBackend:
         normal = np.zeros((b, h, w, 3), np.float32)
         g = self.geometry
         _KERNELS.cast(
-            g["node_lo"], g["node_hi"], g["node_index"], g["tri_v0"], g["tri_e1"], g["tri_e2"],
-            g["tri_class"], g["tri_instance"], self.scene_root, self.inst_root, self.inst_centre,
+            g["node_box"], g["node_ref"], g["tri"], g["tri_class"], g["tri_instance"], self.scene_root, self.inst_root, self.inst_centre,
             self.inst_class, self.inst_instance, self.rays_c,
             np.ascontiguousarray(eye, np.float32), np.ascontiguousarray(yaw, np.float32),
             np.ascontiguousarray(pitch, np.float32), np.ascontiguousarray(scene_index, np.int32),

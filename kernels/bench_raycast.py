@@ -1,0 +1,188 @@
+"""Ray-cast benchmark: our backends against the casters a user would pick instead.
+
+    python kernels/bench_raycast.py [--json FILE] [--quick]
+
+The same home (~30k triangles; tiled to ~100k and ~400k), B cameras x 160x120 rays
+(B = 1, 4, 16, 64), through each of our backends (Taichi BVH, Warp ``mesh_query_ray`` with the
+batch over one thread per core, Warp in one launch) and the peers that import: Embree through
+``embreex`` (one thread) and Open3D's ``RaycastingScene`` (Embree, all threads; it needs
+Debian's ``libusb-1.0-0``). Ours produce depth, class, instance and normal images from poses;
+the peers are given the world rays ready-made (not timed) and return hit distance and triangle
+id only, so the comparison favours them slightly. Writes JSON and a PNG plot to kernels/results/.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+os.environ.setdefault("WARP_CACHE_PATH", str(Path(__file__).resolve().parents[1] / ".warp_cache"))
+
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from vilabot_warp.sensors.box_scene import synthetic_home, tile_scene  # noqa: E402
+from vilabot_warp.sensors.camera import world_rays  # noqa: E402
+from vilabot_warp.sensors.caster import RayCaster  # noqa: E402
+from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses  # noqa: E402
+
+RESULTS = Path(__file__).resolve().parent / "results"
+INTRINSICS = CameraIntrinsics(width=160, height=120)
+
+
+def bench_home():
+    """The ~30k-triangle home: a generated one when the generator is there, else the stand-in."""
+    try:
+        from vilabot_warp.scene.generator import generate_home  # noqa: PLC0415
+
+        scene = generate_home(0)
+        if hasattr(scene, "vertices_w"):
+            return scene, "generate_home(0)"
+    except Exception:  # noqa: BLE001 - any failure falls back to the stand-in, and says so
+        pass
+    return synthetic_home(0), "synthetic_home(0) (box stand-in)"
+
+
+def bench_poses(scene, b: int, seed: int = 0) -> CameraPoses:
+    """B head cameras at 1.31 m, random spots in the home's floor bounds, random yaw, a small tilt."""
+    rng = np.random.default_rng(seed)
+    lo, hi = scene.bounds_w()
+    eye = np.c_[rng.uniform(lo[0] + 0.5, hi[0] - 0.5, b), rng.uniform(lo[1] + 0.5, hi[1] - 0.5, b), np.full(b, 1.31)]
+    return CameraPoses(eye_w=eye.astype(np.float32), yaw=rng.uniform(-np.pi, np.pi, b).astype(np.float32),
+                       pitch=rng.uniform(-0.5, 0.0, b).astype(np.float32), scene_index=np.zeros(b, np.int32))
+
+
+def timed(fn, min_time: float, max_reps: int = 50) -> float:
+    """Best seconds per call of ``fn`` after one warm-up, over at least ``min_time`` seconds."""
+    fn()
+    best, spent, reps = np.inf, 0.0, 0
+    while (spent < min_time or reps < 2) and reps < max_reps:
+        t0 = time.perf_counter()
+        fn()
+        dt = time.perf_counter() - t0
+        best, spent, reps = min(best, dt), spent + dt, reps + 1
+    return best
+
+
+def peers(scene):
+    """name -> (cast(origins, dirs) callable); only those that import."""
+    out = {}
+    corners = scene.vertices_w[scene.triangles].astype(np.float32)
+    try:
+        from embreex import rtcore_scene  # noqa: PLC0415
+        from embreex.mesh_construction import TriangleMesh  # noqa: PLC0415
+
+        es = rtcore_scene.EmbreeScene()
+        TriangleMesh(es, corners)
+        out["embreex (1 thread)"] = lambda o, d: es.run(o, d, output=1)
+    except ImportError:
+        pass
+    try:
+        import open3d as o3d  # noqa: PLC0415
+
+        rs = o3d.t.geometry.RaycastingScene()
+        rs.add_triangles(o3d.core.Tensor(scene.vertices_w.astype(np.float32)),
+                         o3d.core.Tensor(scene.triangles.astype(np.uint32)))
+        out["open3d RaycastingScene"] = lambda o, d: rs.cast_rays(
+            o3d.core.Tensor(np.concatenate([o, d], axis=1)))
+    except (ImportError, OSError):
+        pass
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--json", type=Path, default=RESULTS / "bench_raycast.json")
+    parser.add_argument("--quick", action="store_true", help="only the ~30k home at B = 16, short timings")
+    parser.add_argument("--backends", default="taichi,warp,warp-1launch")
+    args = parser.parse_args(argv)
+    home, home_source = bench_home()
+    sizes = [("~30k", home)]
+    if not args.quick:
+        sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 4, 3))]
+    batches = [16] if args.quick else [1, 4, 16, 64]
+    min_time = 0.3 if args.quick else 1.0
+    results = []
+    for label, scene in sizes:
+        ours = {}
+        for name in args.backends.split(","):
+            t0 = time.perf_counter()
+            if name == "warp-1launch":
+                caster = RayCaster([scene], INTRINSICS, backend="warp")
+                caster._impl.num_threads, caster._impl._pool = 1, None
+            else:
+                caster = RayCaster([scene], INTRINSICS, backend=name)
+            print(f"{label}: {name} built in {time.perf_counter() - t0:.1f} s", flush=True)
+            ours[name] = caster
+        peer = peers(scene)
+        for b in batches:
+            poses = bench_poses(scene, b)
+            rays = b * INTRINSICS.width * INTRINSICS.height
+            o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
+            d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
+            runs = [(n, (lambda c=c: c.render(poses)), "ours") for n, c in ours.items()]
+            runs += [(n, (lambda f=f: f(o, d)), "peer") for n, f in peer.items()]
+            for name, fn, kind in runs:
+                sec = timed(fn, min_time)
+                row = dict(backend=name, kind=kind, triangles=scene.num_triangles, batch=b,
+                           mrays_per_s=rays / sec / 1e6, fps=b / sec)
+                results.append(row)
+                print(f"{label:6s} T={scene.num_triangles:7d} B={b:3d} {name:24s} "
+                      f"{row['mrays_per_s']:6.2f} Mrays/s {row['fps']:8.1f} frames/s", flush=True)
+    target = [r for r in results if r["triangles"] == home.num_triangles and r["batch"] == 16]
+    best_ours = max((r["mrays_per_s"] for r in target if r["kind"] == "ours"), default=float("nan"))
+    best_peer = max((r["mrays_per_s"] for r in target if r["kind"] == "peer"), default=float("nan"))
+    report = dict(
+        results=results,
+        ratio_best_ours_vs_best_peer=best_ours / best_peer,
+        target="160x120, B=16, ~30k-triangle home",
+        home=home_source,
+        image=[INTRINSICS.width, INTRINSICS.height],
+        machine=dict(platform=platform.platform(), processor=platform.processor() or platform.machine(),
+                     cpu_count=os.cpu_count(), python=platform.python_version()),
+    )
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(report, indent=1))
+    print(f"ratio best ours / best peer at B=16 on {home.num_triangles} triangles: "
+          f"{report['ratio_best_ours_vs_best_peer']:.2f}  -> {args.json}")
+    plot(report, args.json.with_suffix(".png"))
+    return 0
+
+
+def plot(report: dict, path: Path) -> None:
+    import matplotlib  # noqa: PLC0415
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    rows = report["results"]
+    sizes = sorted({r["triangles"] for r in rows})
+    fig, axes = plt.subplots(1, len(sizes), figsize=(4.5 * len(sizes), 3.6), squeeze=False, sharey=True)
+    for ax, t in zip(axes[0], sizes):
+        for name in dict.fromkeys(r["backend"] for r in rows):
+            pts = sorted((r["batch"], r["mrays_per_s"]) for r in rows if r["backend"] == name and r["triangles"] == t)
+            if pts:
+                style = "-o" if any(r["kind"] == "ours" for r in rows if r["backend"] == name) else "--s"
+                ax.plot(*zip(*pts), style, label=name)
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("cameras per call (160x120 each)")
+        ax.set_title(f"{t:,} triangles")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("Mrays / s")
+    axes[0][-1].legend(fontsize=8)
+    fig.suptitle(f"Ray casting, {report['machine']['cpu_count']} CPU cores; "
+                 f"best ours / best peer at B=16, ~30k: {report['ratio_best_ours_vs_best_peer']:.2f}x", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    print(f"plot -> {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
