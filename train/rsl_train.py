@@ -57,6 +57,7 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--save-interval", type=int, default=50)
     parser.add_argument("--out", default="runs/train")
+    parser.add_argument("--torch-threads", type=int, default=0, help="torch intra-op threads (0: torch's default)")
     args = parser.parse_args(argv)
 
     import torch
@@ -68,6 +69,8 @@ def main(argv=None) -> int:
     from vilabot_warp.errors import UserError
 
     torch.manual_seed(args.seed)
+    if args.torch_threads > 0:
+        torch.set_num_threads(args.torch_threads)
     try:
         cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill,
                         scenes_dir=args.scenes_dir, max_episode_steps=args.max_episode_steps, seed=args.seed)

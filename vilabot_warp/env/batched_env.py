@@ -65,6 +65,8 @@ class HomeEnv:
         from vilabot_warp.skills.registry import make_skill
 
         self.cfg = cfg
+        #: Mixed into every episode seed (``cfg.seed``; the Gymnasium wrapper's ``reset(seed=...)`` sets it).
+        self.seed = int(cfg.seed)
         self.skill = make_skill(cfg.skill)
         if cfg.segmentation == "predicted" and segmenter is None:
             raise UserError("segmentation='predicted' needs a segmentation model and none is available yet; "
@@ -123,6 +125,12 @@ class HomeEnv:
         self._render()
         return self._get_observations()
 
+    def reset_idx(self, env_ids) -> TensorDict:
+        """Start the next episode of ``env_ids`` only (needed when ``cfg.auto_reset`` is off)."""
+        self._reset_idx(torch.as_tensor(env_ids, dtype=torch.long, device=self.device).reshape(-1))
+        self._render()
+        return self._get_observations()
+
     def reset_to(self, env_ids, episodes) -> TensorDict:
         """Reset ``env_ids`` to the given episode numbers (for evaluation over fixed episodes)."""
         ids = torch.as_tensor(env_ids, dtype=torch.long, device=self.device).reshape(-1)
@@ -143,7 +151,7 @@ class HomeEnv:
     def draw_episode(self, env_id: int, episode: int) -> EpisodeSpec:
         """The episode the skill draws for env ``env_id``'s home at episode number ``episode``."""
         scene = self.scenes[int(self.state.scene[env_id])]
-        return self.skill.sample_episode(scene, rng_for(self.cfg.seed, scene.scene.name, self.skill.name,
+        return self.skill.sample_episode(scene, rng_for(self.seed, scene.scene.name, self.skill.name,
                                                         int(episode), 0))
 
     def refresh(self) -> TensorDict:
@@ -189,7 +197,7 @@ class HomeEnv:
         extras["terminated"] = terminated
         extras["final_base_xy"] = s.base_xy.clone()
         ids = torch.nonzero(done).flatten()
-        if len(ids):
+        if len(ids) and self.cfg.auto_reset:
             self._reset_idx(ids)
         self._update_humans()
         self._render()
@@ -345,7 +353,7 @@ class HomeEnv:
         scene = self.scenes[int(s.scene[i])]
         spec = None
         for attempt in range(20):
-            rng = rng_for(self.cfg.seed, scene.scene.name, self.skill.name, int(s.episode[i]), attempt)
+            rng = rng_for(self.seed, scene.scene.name, self.skill.name, int(s.episode[i]), attempt)
             try:
                 spec = self.skill.sample_episode(scene, rng)
             except NoEpisode as error:
@@ -480,14 +488,18 @@ class HomeEnv:
                 raise UserError(f"segmenter returned shape {cls.shape}, expected {self.images.depth.shape}")
         else:
             cls = self.images.class_id
-        self.class_image = torch.from_numpy(np.asarray(cls, np.int64)).to(self.device)
-        self.instance_image = torch.from_numpy(self.images.instance_id.astype(np.int64)).to(self.device)
+        # int32 as the caster returns them: no widening copy of every frame.
+        self.class_image = torch.from_numpy(np.asarray(cls, np.int32)).to(self.device)
+        self.instance_image = torch.from_numpy(np.asarray(self.images.instance_id, np.int32)).to(self.device)
 
     def _get_observations(self) -> TensorDict:
         s = self.state
         n = self.num_envs
-        sem = (self.class_image[:, None] == self.channel_class[:, :, None, None]).float()
-        image = torch.cat([self.depth[:, None], sem], dim=1)
+        h, w = self.depth.shape[1:]
+        image = torch.empty(n, 1 + len(self.channel_names), h, w, device=self.device)
+        image[:, 0] = self.depth
+        for k in range(len(self.channel_names)):
+            image[:, 1 + k] = self.class_image == self.channel_class[:, k, None, None]
         d = s.base_xy - s.start_xy
         c, sn = torch.cos(s.start_yaw), torch.sin(s.start_yaw)
         dyaw = wrap_angle(s.base_yaw - s.start_yaw)

@@ -54,6 +54,8 @@ class EnvConfig:
         device: torch device of the state and observations ("cpu").
         scenes_dir: where committed homes live.
         rewards: reward scales.
+        auto_reset: finished envs start their next episode inside ``step`` (rsl-rl's contract); the
+            Gymnasium wrapper turns it off so it can return the terminal observation.
     """
 
     num_envs: int = 16
@@ -72,6 +74,7 @@ class EnvConfig:
     device: str = "cpu"
     scenes_dir: str = "scenes_usd/homes"
     rewards: RewardConfig = field(default_factory=RewardConfig)
+    auto_reset: bool = True
 
     def __post_init__(self):
         if int(self.num_envs) < 1:

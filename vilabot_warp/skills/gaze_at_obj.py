@@ -67,7 +67,7 @@ class GazeAtObj(SkillTask):
 
     def evaluate(self, env, ended):
         h, w = env.instance_image.shape[1:]
-        centre = env.instance_image[:, h // 2, w // 2]
+        centre = env.instance_image[:, h // 2, w // 2].long()
         is_goal = (centre[:, None] == env.goal_ids) & (env.goal_ids > 0)
         hit = is_goal.any(dim=1)
         c = env.inst_center[env.state.scene, centre]
