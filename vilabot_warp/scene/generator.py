@@ -27,6 +27,7 @@ How a home is made:
 
 from __future__ import annotations
 
+import itertools
 import re
 from dataclasses import dataclass, field
 
@@ -52,9 +53,11 @@ from vilabot_warp.scene.free_space import FreeSpaceGrid, build_free_space
 from vilabot_warp.scene.geometry import Instance, SceneGeometry
 
 # Room kinds by the floor area they usually get (m^2), biggest first.
-_TARGET_AREA = {"living_room": 24.0, "kitchen": 16.0, "dining_room": 15.0, "bedroom": 13.0,
-                "hallway": 8.0, "bathroom": 6.0}
+_TARGET_AREA = {"living_room": 24.0, "kitchen": 16.0, "dining_room": 15.0, "bedroom": 14.0,
+                "hallway": 8.0, "bathroom": 7.5}
 _EXTRA_ROOMS = ("dining_room", "hallway", "bedroom", "bedroom", "bathroom")
+#: Smallest side of a room of this kind (m); others use ``HomeConfig.min_room_side_m``.
+_MIN_SIDE = {"bathroom": 2.4, "hallway": 2.2}
 _SEATS = ("couch", "armchair", "chair")
 _COUNTERS = ("counter", "kitchen_island", "sink", "bathroom_counter")
 _TABLES_WITH_CHAIRS = ("dining_table", "kitchen_table", "desk")
@@ -66,12 +69,11 @@ class HomeConfig:
 
     min_rooms: int = 4
     max_rooms: int = 8
-    room_area_m2: tuple[float, float] = (12.0, 17.0)
     min_room_side_m: float = 2.8
     door_width_m: float = 1.0
     ceilings: bool = True
     #: Floors and ceilings are tiled (tiles of this size) so a home has ~30k triangles.
-    floor_tile_m: float = 0.25
+    floor_tile_m: float = 0.15
     robot_radius_m: float = 0.17
     robot_height_m: float = 1.4
     min_people: int = 1
@@ -82,8 +84,8 @@ class HomeConfig:
     #: A person counts as reachable when a reachable free cell lies this close to them.
     person_reach_m: float = 0.9
     #: Mean objects per m^2 of receptacle surface (Poisson), and the cap per receptacle.
-    objects_per_m2: float = 3.0
-    max_objects_per_receptacle: int = 5
+    objects_per_m2: float = 5.0
+    max_objects_per_receptacle: int = 8
     max_attempts: int = 40
 
 
@@ -438,46 +440,62 @@ class _Builder:
     # --- 1. floor plan ------------------------------------------------------------------------
 
     def _floor_plan(self) -> bool:
+        """Rooms as a slicing floor plan: the kinds are split into two groups, the house is cut
+        across its longer side in proportion to the groups' target areas, and so on down."""
         cfg, rng = self.cfg, self.rng
         n = int(rng.integers(cfg.min_rooms, cfg.max_rooms + 1))
-        area = n * rng.uniform(*cfg.room_area_m2)
-        aspect = rng.uniform(1.0, 1.6)
-        width = round(float(np.sqrt(area * aspect)), 1)
-        depth = round(float(area / width), 1)
-        leaves = [(0.0, 0.0, width, depth)]
-        splits = []
-        m = cfg.min_room_side_m
-        while len(leaves) < n:
-            areas = [(r[2] - r[0]) * (r[3] - r[1]) for r in leaves]
-            k = int(np.argmax(areas))
-            x0, y0, x1, y1 = leaves[k]
-            w, d = x1 - x0, y1 - y0
-            along_x = w >= d
-            if (w if along_x else d) < 2 * m:
-                along_x = not along_x
-            if (w if along_x else d) < 2 * m:
-                return False
-            t = rng.uniform(0.38, 0.62)
-            if along_x:
-                s = float(np.clip(round(x0 + t * w, 1), x0 + m, x1 - m))
-                leaves[k:k + 1] = [(x0, y0, s, y1), (s, y0, x1, y1)]
-                splits.append(((s, y0), (s, y1)))
-            else:
-                s = float(np.clip(round(y0 + t * d, 1), y0 + m, y1 - m))
-                leaves[k:k + 1] = [(x0, y0, x1, s), (x0, s, x1, y1)]
-                splits.append(((x0, s), (x1, s)))
         kinds = ["living_room", "kitchen", "bedroom", "bathroom"]
         kinds += [str(k) for k in rng.choice(np.array(_EXTRA_ROOMS), size=n - 4, replace=False)]
-        jitter = rng.uniform(0.8, 1.25, size=n)
-        kind_order = sorted(range(n), key=lambda i: -_TARGET_AREA[kinds[i]] * jitter[i])
-        leaf_order = sorted(range(n), key=lambda i: (-(leaves[i][2] - leaves[i][0]) * (leaves[i][3] - leaves[i][1]), i))
-        assigned = {leaf_order[j]: kinds[kind_order[j]] for j in range(n)}
+        kinds = [kinds[i] for i in rng.permutation(n)]
+        areas = [_TARGET_AREA[k] * rng.uniform(0.85, 1.2) for k in kinds]
+        total = sum(areas)
+        aspect = rng.uniform(1.0, 1.5)
+        width = round(float(np.sqrt(total * aspect)), 1)
+        depth = round(float(total / width), 1)
+
+        def min_side(group) -> float:
+            return min(_MIN_SIDE.get(kinds[i], cfg.min_room_side_m) for i in group)
+
+        def cut(rect, group):
+            """(leaves, split segments) for ``group`` in ``rect``, or None (backtracking)."""
+            x0, y0, x1, y1 = rect
+            w, d = x1 - x0, y1 - y0
+            if len(group) == 1:
+                ok = min(w, d) >= min_side(group) and max(w, d) / min(w, d) <= 2.6
+                return ([(rect, kinds[group[0]])], []) if ok else None
+            # Each way of splitting the group in two, the most balanced first; the longer side first.
+            tries = []
+            for k in range(1, len(group)):
+                a = sum(areas[i] for i in group[:k]) / sum(areas[i] for i in group)
+                tries.append((abs(a - 0.5), k, a))
+            for _, k, a in sorted(tries):
+                ga, gb = group[:k], group[k:]
+                for along_x, stretch in itertools.product(((w >= d), (w < d)), (1.0, 0.85, 1.15, 0.7, 1.3)):
+                    length = w if along_x else d
+                    base = x0 if along_x else y0
+                    # Rooms may end up a little off their target areas rather than not fit.
+                    s = round(base + min(0.9, a * stretch) * length, 1)
+                    if s - base < min_side(ga) or base + length - s < min_side(gb):
+                        continue
+                    if along_x:
+                        ra, rb, seg = (x0, y0, s, y1), (s, y0, x1, y1), ((s, y0), (s, y1))
+                    else:
+                        ra, rb, seg = (x0, y0, x1, s), (x0, s, x1, y1), ((x0, s), (x1, s))
+                    left = cut(ra, ga)
+                    right = cut(rb, gb) if left is not None else None
+                    if right is not None:
+                        return left[0] + right[0], [seg] + left[1] + right[1]
+            return None
+
+        plan = cut((0.0, 0.0, width, depth), list(range(n)))
+        if plan is None:
+            return False
+        leaves, splits = plan
         counts: dict[str, int] = {}
-        for i in range(n):
-            kind = assigned[i]
+        # Room indices in a fixed spatial order (by y then x of the lower-left corner).
+        for i, (r, kind) in enumerate(sorted(leaves, key=lambda e: (e[0][1], e[0][0]))):
             k = counts.get(kind, 0)
             counts[kind] = k + 1
-            r = leaves[i]
             self.rooms.append(Room(i, f"{kind}_{k}", kind, (r[0], r[1]), (r[2], r[3])))
         h = meshes.WALL_THICKNESS_M / 2
         self.walls = [((-h, 0.0), (width + h, 0.0)), ((-h, depth), (width + h, depth)),
@@ -543,9 +561,9 @@ class _Builder:
             cx, cy = d.center
             hw = d.width / 2 + 0.25
             if d.horizontal:
-                zones.append((cx - hw, cy - 1.1, cx + hw, cy + 1.1))
+                zones.append((cx - hw, cy - 0.95, cx + hw, cy + 0.95))
             else:
-                zones.append((cx - 1.1, cy - hw, cx + 1.1, cy + hw))
+                zones.append((cx - 0.95, cy - hw, cx + 0.95, cy + hw))
         return zones
 
     # --- 3. furniture -------------------------------------------------------------------------
@@ -679,11 +697,24 @@ class _Builder:
                 couch = next((it for it in self.items if it.room == room.index and it.spec.name == "couch"), None)
                 near = None
                 if couch is not None:
-                    def near(t, couch=couch):
+                    def near(t, couch=couch, spec=spec):
                         fx, fy = _rotate_xy(0.0, -1.0, couch.yaw)
                         dist = couch.spec.size[1] / 2 + 0.45 + spec.size[1] / 2 + 0.1 * (t % 4)
                         return (round(couch.x + fx * dist, 2), round(couch.y + fy * dist, 2), couch.yaw)
                 item = self._free_standing(spec, room, grid, near=near)
+            elif n == "nightstand":
+                bed = next((it for it in self.items if it.room == room.index and it.spec.name == "bed"), None)
+                if bed is not None:  # beside the bed's head, backs flush
+                    bl, bh = bed.mesh_local.bounds[:, :2]
+                    nl, nh = self._mesh_of(spec).bounds[:, :2]
+                    for sx in self.rng.permutation(2):
+                        lx = (bh[0] + 0.05 - nl[0]) if sx else (bl[0] - 0.05 - nh[0])
+                        wx, wy = _rotate_xy(lx, bh[1] - nh[1], bed.yaw)
+                        item = self._try_item(spec, room, grid, round(bed.x + wx, 4), round(bed.y + wy, 4), bed.yaw)
+                        if item is not None:
+                            break
+                if item is None:
+                    item = self._against_wall(spec, room, grid)
             elif spec.against_wall:
                 item = self._against_wall(spec, room, grid)
             else:

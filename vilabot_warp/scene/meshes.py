@@ -27,10 +27,12 @@ WALL_THICKNESS_M = 0.1
 DOOR_HEIGHT_M = 2.1
 
 # Tessellation of round things. Low on purpose: a home should be ~30k triangles.
-OBJECT_CYLINDER_SECTIONS = 12
-OBJECT_SPHERE_RINGS = 5
-OBJECT_SPHERE_SECTIONS = 8
-LIMB_SECTIONS = 8
+OBJECT_CYLINDER_SECTIONS = 20
+OBJECT_SPHERE_RINGS = 7
+OBJECT_SPHERE_SECTIONS = 12
+LIMB_SECTIONS = 12
+LEG_SECTIONS = 16
+KNOB_SECTIONS = 10
 
 
 @dataclass(frozen=True)
@@ -242,18 +244,48 @@ def floor_quad(lo, hi, z: float = 0.0, facing_up: bool = True) -> trimesh.Trimes
 # Furniture (receptacles and non-receptacle furniture), local frame, front at -y
 
 
+def _knob(x: float, y_front: float, z: float) -> trimesh.Trimesh:
+    """A round knob sticking out of a front face at local y = ``y_front`` (towards -y)."""
+    return segment_cylinder((x, y_front, z), (x, y_front - 0.025, z), 0.014, KNOB_SECTIONS)
+
+
+def _fronts(w: float, y_front: float, z0: float, z1: float, rows: int, cols: int,
+            knob_at: str = "centre") -> list[trimesh.Trimesh]:
+    """Door or drawer fronts (1 cm panels with a 1 cm reveal) and a knob on each."""
+    parts = []
+    cw, rh = w / cols, (z1 - z0) / rows
+    for r in range(rows):
+        for c in range(cols):
+            x0, x1 = -w / 2 + c * cw + 0.01, -w / 2 + (c + 1) * cw - 0.01
+            zz0, zz1 = z0 + r * rh + 0.01, z0 + (r + 1) * rh - 0.01
+            parts.append(box((x0, y_front - 0.012, zz0), (x1, y_front, zz1)))
+            if knob_at == "centre":
+                kx, kz = (x0 + x1) / 2, zz1 - 0.06 if rows == 1 else (zz0 + zz1) / 2
+            else:  # doors side by side: knobs near the meeting edge
+                kx, kz = (x1 - 0.05) if c % 2 == 0 else (x0 + 0.05), zz1 - 0.08
+            parts.append(_knob(kx, y_front - 0.012, kz))
+    return parts
+
+
 def _table(w, d, h, top=0.04, leg=0.05) -> list[trimesh.Trimesh]:
     parts = [box((-w / 2, -d / 2, h - top), (w / 2, d / 2, h))]
+    apron = 0.08
+    ax, ay = w / 2 - 0.06, d / 2 - 0.06
+    parts += [box((-ax, -ay, h - top - apron), (ax, -ay + 0.02, h - top)),
+              box((-ax, ay - 0.02, h - top - apron), (ax, ay, h - top)),
+              box((-ax, -ay + 0.02, h - top - apron), (-ax + 0.02, ay - 0.02, h - top)),
+              box((ax - 0.02, -ay + 0.02, h - top - apron), (ax, ay - 0.02, h - top))]
     for sx in (-1, 1):
         for sy in (-1, 1):
-            # Leg centres 4 cm + half a leg in from each corner.
+            # Leg centres 4 cm + half a leg in from each corner; round legs.
             cx, cy = sx * (w / 2 - 0.04 - leg / 2), sy * (d / 2 - 0.04 - leg / 2)
-            parts.append(box((cx - leg / 2, cy - leg / 2, 0.0), (cx + leg / 2, cy + leg / 2, h - top)))
+            parts.append(cylinder(leg / 2, 0.0, h - top, LEG_SECTIONS, center=(cx, cy)))
     return parts
 
 
 def _seat_back_depth(spec: ReceptacleSpec) -> float:
-    return 0.06 if spec.size[0] < 0.8 else 0.2
+    """Depth of a seat's back (frame and, on upholstered seats, back cushions), m."""
+    return 0.06 if spec.size[0] < 0.8 else 0.32
 
 
 def _arm_width(spec: ReceptacleSpec) -> float:
@@ -264,22 +296,38 @@ def _shelf_board_t() -> float:
     return 0.03
 
 
+#: Pillows on a bed keep this much of the mattress (from the headboard) for themselves, m.
+_BED_PILLOW_ZONE_M = 0.5
+
+
 def furniture_mesh(spec: ReceptacleSpec) -> trimesh.Trimesh:
     """One mesh for a catalogue receptacle or furniture item, from its ``shape``."""
     w, d, h = spec.size
     name, shape = spec.name, spec.shape
     if name == "tv":
-        return concatenate([box((-w / 2, -d / 2, 0.05), (w / 2, d / 2, h)),
-                            box((-0.15, -0.06, 0.0), (0.15, 0.06, 0.05))])
+        return concatenate([box((-w / 2, -0.03, 0.12), (w / 2, 0.03, h)),
+                            box((-w / 2 + 0.02, -0.035, 0.14), (w / 2 - 0.02, -0.03, h - 0.02)),
+                            segment_cylinder((0, 0, 0.02), (0, 0, 0.13), 0.025, KNOB_SECTIONS),
+                            cylinder(0.13, 0.0, 0.02, LEG_SECTIONS, radius_y=d / 2)])
     if name == "toilet":
-        return concatenate([cylinder(w / 2, 0.0, 0.42, 10, center=(0.0, -0.1), radius_y=0.25),
-                            box((-w / 2, d / 2 - 0.2, 0.0), (w / 2, d / 2, h))])
+        return concatenate([cylinder(w / 2 - 0.03, 0.0, 0.38, LEG_SECTIONS, center=(0.0, -0.08), radius_y=0.24),
+                            cylinder(w / 2, 0.38, 0.42, LEG_SECTIONS, center=(0.0, -0.08), radius_y=0.245),
+                            box((-w / 2, d / 2 - 0.2, 0.0), (w / 2, d / 2, h)),
+                            _knob(0.12, d / 2 - 0.2, h - 0.06)])
     if name == "bathtub":
         outer = box((-w / 2, -d / 2, 0.0), (w / 2, d / 2, h))
-        return difference(outer, [box((-w / 2 + 0.07, -d / 2 + 0.07, 0.12), (w / 2 - 0.07, d / 2 - 0.07, h + 0.1))])
+        tub = difference(outer, [box((-w / 2 + 0.07, -d / 2 + 0.07, 0.12), (w / 2 - 0.07, d / 2 - 0.07, h + 0.1))])
+        tap = segment_cylinder((0, d / 2 - 0.035, h), (0, d / 2 - 0.035, h + 0.2), 0.015, KNOB_SECTIONS)
+        spout = segment_cylinder((0, d / 2 - 0.035, h + 0.2), (0, d / 2 - 0.17, h + 0.2), 0.015, KNOB_SECTIONS)
+        return concatenate([tub, tap, spout])
     if name == "plant":
-        return concatenate([cylinder(w * 0.35, 0.0, 0.35, 10), sphere((w / 2, d / 2, (h - 0.35) / 2),
-                                                                      (0.0, 0.0, 0.35 + (h - 0.35) / 2), 5, 8)])
+        fz = 0.35 + (h - 0.35) / 2
+        fr = (h - 0.35) / 2
+        return concatenate([cylinder(w * 0.3, 0.0, 0.33, LEG_SECTIONS), cylinder(w * 0.33, 0.3, 0.35, LEG_SECTIONS),
+                            segment_cylinder((0, 0, 0.33), (0, 0, fz), 0.02, 6),
+                            sphere((w / 2, d / 2, fr * 0.8), (0.0, 0.0, fz + 0.1), 7, 12),
+                            sphere((w * 0.35, d * 0.35, fr * 0.5), (w * 0.15, -d * 0.1, fz - 0.2), 6, 10),
+                            sphere((w * 0.3, d * 0.3, fr * 0.45), (-w * 0.15, d * 0.1, fz - 0.25), 6, 10)])
     if shape == "table":
         return concatenate(_table(w, d, h))
     if shape == "shelf":
@@ -293,33 +341,75 @@ def furniture_mesh(spec: ReceptacleSpec) -> trimesh.Trimesh:
     if shape == "seat":
         s = spec.surface_heights[0]
         back, arm = _seat_back_depth(spec), _arm_width(spec)
-        if arm == 0.0:  # a chair: legs, seat board, back
-            parts = [box((-w / 2, -d / 2, s - 0.05), (w / 2, d / 2, s)),
-                     box((-w / 2, d / 2 - back, s), (w / 2, d / 2, h))]
+        if arm == 0.0:  # a chair: round legs, seat board, a back of posts and slats
+            parts = [box((-w / 2, -d / 2, s - 0.05), (w / 2, d / 2, s))]
             for sx in (-1, 1):
                 for sy in (-1, 1):
                     cx, cy = sx * (w / 2 - 0.03), sy * (d / 2 - 0.03)
-                    parts.append(box((cx - 0.025, cy - 0.025, 0.0), (cx + 0.025, cy + 0.025, s - 0.05)))
+                    parts.append(cylinder(0.022, 0.0, s - 0.05, LEG_SECTIONS, center=(cx, cy)))
+                parts.append(box((sx * (w / 2 - 0.03) - 0.025, d / 2 - back, s), (sx * (w / 2 - 0.03) + 0.025, d / 2, h)))
+            for k in range(3):
+                z0 = s + 0.12 + k * 0.11
+                parts.append(box((-w / 2 + 0.055, d / 2 - back + 0.01, z0), (w / 2 - 0.055, d / 2 - 0.01, z0 + 0.06)))
+            parts.append(box((-w / 2 + 0.055, d / 2 - back, h - 0.06), (w / 2 - 0.055, d / 2, h)))
             return concatenate(parts)
-        return concatenate([box((-w / 2 + arm, -d / 2, 0.0), (w / 2 - arm, d / 2 - back, s)),
-                            box((-w / 2, d / 2 - back, 0.0), (w / 2, d / 2, h)),
-                            box((-w / 2, -d / 2, 0.0), (-w / 2 + arm, d / 2 - back, 0.62)),
-                            box((w / 2 - arm, -d / 2, 0.0), (w / 2, d / 2 - back, 0.62))])
+        frame_back = 0.2
+        base_z = s - 0.12
+        n_cushions = max(1, round((w - 2 * arm) / 0.6))
+        cw = (w - 2 * arm) / n_cushions
+        parts = [box((-w / 2 + arm, -d / 2, 0.08), (w / 2 - arm, d / 2 - frame_back, base_z)),
+                 box((-w / 2, d / 2 - frame_back, 0.08), (w / 2, d / 2, h)),
+                 box((-w / 2, -d / 2, 0.08), (-w / 2 + arm, d / 2 - frame_back, 0.62)),
+                 box((w / 2 - arm, -d / 2, 0.08), (w / 2, d / 2 - frame_back, 0.62))]
+        for sx in (-1, 1):  # short round feet
+            for sy in (-1, 1):
+                parts.append(cylinder(0.03, 0.0, 0.08, KNOB_SECTIONS, center=(sx * (w / 2 - 0.06), sy * (d / 2 - 0.06))))
+        for k in range(n_cushions):
+            x0, x1 = -w / 2 + arm + k * cw + 0.005, -w / 2 + arm + (k + 1) * cw - 0.005
+            parts.append(box((x0, -d / 2 + 0.01, base_z), (x1, d / 2 - frame_back, s)))
+            parts.append(box((x0, d / 2 - back, s), (x1, d / 2 - frame_back, min(h - 0.02, s + 0.33))))
+        return concatenate(parts)
     if shape == "bed":
         s = spec.surface_heights[0]
-        return concatenate([box((-w / 2, -d / 2, 0.0), (w / 2, d / 2 - 0.06, 0.3)),
-                            box((-w / 2 + 0.03, -d / 2 + 0.03, 0.3), (w / 2 - 0.03, d / 2 - 0.09, s)),
-                            box((-w / 2, d / 2 - 0.06, 0.0), (w / 2, d / 2, 1.0))])
+        parts = [box((-w / 2, -d / 2, 0.1), (w / 2, d / 2 - 0.06, 0.3)),
+                 box((-w / 2 + 0.03, -d / 2 + 0.03, 0.3), (w / 2 - 0.03, d / 2 - 0.09, s)),
+                 box((-w / 2, d / 2 - 0.06, 0.0), (w / 2, d / 2, 1.0))]
+        for sx in (-1, 1):
+            parts.append(box((sx * (w / 2 - 0.03) - 0.03, -d / 2, 0.0), (sx * (w / 2 - 0.03) + 0.03, -d / 2 + 0.06, 0.1)))
+        n_pillows = 2 if w > 1.2 else 1
+        pw = (w - 0.1) / n_pillows
+        for k in range(n_pillows):
+            cx = -w / 2 + 0.05 + (k + 0.5) * pw
+            parts.append(sphere((pw / 2 - 0.03, 0.18, 0.07), (cx, d / 2 - 0.09 - 0.22, s + 0.06), 6, 14))
+        return concatenate(parts)
     if shape == "sink":
         solid = box((-w / 2, -d / 2, 0.0), (w / 2, d / 2, h))
         bw, bd = _sink_basin(spec)
-        return difference(solid, [box((-bw / 2, -bd / 2, h - 0.18), (bw / 2, bd / 2, h + 0.1))])
-    # "box": a solid block with a plinth recess and a handle strip for a little shape.
-    parts = [box((-w / 2, -d / 2 + 0.04, 0.0), (w / 2, d / 2, 0.08)), box((-w / 2, -d / 2, 0.08), (w / 2, d / 2, h))]
-    if h > 0.4 and name != "fridge":
-        parts.append(box((-w / 2 + 0.1, -d / 2 - 0.02, h - 0.12), (w / 2 - 0.1, -d / 2, h - 0.09)))
-    elif name == "fridge":
-        parts.append(box((w / 2 - 0.1, -d / 2 - 0.03, 0.9), (w / 2 - 0.07, -d / 2, 1.4)))
+        body = difference(solid, [box((-bw / 2, -bd / 2, h - 0.18), (bw / 2, bd / 2, h + 0.1))])
+        fy = d / 2 - 0.05
+        return concatenate([body, segment_cylinder((0, fy, h), (0, fy, h + 0.28), 0.016, KNOB_SECTIONS),
+                            segment_cylinder((0, fy, h + 0.28), (0, fy - 0.16, h + 0.28), 0.014, KNOB_SECTIONS),
+                            _knob(0.09, fy + 0.0, h + 0.05), _knob(-0.09, fy + 0.0, h + 0.05)]
+                           + _fronts(w, -d / 2, 0.1, h - 0.05, 1, 2, "edge"))
+    # "box": a carcass with a plinth recess, then fronts (doors or drawers) and knobs.
+    top_t = 0.03
+    parts = [box((-w / 2, -d / 2 + 0.05, 0.0), (w / 2, d / 2, 0.08)),
+             box((-w / 2, -d / 2 + 0.012, 0.08), (w / 2, d / 2, h - top_t)),
+             box((-w / 2, -d / 2, h - top_t), (w / 2, d / 2, h))]
+    yf = -d / 2 + 0.012
+    if name == "fridge":
+        parts += [box((-w / 2 + 0.01, yf - 0.02, 0.1), (w / 2 - 0.01, yf, 1.15)),
+                  box((-w / 2 + 0.01, yf - 0.02, 1.17), (w / 2 - 0.01, yf, h - 0.04)),
+                  segment_cylinder((w / 2 - 0.07, yf - 0.02, 0.75), (w / 2 - 0.07, yf - 0.02, 1.1), 0.013, KNOB_SECTIONS),
+                  segment_cylinder((w / 2 - 0.07, yf - 0.02, 1.22), (w / 2 - 0.07, yf - 0.02, 1.45), 0.013, KNOB_SECTIONS)]
+    elif name in ("dresser", "nightstand"):
+        parts += _fronts(w, yf, 0.08, h - top_t, 3 if name == "dresser" else 2, 2 if name == "dresser" else 1)
+    elif name == "tv_stand":
+        parts += _fronts(w, yf, 0.08, h - top_t, 1, 3)
+    elif h > 0.4:
+        cols = max(1, round(w / 0.5))
+        parts += _fronts(w, yf, 0.1, h - top_t - 0.16, 1, cols, "edge")
+        parts += _fronts(w, yf, h - top_t - 0.15, h - top_t, 1, cols)
     return concatenate(parts)
 
 
@@ -349,7 +439,8 @@ def surfaces(spec: ReceptacleSpec) -> list[Surface]:
         back, arm = _seat_back_depth(spec), _arm_width(spec)
         return [Surface((-w / 2 + arm + e, -d / 2 + e), (w / 2 - arm - e, d / 2 - back - e), z, 0.5)]
     if spec.shape == "bed":
-        return [Surface((-w / 2 + 0.03 + e, -d / 2 + 0.03 + e), (w / 2 - 0.03 - e, d / 2 - 0.09 - e), z, 0.6)]
+        return [Surface((-w / 2 + 0.03 + e, -d / 2 + 0.03 + e),
+                        (w / 2 - 0.03 - e, d / 2 - 0.09 - _BED_PILLOW_ZONE_M), z, 0.6)]
     if spec.shape == "sink":
         bw, _ = _sink_basin(spec)
         return [Surface((-w / 2 + e, -d / 2 + e), (-bw / 2 - e, d / 2 - e), z, 0.5),
@@ -370,7 +461,29 @@ def object_mesh(spec: ObjectSpec) -> trimesh.Trimesh:
         return cylinder(w / 2, 0.0, h, OBJECT_CYLINDER_SECTIONS, radius_y=d / 2)
     if spec.shape == "sphere":
         return sphere((w / 2, d / 2, h / 2), (0.0, 0.0, h / 2))
-    return box((-w / 2, -d / 2, 0.0), (w / 2, d / 2, h))
+    return rounded_box(w, d, h, radius=min(0.2 * min(w, d), 0.02))
+
+
+def rounded_box(w: float, d: float, h: float, radius: float, corner_sections: int = 4) -> trimesh.Trimesh:
+    """A w x d x h prism (bottom at z = 0, centred in xy) with rounded vertical edges."""
+    r = max(min(radius, w / 2 - 1e-4, d / 2 - 1e-4), 0.0)
+    if r <= 1e-4:
+        return box((-w / 2, -d / 2, 0.0), (w / 2, d / 2, h))
+    ring = []
+    for k, (cx, cy) in enumerate(((w / 2 - r, d / 2 - r), (-w / 2 + r, d / 2 - r),
+                                  (-w / 2 + r, -d / 2 + r), (w / 2 - r, -d / 2 + r))):
+        a = k * np.pi / 2 + np.linspace(0.0, np.pi / 2, corner_sections + 1)
+        ring += list(zip(cx + r * np.cos(a), cy + r * np.sin(a)))
+    ring = np.asarray(ring)
+    n = len(ring)
+    v = np.concatenate([np.column_stack([ring, np.zeros(n)]), np.column_stack([ring, np.full(n, h)]),
+                        [[0.0, 0.0, 0.0], [0.0, 0.0, h]]])
+    i = np.arange(n)
+    j = (i + 1) % n
+    side = np.concatenate([np.stack([i, j, j + n], 1), np.stack([i, j + n, i + n], 1)])
+    bottom = np.stack([np.full(n, 2 * n), j, i], 1)
+    top = np.stack([np.full(n, 2 * n + 1), i + n, j + n], 1)
+    return _mesh(v, np.concatenate([side, bottom, top]))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -396,9 +509,10 @@ def person_parts(posture: str, seat_height: float = 0.45) -> list[tuple[str, tri
     torso_z0, torso_z1 = hip_z - 0.03, hip_z + 0.55
     shoulder_z = torso_z1 - 0.06
     parts: list[tuple[str, trimesh.Trimesh]] = [
-        ("torso", box((-0.11, -0.18, torso_z0), (0.11, 0.18, torso_z1))),
-        ("neck", segment_cylinder((0, 0, torso_z1), (0, 0, torso_z1 + 0.07), 0.045, 6)),
-        ("head", sphere((0.1, 0.09, 0.12), (0.01, 0.0, torso_z1 + 0.18), 5, 8)),
+        ("pelvis", cylinder(0.11, torso_z0, torso_z0 + 0.16, 14, radius_y=0.17)),
+        ("torso", cylinder(0.11, torso_z0 + 0.16, torso_z1, 14, radius_y=0.185)),
+        ("neck", segment_cylinder((0, 0, torso_z1), (0, 0, torso_z1 + 0.07), 0.045, 10)),
+        ("head", sphere((0.1, 0.09, 0.12), (0.01, 0.0, torso_z1 + 0.18), 8, 14)),
     ]
     for side, sy in (("left", 1.0), ("right", -1.0)):
         hip = np.array([0.0, 0.1 * sy, hip_z])
@@ -424,6 +538,6 @@ def person_parts(posture: str, seat_height: float = 0.45) -> list[tuple[str, tri
             (f"{side}_foot", box((ankle[0] - 0.05, ankle[1] - 0.045, 0.0), (ankle[0] + 0.19, ankle[1] + 0.045, 0.09))),
             (f"{side}_upper_arm", segment_cylinder(shoulder, elbow, 0.045)),
             (f"{side}_lower_arm", segment_cylinder(elbow, wrist, 0.04)),
-            (f"{side}_hand", sphere((0.05, 0.03, 0.045), wrist + [0.03, 0.0, -0.01], 4, 6)),
+            (f"{side}_hand", sphere((0.05, 0.03, 0.045), wrist + [0.03, 0.0, -0.01], 5, 8)),
         ]
     return parts
