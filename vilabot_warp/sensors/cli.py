@@ -1,0 +1,92 @@
+"""``vilabot render SCENE ...``: one camera's depth, classes, instances and RGB from a USD home."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vilabot_warp.errors import UserError
+
+
+def register(subparsers) -> None:
+    render = subparsers.add_parser(
+        "render",
+        help="ray-cast one camera in a USD scene: depth, class, instance and RGB images",
+        description="Cast one pinhole camera (Z-up world, yaw CCW from +X, pitch positive up) in a USD "
+                    "stage and write depth (m, z-depth, 0 = no return), class_id, instance_id, rgb and "
+                    "class_names to an .npz; optionally a PNG of depth, classes and RGB side by side.",
+    )
+    render.add_argument("scene", metavar="SCENE", help="a .usd/.usda/.usdc/.usdz file")
+    render.add_argument("--eye", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True,
+                        help="optical centre, world metres")
+    render.add_argument("--yaw", type=float, default=0.0, help="degrees about +Z, CCW from +X (default 0)")
+    render.add_argument("--pitch", type=float, default=0.0, help="degrees, positive looking up (default 0)")
+    render.add_argument("--width", type=int, default=160)
+    render.add_argument("--height", type=int, default=120)
+    render.add_argument("--hfov", type=float, default=42.0, help="horizontal field of view, degrees")
+    render.add_argument("--max-range", type=float, default=10.0, help="metres; beyond reads 0")
+    render.add_argument("--backend", default="auto", help="warp, taichi or auto (default)")
+    render.add_argument("--taxonomy", default="class", help="semantic label taxonomy (default: class)")
+    render.add_argument("--out", type=Path, required=True, metavar="FILE.npz")
+    render.add_argument("--png", type=Path, default=None, metavar="FILE.png")
+    render.set_defaults(func=_render)
+
+
+def _render(args) -> int:
+    from vilabot_warp.scene.usd_loader import load_stage
+    from vilabot_warp.sensors.caster import RayCaster
+    from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
+
+    if args.out.suffix != ".npz":
+        raise UserError(f"--out must name an .npz file, got {args.out}")
+    scene = load_stage(args.scene, taxonomy=args.taxonomy)
+    intrinsics = CameraIntrinsics(width=args.width, height=args.height, hfov_deg=args.hfov,
+                                  max_range_m=args.max_range)
+    caster = RayCaster([scene], intrinsics, backend=args.backend)
+    poses = CameraPoses(eye_w=np.array([args.eye], np.float32),
+                        yaw=np.array([np.deg2rad(args.yaw)], np.float32),
+                        pitch=np.array([np.deg2rad(args.pitch)], np.float32),
+                        scene_index=np.zeros(1, np.int32))
+    images = caster.render(poses, rgb=True)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(args.out, depth=images.depth[0], class_id=images.class_id[0],
+                        instance_id=images.instance_id[0], rgb=images.rgb[0],
+                        class_names=np.array(caster.class_names))
+    print(f"{args.out}: {args.width}x{args.height}, backend {caster.backend}, "
+          f"{(images.depth[0] > 0).mean():.0%} of pixels hit")
+    if args.png is not None:
+        save_panel(args.png, images.depth[0], images.class_id[0], images.rgb[0], caster.class_names,
+                   args.max_range)
+        print(f"{args.png}: depth | classes | rgb")
+    return 0
+
+
+def save_panel(path: Path, depth: np.ndarray, class_id: np.ndarray, rgb: np.ndarray,
+               class_names: tuple[str, ...], max_range: float) -> None:
+    """A PNG of depth, classes (catalogue colours, legend of the visible ones) and RGB."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    from vilabot_warp.scene.catalog import class_color
+
+    colors = np.array([class_color(n) for n in class_names], np.float32)
+    colors[0] = 0.0
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    shown = axes[0].imshow(np.where(depth > 0, depth, np.nan), cmap="viridis", vmin=0, vmax=max_range)
+    fig.colorbar(shown, ax=axes[0], fraction=0.035, label="z-depth, m")
+    axes[1].imshow(colors[class_id])
+    visible = [c for c in np.unique(class_id) if c > 0][:12]
+    axes[1].legend(handles=[Patch(color=colors[c], label=class_names[c]) for c in visible], fontsize=6,
+                   loc="upper right", framealpha=0.7)
+    axes[2].imshow(rgb)
+    for ax, title in zip(axes, ("depth", "classes", "rgb")):
+        ax.set_title(title)
+        ax.axis("off")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
