@@ -20,6 +20,7 @@ from usd_fixtures import (
     write_meshes,
     write_metadata,
     write_newer_gprims,
+    write_point_instancer,
     write_stage_text,
     write_taxonomies,
     write_transform_ops,
@@ -312,6 +313,33 @@ def test_references_and_instanceable_prims(tmp_path):
     assert_box(inst["/World/Lamp_1/Shade"], [-4.2, -2.2, 1.3], [-3.8, -1.8, 1.7])
     # The stands carry no label: unlabeled geometry, still there to block rays.
     assert (g.face_instance == 0).sum() == 2 * CYLINDER_TRIS
+
+
+def test_point_instancer(tmp_path):
+    g = load_stage(write_point_instancer(tmp_path))
+    # Points 0 and 2 are crates, 1 the ball, 3 invisible; two rocks; the prototypes themselves
+    # are not drawn where they stand under the instancers.
+    assert g.num_triangles == 2 * BOX_TRIS + SPHERE_TRIS + 2 * BOX_TRIS
+    assert [(i.prim, i.class_name) for i in g.instances] == [
+        ("/World/Scatter/Prototypes/Crate[0]", "crate"), ("/World/Scatter/Prototypes/Crate[2]", "crate"),
+        ("/World/Rocks", "rock")]
+    crate_0, crate_2, rocks = g.instances
+    # The label on the instancer: both rocks are one instance. Cube 0.2 at (0, 5, 0.1) and
+    # (1, 5, 0.1) -> x -0.1..1.1, y 4.9..5.1, z 0..0.2.
+    assert (g.face_instance == rocks.id).sum() == 2 * BOX_TRIS
+    assert_box(rocks, [-0.1, 4.9, 0], [1.1, 5.1, 0.2])
+    # Crate: cube [-1, 1]^3 scaled 0.5 -> [-0.5, 0.5]^3 (its own xform comes first);
+    #   point 0 at (0, 0, 0.5) + instancer (10, 0, 0) -> x 9.5..10.5, y -0.5..0.5, z 0..1.
+    assert_box(crate_0, [9.5, -0.5, 0], [10.5, 0.5, 1])
+    # Point 2: scale (2, 1, 1) -> x +-1, y +-0.5; 90 degrees about Z -> x +-0.5, y +-1;
+    #   at (4, 0, 0.5) + (10, 0, 0) -> x 13.5..14.5, y -1..1, z 0..1.
+    #   (orientations are half floats: sqrt(1/2) is off by ~1e-4, hence the tolerance)
+    assert_box(crate_2, [13.5, -1, 0], [14.5, 1, 1], atol=5e-4)
+    # Point 1, the unlabeled ball: r 0.25 at (0, 0, 0.25) + (2, 0, 0) + (10, 0, 0).
+    ball = g.vertices_w[np.unique(g.triangles[g.face_instance == 0])]
+    np.testing.assert_allclose(ball.min(axis=0), [11.75, -0.25, 0.0], atol=1e-6)
+    np.testing.assert_allclose(ball.max(axis=0), [12.25, 0.25, 0.5], atol=1e-6)
+    assert signed_volume(g, crate_2.id) == pytest.approx(2.0, rel=1e-3)  # 1 m^3 crate, x2
 
 
 def test_invisible_and_guide_proxy_prims_are_not_geometry(tmp_path):

@@ -448,6 +448,54 @@ def write_newer_gprims(folder: Path) -> Path:
     return path
 
 
+def write_point_instancer(folder: Path) -> Path:
+    """A Z-up metre stage with a PointInstancer (as scattering tools write them).
+
+    /World
+      Scatter        PointInstancer, translate (10, 0, 0)
+        Prototypes   Scope (drawn only where the instancer places it)
+          Crate      Cube size 2, scale (0.5, 0.5, 0.5), label "crate"
+          Ball       Sphere radius 0.25, translate (0, 0, 0.25), no label
+        protoIndices [0, 1, 0, 0]
+        positions    [(0, 0, 0.5), (2, 0, 0), (4, 0, 0.5), (6, 0, 0.5)]
+        orientations [identity, identity, 90 degrees about Z, identity]
+        scales       [(1, 1, 1), (1, 1, 1), (2, 1, 1), (1, 1, 1)]
+        invisibleIds [3]
+      Rocks          PointInstancer, label "rock"; prototype Rock: Cube size 0.2, no label
+        protoIndices [0, 0], positions [(0, 5, 0.1), (1, 5, 0.1)]
+    """
+    path = folder / "point_instancer.usda"
+    stage, _ = _new_stage(path, "Z", 1.0)
+    scatter = UsdGeom.PointInstancer.Define(stage, "/World/Scatter")
+    scatter.AddTranslateOp().Set(Gf.Vec3d(10, 0, 0))
+    UsdGeom.Scope.Define(stage, "/World/Scatter/Prototypes")
+    crate = UsdGeom.Cube.Define(stage, "/World/Scatter/Prototypes/Crate")
+    crate.CreateSizeAttr(2.0)
+    crate.AddScaleOp().Set(Gf.Vec3f(0.5, 0.5, 0.5))
+    label(crate.GetPrim(), "crate")
+    ball = UsdGeom.Sphere.Define(stage, "/World/Scatter/Prototypes/Ball")
+    ball.CreateRadiusAttr(0.25)
+    ball.AddTranslateOp().Set(Gf.Vec3d(0, 0, 0.25))
+    scatter.CreatePrototypesRel().SetTargets([crate.GetPath(), ball.GetPath()])
+    scatter.CreateProtoIndicesAttr([0, 1, 0, 0])
+    scatter.CreatePositionsAttr([(0, 0, 0.5), (2, 0, 0), (4, 0, 0.5), (6, 0, 0.5)])
+    half = math.sqrt(0.5)
+    scatter.CreateOrientationsAttr(Vt.QuathArray([
+        Gf.Quath(1, 0, 0, 0), Gf.Quath(1, 0, 0, 0), Gf.Quath(half, 0, 0, half), Gf.Quath(1, 0, 0, 0)]))
+    scatter.CreateScalesAttr([(1, 1, 1), (1, 1, 1), (2, 1, 1), (1, 1, 1)])
+    scatter.InvisIds([3], Usd.TimeCode.Default())
+
+    rocks = UsdGeom.PointInstancer.Define(stage, "/World/Rocks")
+    label(rocks.GetPrim(), "rock")
+    rock = UsdGeom.Cube.Define(stage, "/World/Rocks/Rock")
+    rock.CreateSizeAttr(0.2)
+    rocks.CreatePrototypesRel().SetTargets([rock.GetPath()])
+    rocks.CreateProtoIndicesAttr([0, 0])
+    rocks.CreatePositionsAttr([(0, 5, 0.1), (1, 5, 0.1)])
+    stage.Save()
+    return path
+
+
 def write_many_boxes(folder: Path, num_prims: int = 2500) -> Path:
     """A Z-up metre stage of ``num_prims`` labelled box Meshes (12 triangles each) in a grid,
     each under its own Xform: 2500 prims give 30,000 triangles, about a home's worth.

@@ -5,7 +5,9 @@ What it reads, and how:
 - Geometry: ``Mesh`` (polygons of any size, fan-triangulated; ``orientation = "leftHanded"``
   flips the winding) and the implicit gprims ``Cube``, ``Sphere``, ``Cylinder``/``Cylinder_1``,
   ``Cone``, ``Capsule``/``Capsule_1``, ``Plane`` (tessellated by ``usd_gprims``, honouring size,
-  radius, height and axis). ``PointInstancer`` subtrees are not read.
+  radius, height and axis), and ``PointInstancer`` points (each point's prototype placed by
+  positions / orientations / scales; a label inside the prototype makes every point its own
+  instance, named ``<labelled prim>[<point index>]``).
 - Transforms: every xformOp kind, through one ``UsdGeom.XformCache`` (world matrices cached
   along the hierarchy). A mirroring transform (negative determinant) flips the winding so
   triangles stay counter-clockwise seen from outside.
@@ -42,7 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pxr import Sdf, Tf, Usd, UsdGeom
+from pxr import Gf, Sdf, Tf, Usd, UsdGeom
 
 from vilabot_warp.conventions import (
     NONE_CLASS,
@@ -60,6 +62,8 @@ VILABOT_NAMESPACE = "vilabot:"
 LABELS_PREFIX = "semantics:labels:"
 _OLD_TYPE = re.compile(r"^semantic:(?P<name>.+):params:semanticType$")
 _SKIPPED_PURPOSES = (UsdGeom.Tokens.guide, UsdGeom.Tokens.proxy)
+#: Walk instanceable prims' prototypes through their instance proxies: each instance in place.
+_PREDICATE = Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)
 _FLOOR_CLASS = "floor"
 
 
@@ -70,6 +74,9 @@ class _Owner:
     prim: Usd.Prim
     label: str
     num_triangles: int = 0
+    #: The Instance's ``prim`` text when it is not the prim's path (one point of a PointInstancer:
+    #: ``<labelled prototype prim>[<point index>]``).
+    path: str | None = None
 
 
 @dataclass
@@ -80,6 +87,20 @@ class _Pieces:
     triangles: list[np.ndarray] = field(default_factory=list)
     owners: list[int] = field(default_factory=list)  # index into the owner list, -1 = unlabeled
     num_points: int = 0
+
+    def add(self, points: np.ndarray, triangles: np.ndarray, matrix: Gf.Matrix4d, owner: int,
+            owner_list: list[_Owner]) -> None:
+        """Add a gprim's local triangles placed by ``matrix`` (Gf, row vectors: p @ M)."""
+        m = np.array(matrix, dtype=np.float64)
+        world = points @ m[:3, :3] + m[3, :3]
+        if matrix.GetDeterminant3() < 0.0:  # a mirroring transform turns the winding inside out
+            triangles = triangles[:, [0, 2, 1]]
+        self.points.append(world)
+        self.triangles.append(triangles + self.num_points)
+        self.owners.append(owner)
+        self.num_points += len(world)
+        if owner >= 0:
+            owner_list[owner].num_triangles += len(triangles)
 
 
 def load_stage(
@@ -220,8 +241,7 @@ def _traverse(stage: Usd.Stage, taxonomy: str, time: Usd.TimeCode):
     taxonomies: set[str] = set()
     # Per visited prim path: (owner index or -1, computed PurposeInfo or None).
     state: dict[Sdf.Path, tuple[int, object]] = {}
-    predicate = Usd.TraverseInstanceProxies(Usd.PrimDefaultPredicate)
-    iterator = iter(Usd.PrimRange.Stage(stage, predicate))
+    iterator = iter(Usd.PrimRange.Stage(stage, _PREDICATE))
     for prim in iterator:
         parent_owner, parent_purpose = state.get(prim.GetPath().GetParentPath(), (-1, None))
         imageable = UsdGeom.Imageable(prim)
@@ -232,40 +252,109 @@ def _traverse(stage: Usd.Stage, taxonomy: str, time: Usd.TimeCode):
                 continue
             purpose = (imageable.ComputePurposeInfo(parent_purpose) if parent_purpose is not None
                        else imageable.ComputePurposeInfo())
-        type_name = prim.GetTypeName()
-        if type_name == "PointInstancer":
-            iterator.PruneChildren()  # its prototypes are not geometry where they stand
-            continue
         owner = parent_owner
         label = _label(prim, taxonomy, taxonomies)
         if label is not None:
             owners.append(_Owner(prim=prim, label=label))
             owner = len(owners) - 1
         state[prim.GetPath()] = (owner, purpose)
+        skipped = purpose is not None and purpose.purpose in _SKIPPED_PURPOSES
 
-        reader = _GPRIM_READERS.get(type_name)
-        if reader is None or (purpose is not None and purpose.purpose in _SKIPPED_PURPOSES):
+        type_name = prim.GetTypeName()
+        if type_name == "PointInstancer":
+            iterator.PruneChildren()  # its prototypes are geometry only where it places them
+            if not skipped:
+                _add_point_instances(stage, prim, owner, time, xform_cache, taxonomy, taxonomies,
+                                     owners, pieces)
             continue
-        points, triangles = reader(prim, time)
-        if len(triangles) == 0:
+        if type_name not in _GPRIM_READERS or skipped:
             continue
-        if not np.isfinite(points).all():
-            raise UserError(f"prim {prim.GetPath()} has non-finite (NaN or inf) points")
-        world_matrix = xform_cache.GetLocalToWorldTransform(prim)
-        matrix = np.array(world_matrix, dtype=np.float64)
-        # Row vectors, as Gf: p_world = p @ M[:3, :3] + M[3, :3].
-        world = points @ matrix[:3, :3] + matrix[3, :3]
-        left_handed = UsdGeom.Gprim(prim).GetOrientationAttr().Get(time) == UsdGeom.Tokens.leftHanded
-        mirrored = world_matrix.GetDeterminant3() < 0.0  # the transform mirrors
-        if left_handed != mirrored:
-            triangles = triangles[:, [0, 2, 1]]
-        pieces.points.append(world)
-        pieces.triangles.append(triangles + pieces.num_points)
-        pieces.owners.append(owner)
-        pieces.num_points += len(world)
-        if owner >= 0:
-            owners[owner].num_triangles += len(triangles)
+        local = _gprim_local(prim, time)
+        if local is not None:
+            pieces.add(*local, xform_cache.GetLocalToWorldTransform(prim), owner, owners)
     return owners, pieces, taxonomies
+
+
+def _gprim_local(prim: Usd.Prim, time: Usd.TimeCode) -> tuple[np.ndarray, np.ndarray] | None:
+    """A gprim's triangles in its own frame, counter-clockwise seen from outside; None if empty."""
+    points, triangles = _GPRIM_READERS[prim.GetTypeName()](prim, time)
+    if len(triangles) == 0:
+        return None
+    if not np.isfinite(points).all():
+        raise UserError(f"prim {prim.GetPath()} has non-finite (NaN or inf) points")
+    if UsdGeom.Gprim(prim).GetOrientationAttr().Get(time) == UsdGeom.Tokens.leftHanded:
+        triangles = triangles[:, [0, 2, 1]]
+    return points, triangles
+
+
+def _add_point_instances(stage, instancer: Usd.Prim, owner: int, time, xform_cache, taxonomy,
+                         taxonomies, owners: list[_Owner], pieces: _Pieces) -> None:
+    """Every point of a PointInstancer: its prototype's triangles, placed.
+
+    A label inside the prototype makes each point its own instance (``<prim>[<point>]``);
+    otherwise the points belong to the instancer's own owner (its label or an ancestor's).
+    Points hidden by ``invisibleIds`` or ``inactiveIds`` are skipped.
+    """
+    schema = UsdGeom.PointInstancer(instancer)
+    targets = schema.GetPrototypesRel().GetForwardedTargets()
+    proto_indices = schema.GetProtoIndicesAttr().Get(time)
+    if not targets or not proto_indices:
+        return
+    # Per point, in the instancer's frame, the prototype root's own transform included.
+    transforms = schema.ComputeInstanceTransformsAtTime(
+        time, time, UsdGeom.PointInstancer.IncludeProtoXform, UsdGeom.PointInstancer.IgnoreMask)
+    if len(transforms) != len(proto_indices):
+        raise UserError(f"point instancer {instancer.GetPath()} has {len(proto_indices)} "
+                        f"protoIndices but its positions/orientations/scales give {len(transforms)}")
+    mask = schema.ComputeMaskAtTime(time)
+    instancer_world = xform_cache.GetLocalToWorldTransform(instancer)
+    contents = [_prototype_contents(stage.GetPrimAtPath(t), time, xform_cache, taxonomy, taxonomies)
+                for t in targets]
+    for point, (k, transform) in enumerate(zip(proto_indices, transforms)):
+        if mask and not mask[point]:
+            continue
+        if not 0 <= k < len(targets):
+            raise UserError(f"point instancer {instancer.GetPath()}: protoIndices has {k}, but there "
+                            f"are {len(targets)} prototypes")
+        placed = transform * instancer_world
+        point_owners: dict[Sdf.Path, int] = {}
+        for label_prim, label, points, triangles, relative in contents[k]:
+            piece_owner = owner
+            if label_prim is not None:
+                key = label_prim.GetPath()
+                if key not in point_owners:
+                    owners.append(_Owner(prim=label_prim, label=label, path=f"{key}[{point}]"))
+                    point_owners[key] = len(owners) - 1
+                piece_owner = point_owners[key]
+            pieces.add(points, triangles, relative * placed, piece_owner, owners)
+
+
+def _prototype_contents(root: Usd.Prim, time, xform_cache, taxonomy, taxonomies) -> list[tuple]:
+    """(label prim or None, label, local points, triangles, transform below the prototype root)
+    for each visible gprim of a PointInstancer prototype."""
+    out = []
+    nearest: dict[Sdf.Path, tuple] = {}
+    iterator = iter(Usd.PrimRange(root, _PREDICATE))
+    for prim in iterator:
+        imageable = UsdGeom.Imageable(prim)
+        if imageable and imageable.ComputeVisibility(time) == UsdGeom.Tokens.invisible:
+            iterator.PruneChildren()
+            continue
+        label = _label(prim, taxonomy, taxonomies)
+        here = (prim, label) if label is not None else nearest.get(prim.GetPath().GetParentPath(),
+                                                                   (None, None))
+        nearest[prim.GetPath()] = here
+        if prim.GetTypeName() == "PointInstancer":
+            iterator.PruneChildren()  # instancers inside prototypes: not read
+            continue
+        if prim.GetTypeName() not in _GPRIM_READERS or (
+                imageable and imageable.ComputePurpose() in _SKIPPED_PURPOSES):
+            continue
+        local = _gprim_local(prim, time)
+        if local is not None:
+            relative, _ = xform_cache.ComputeRelativeTransform(prim, root)
+            out.append((*here, *local, relative))
+    return out
 
 
 def _label(prim: Usd.Prim, taxonomy: str, taxonomies: set[str]) -> str | None:
@@ -424,7 +513,7 @@ def _make_instance(owner: _Owner, instance_id: int, class_id: int, lo, hi, time)
     viewpoints = _rows(attributes.get("viewpoints"), 3, "vilabot:viewpoints", str(owner.prim.GetPath()))
     return Instance(
         id=instance_id,
-        prim=str(owner.prim.GetPath()),
+        prim=owner.path or str(owner.prim.GetPath()),
         class_name=owner.label,
         class_id=class_id,
         aabb_min=lo.copy(),
