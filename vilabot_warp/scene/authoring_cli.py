@@ -109,6 +109,29 @@ def _cmd_build(args) -> int:
     return 0
 
 
+#: The committed sample homes (``vilabot scenes samples``): name -> (seed, max rooms).
+SAMPLE_HOMES = {"demo_home": (0, 5), "test_000": (DEFAULT_SEED, 8)}
+
+
+def write_samples(out: Path) -> list[Path]:
+    """Write the small committed homes: ``demo_home`` (4-5 rooms) and ``test_000`` (the same
+    file ``scenes build`` writes for it)."""
+    from vilabot_warp.scene.generator import HomeConfig, generate_layout
+    from vilabot_warp.scene.usd_writer import write_home
+
+    paths = []
+    for name, (seed, max_rooms) in SAMPLE_HOMES.items():
+        config = HomeConfig() if max_rooms == HomeConfig().max_rooms else HomeConfig(max_rooms=max_rooms)
+        paths.append(write_home(generate_layout(name, seed, config), Path(out) / f"{name}.usda"))
+    return paths
+
+
+def _cmd_samples(args) -> int:
+    for path in write_samples(Path(args.out)):
+        print(f"wrote {path}")
+    return 0
+
+
 def _cmd_show(args) -> int:
     from vilabot_warp.scene.topdown import draw_topdown
 
@@ -134,6 +157,9 @@ def register(subparsers) -> None:
     b.add_argument("--splits", default=None, help=f"splits JSON (default: {DEFAULT_SPLITS})")
     b.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     b.set_defaults(func=_cmd_build)
+    m = sub.add_parser("samples", help="write the small committed sample homes (demo_home, test_000)")
+    m.add_argument("--out", default="scenes_usd/homes", help="output directory (default scenes_usd/homes)")
+    m.set_defaults(func=_cmd_samples)
     s = sub.add_parser("show", help="draw a home from above as PNG")
     s.add_argument("scene", help="a .usda/.usd/.usdc/.usdz stage")
     s.add_argument("--out", required=True, help="output PNG")
