@@ -33,7 +33,7 @@ from tensordict import TensorDict
 
 from vilabot_warp.conventions import rng_for
 from vilabot_warp.env.config import EnvConfig
-from vilabot_warp.env.humans import PERSON_RADIUS_M, plan_walk
+from vilabot_warp.env.humans import PERSON_RADIUS_M, own_anchor, plan_walk
 from vilabot_warp.env.scene_index import SceneIndex
 from vilabot_warp.env.state import EnvState
 from vilabot_warp.errors import UserError
@@ -392,6 +392,8 @@ class HomeEnv:
         s.human_home_xy[i] = home
         s.human_xy[i] = home
         s.human_dyaw[i] = 0.0
+        anchor = own_anchor(scene, spec.person) if spec.person else -1
+        s.human_yaw[i] = float(scene.anchors[anchor, 2]) if anchor >= 0 else 0.0
         self.state.path_length[i] = 0.0
         if spec.walk_path is not None and len(spec.walk_path) > 1:
             path = t(spec.walk_path)
@@ -455,8 +457,7 @@ class HomeEnv:
         k = torch.minimum(s.step, (self.walk_len - 1).clamp_min(0))
         row = self.walk[self._ran, k]
         s.human_xy[:] = torch.where(walking[:, None], row[:, :2], s.human_xy)
-        home_yaw = torch.zeros_like(s.human_dyaw)
-        s.human_dyaw[:] = torch.where(walking, wrap_angle(row[:, 2] - home_yaw), s.human_dyaw)
+        s.human_dyaw[:] = torch.where(walking, wrap_angle(row[:, 2] - s.human_yaw), s.human_dyaw)
 
     # ---- sensing ---------------------------------------------------------------------------------
     def camera_yaw(self) -> torch.Tensor:

@@ -53,6 +53,8 @@ class EnvConfig:
         caster_backend: ``RayCaster`` backend ("auto", "warp", "taichi", ...).
         device: torch device of the state and observations ("cpu").
         scenes_dir: where committed homes live.
+        home_seed: the split seed a home missing from ``scenes_dir`` is generated with
+            (``scenes_usd/splits.json`` says 0).
         rewards: reward scales.
         auto_reset: finished envs start their next episode inside ``step`` (rsl-rl's contract); the
             Gymnasium wrapper turns it off so it can return the terminal observation.
@@ -73,6 +75,7 @@ class EnvConfig:
     caster_backend: str = "auto"
     device: str = "cpu"
     scenes_dir: str = "scenes_usd/homes"
+    home_seed: int = 0
     rewards: RewardConfig = field(default_factory=RewardConfig)
     auto_reset: bool = True
 

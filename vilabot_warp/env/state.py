@@ -28,7 +28,8 @@ class EnvState:
         human_id: (N,) long instance id of the episode's person (0 = none).
         human_xy: (N, 2) float32 where that person is now, m; ``human_home_xy`` where the stage put them.
         human_home_xy: (N, 2) float32.
-        human_yaw: (N,) float32 the person's facing, rad (rotation from the stage pose in ``human_dyaw``).
+        human_yaw: (N,) float32 the person's facing at their own spot (its anchor's yaw), rad; while they
+            walk, ``human_dyaw`` is their rotation from it.
         human_dyaw: (N,) float32.
         step: (N,) long steps since reset.
         collisions: (N,) long blocked moves since reset.

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from vilabot_warp.conventions import seed_for
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.errors import UserError
 from vilabot_warp.robot.base import BASE_RADIUS_M
@@ -30,9 +29,10 @@ def intrinsics_of(cfg: EnvConfig) -> CameraIntrinsics:
                             max_range_m=cfg.max_range_m)
 
 
-def load_scene(name: str, scenes_dir: str):
+def load_scene(name: str, scenes_dir: str, home_seed: int = 0):
     """A home by name: ``scenes_dir/<name>.usda`` if it exists, the built-in analytic
-    ``box_home`` (``box_home`` or ``box_home_<k>``), else generated from the name."""
+    ``box_home`` (``box_home`` or ``box_home_<k>``), else generated from (name, home_seed), the
+    same home ``vilabot`` scene authoring writes for that name and split seed."""
     if name == "box_home" or name.startswith("box_home_"):
         from vilabot_warp.env.box_home import box_home
         return box_home(name)
@@ -44,7 +44,7 @@ def load_scene(name: str, scenes_dir: str):
         from vilabot_warp.scene.generator import generate_home
     except ImportError as error:  # pragma: no cover - until the generator lands
         raise UserError(f"no home {path} and no scene generator to make {name!r}") from error
-    return generate_home(name, seed_for("home", name))
+    return generate_home(name, home_seed)
 
 
 def build_world(cfg: EnvConfig, scenes=None) -> World:
@@ -53,7 +53,7 @@ def build_world(cfg: EnvConfig, scenes=None) -> World:
     from vilabot_warp.sensors.caster import RayCaster
 
     if scenes is None:
-        scenes = tuple(load_scene(n, cfg.scenes_dir) for n in cfg.scenes)
+        scenes = tuple(load_scene(n, cfg.scenes_dir, cfg.home_seed) for n in cfg.scenes)
     grids = tuple(build_free_space(s, robot_radius_m=BASE_RADIUS_M) for s in scenes)
     caster = RayCaster(scenes, intrinsics_of(cfg), backend=cfg.caster_backend, device=cfg.device,
                        max_dynamic=4)

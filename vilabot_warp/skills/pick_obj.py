@@ -9,9 +9,9 @@ Description:
     start, joints, and the goal category's embedding.
 
 Randomizations:
-    The goal object; the start: a free cell within 0.15 m of a viewpoint of its receptacle,
-    heading towards the object plus up to 15 deg of error, head tilted at the object plus up to
-    10 deg of error.
+    The goal object; the start (where a successful GazeAtObj leaves the robot): a free cell 0.45,
+    0.6 or 0.75 m from the object's centre, heading towards it plus up to 15 deg of error, head
+    tilted at it plus up to 10 deg of error.
 
 Success:
     On ``grasp``: an object of the goal category covers at least MIN_VISIBLE_PIXELS pixels of the
@@ -27,7 +27,7 @@ import torch
 from vilabot_warp.conventions import CAMERA_HEIGHT_M
 from vilabot_warp.robot.arm import ARM_REACH_M, LIFT_MAX_M, STOW_LIFT_M
 from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, SkillTask
-from vilabot_warp.skills.gaze_at_obj import goal_instances, start_near_object
+from vilabot_warp.skills.gaze_at_obj import goal_instances, start_facing_object
 
 MIN_VISIBLE_PIXELS = 5
 
@@ -45,7 +45,7 @@ class PickObj(SkillTask):
             raise NoEpisode(f"home {scene.scene.name!r} has no object on a receptacle with viewpoints")
         oid = int(rng.choice(scene.objects))
         category = scene.class_name(oid)
-        xy, yaw = start_near_object(scene, rng, oid, 0.15, np.deg2rad(15.0))
+        xy, yaw = start_facing_object(scene, rng, oid, (0.45, 0.6, 0.75), np.deg2rad(15.0))
         c = scene.center[oid]
         tilt = float(np.arctan2(c[2] - CAMERA_HEIGHT_M, np.linalg.norm(c[:2] - xy)) +
                      rng.uniform(-1, 1) * np.deg2rad(10.0))
