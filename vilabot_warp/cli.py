@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "vilabot_warp.planner.cli",
     "vilabot_warp.skills.cli",
     "vilabot_warp.eval.cli",
+    "vilabot_warp.demo",
 )
 
 

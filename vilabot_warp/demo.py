@@ -1,0 +1,122 @@
+"""``vilabot demo``: the main job on an embedded default, end to end on a CPU.
+
+It loads the committed demo home (``scenes_usd/homes/demo_home.usda``) or any USD home given,
+draws it from above, ray-casts the robot's head camera from the start region, and turns a few
+requests into plans grounded in what that home holds. Every figure it prints is measured in
+this run.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from vilabot_warp.errors import UserError
+
+DEMO_HOME = Path(__file__).resolve().parents[1] / "scenes_usd" / "homes" / "demo_home.usda"
+DEMO_QUERIES = (
+    "I am feeling hungry, bring me something sweet",
+    "Bring me an apple",
+    "Move the book to the couch",
+    "I want to read a book, can you bring me one?",
+)
+
+
+def register(subparsers) -> None:
+    demo = subparsers.add_parser(
+        "demo", help="the main job on the embedded demo home: draw it, see from the robot, plan requests",
+        description="Load a home (default: the committed demo home), draw it from above, ray-cast the "
+                    "robot's head camera at the start, and plan example requests with the offline planner.")
+    demo.add_argument("--scene", type=Path, default=DEMO_HOME, help="a USD home (default: the demo home)")
+    demo.add_argument("--out", type=Path, default=Path("out/demo"), help="folder for the pictures and summary")
+    demo.add_argument("--query", action="append", default=None,
+                      help="a request to plan (repeatable; default: four example requests)")
+    demo.set_defaults(func=run_demo)
+
+
+def _start_pose(scene, grid) -> tuple[np.ndarray, float]:
+    """The free cell nearest the start region's centre, facing the home's centre."""
+    region = scene.robot_start_region_w
+    centre = region.mean(axis=0)
+    free_cells = np.argwhere(grid.free)
+    if len(free_cells) == 0:
+        raise UserError(f"{scene.name}: no free space for the robot anywhere")
+    xy = grid.cell_to_world(free_cells)
+    best = xy[np.argmin(np.linalg.norm(xy - centre, axis=1))]
+    lo, hi = scene.bounds_w()
+    toward = (lo[:2] + hi[:2]) / 2 - best
+    return best, float(np.arctan2(toward[1], toward[0]))
+
+
+def run_demo(args) -> int:
+    from vilabot_warp.conventions import CAMERA_HEIGHT_M
+    from vilabot_warp.planner.dataset_builder import load_split
+    from vilabot_warp.planner.offline import OfflinePlanner
+    from vilabot_warp.planner.plan import PlanRefusal
+    from vilabot_warp.scene.catalog import OBJECT_BY_NAME, RECEPTACLE_BY_NAME
+    from vilabot_warp.scene.free_space import build_free_space
+    from vilabot_warp.scene.topdown import draw_topdown
+    from vilabot_warp.scene.usd_loader import load_stage
+    from vilabot_warp.sensors.caster import RayCaster
+    from vilabot_warp.sensors.cli import save_panel
+    from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    summary: dict = {"scene": str(args.scene)}
+
+    t0 = time.perf_counter()
+    scene = load_stage(args.scene)
+    grid = build_free_space(scene)
+    summary["load_s"] = round(time.perf_counter() - t0, 3)
+    classes = [inst.class_name for inst in scene.instances]
+    objects = sorted({c for c in classes if c in OBJECT_BY_NAME})
+    receptacles = sorted({c for c in classes if c in RECEPTACLE_BY_NAME})
+    summary.update(triangles=scene.num_triangles, instances=scene.num_instances,
+                   people=classes.count("person"), objects=objects, receptacles=receptacles)
+    print(f"[1/3] {scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances, "
+          f"{classes.count('person')} people, {len(objects)} object kinds, {len(receptacles)} receptacle kinds "
+          f"(loaded in {summary['load_s']} s)")
+    topdown = draw_topdown(scene, out / "home_topdown.png", grid=grid, title=f"{scene.name} from above")
+    print(f"      top-down picture: {topdown}")
+
+    start_xy, start_yaw = _start_pose(scene, grid)
+    intrinsics = CameraIntrinsics()
+    caster = RayCaster([scene], intrinsics)
+    poses = CameraPoses(eye_w=np.array([[start_xy[0], start_xy[1], CAMERA_HEIGHT_M]], np.float32),
+                        yaw=np.array([start_yaw], np.float32), pitch=np.array([np.deg2rad(-15.0)], np.float32),
+                        scene_index=np.zeros(1, np.int32))
+    caster.render(poses, rgb=True)  # the first call compiles / warms the kernels
+    t0 = time.perf_counter()
+    images = caster.render(poses, rgb=True)
+    render_ms = (time.perf_counter() - t0) * 1e3
+    seen = sorted({caster.class_names[i] for i in np.unique(images.class_id[0]) if i > 1})
+    save_panel(out / "head_camera.png", images.depth[0], images.class_id[0], images.rgb[0],
+               caster.class_names, intrinsics.max_range_m)
+    summary.update(start_pose=[float(start_xy[0]), float(start_xy[1]), float(np.rad2deg(start_yaw))],
+                   render_backend=caster.backend, render_ms=round(render_ms, 2), classes_seen=seen)
+    print(f"[2/3] head camera at ({start_xy[0]:.2f}, {start_xy[1]:.2f}) yaw {np.rad2deg(start_yaw):.0f} deg: "
+          f"{intrinsics.width}x{intrinsics.height} in {render_ms:.1f} ms ({caster.backend}); sees {', '.join(seen)}")
+    print(f"      depth | classes | rgb: {out / 'head_camera.png'}")
+
+    print("[3/3] planning requests in this home (offline planner, packaged MiniLM model)")
+    planner = OfflinePlanner(load_split("train"))
+    plans = []
+    for query in args.query or DEMO_QUERIES:
+        t0 = time.perf_counter()
+        try:
+            plan = planner.plan(query, objects, receptacles)
+            steps, why = list(plan.steps), None
+        except PlanRefusal as refusal:
+            steps, why = [], str(refusal)
+        ms = (time.perf_counter() - t0) * 1e3
+        plans.append({"query": query, "steps": steps, "refused": why, "ms": round(ms, 1)})
+        shown = " / ".join(steps) if steps else f"refused: {why}"
+        print(f"      {query!r} -> {shown}  ({ms:.0f} ms)")
+    summary["plans"] = plans
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"summary: {out / 'summary.json'}")
+    return 0
