@@ -1,0 +1,330 @@
+"""The offline planner: retrieval over example queries E plus grounding in the home's O and R.
+
+No language model is needed: the packaged MiniLM sentence model embeds the query once.
+
+1. Find the catalogue things the query names (``lexicon``): objects by name, synonym or plural;
+   receptacles by name or by an alias learnt from E's annotations ("sofa" -> couch). An object
+   after "this"/"these"/"that" is what the person is holding ("to open this soda"), not the goal;
+   a receptacle after "from"/"off"/"out of" is where the object is, not where it goes.
+2. Delexicalise (goal -> "thing", receptacles -> "place") and embed; retrieve the nearest
+   examples of E, delexicalised the same way. Their plans vote relocate vs deliver (so "my keys
+   are on the bench, bring them here" delivers, though it names a receptacle), and for a query
+   that names no object their implicit needs vote which need it is ("I'm parched" -> thirsty).
+3. Ground: the named object must be in O; an implicit need's fitting objects are intersected
+   with O ("something sweet" -> the sweet things this home has), the one closest to the query
+   in embedding space picked; the target must be in R (an unknown phrase after "on the" is
+   matched to R by embedding).
+4. Build the plan and validate it. Anything that fails raises ``PlanRefusal`` with the reason:
+   the planner never makes a plan up.
+
+Deterministic: the same query, home and examples give the same plan.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
+from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
+from vilabot_warp.planner.text_embedding import embed_texts
+from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
+
+_DEMONSTRATIVES = {"this", "these", "that", "those"}
+_SOURCE_WORDS = {"from", "off", "out"}
+_PLACE_WORDS = ("onto", "on", "into", "in", "to", "at", "inside", "beside", "near")
+_STOP_PHRASE = {"please", "for", "and", "thanks", "thank", "so", "if", "when", "now", "then", "because"}
+_DETERMINERS = {"the", "a", "an", "my", "our", "your", "his", "her", "their", "that", "this", "top", "of"}
+OBJECT_SLOT = "thing"
+RECEPTACLE_SLOT = "place"
+
+
+@dataclass(frozen=True)
+class OfflineConfig:
+    """Retrieval and grounding settings.
+
+    Attributes:
+        num_neighbours: examples retrieved for each vote (receptacle role, need).
+        sharpness: vote weight exp(sharpness * (similarity - best similarity)).
+        task_similarity: below this cosine to every example (and every need phrase) a query is
+            not taken as a task.
+        unknown_margin: a query that names no known object, but reads like an explicit request
+            ("bring me a giraffe") by this much more than like any implicit need, asks for
+            something the home does not have.
+        absent_margin: an implicit need whose best object present fits this much worse than the
+            best need overall is refused (the need's things are not in this home).
+        receptacle_similarity: least cosine for an unknown place phrase ("the settee") to
+            match a receptacle of the home.
+        description_weight: weight of the query's cosine to an object's tag description
+            ("cookie: food, sweet, snack") beside the need wordings of E (chosen by leave-one-
+            wording-out cross-validation on the train split: 0.77 -> 0.87 object accuracy).
+    """
+
+    num_neighbours: int = 8
+    sharpness: float = 20.0
+    task_similarity: float = 0.35
+    unknown_margin: float = 0.1
+    absent_margin: float = 0.2
+    receptacle_similarity: float = 0.6
+    description_weight: float = 1.0
+
+
+@dataclass(frozen=True)
+class QueryAnalysis:
+    """What the lexicon finds in one query (no embedding yet).
+
+    Attributes:
+        tokens: lower-case words.
+        clause_of: clause index of each token (clauses end at , . ; ! ?).
+        goals: object mentions that may be the goal; contexts: "this <object>" mentions.
+        places: receptacle mentions that are not a source; sources: "from/off the <receptacle>".
+        delexicalised: the query with goal -> "thing" and receptacles -> "place".
+    """
+
+    tokens: tuple[str, ...]
+    clause_of: tuple[int, ...]
+    goals: tuple[Mention, ...]
+    contexts: tuple[Mention, ...]
+    places: tuple[Mention, ...]
+    sources: tuple[Mention, ...]
+    delexicalised: tuple[str, ...]
+
+    def window(self, mention: Mention, before: int = 5, after: int = 3) -> str:
+        """The delexicalised words around ``mention`` within its clause."""
+        clause = self.clause_of[mention.start]
+        lo = max(0, mention.start - before)
+        hi = min(len(self.tokens), mention.end + after)
+        picked = [self.delexicalised[i] for i in range(lo, hi)
+                  if self.clause_of[i] == clause and self.delexicalised[i]]
+        return " ".join(picked)
+
+    def clauses(self) -> list[str]:
+        out: dict[int, list[str]] = {}
+        for word, clause in zip(self.delexicalised, self.clause_of):
+            if word:
+                out.setdefault(clause, []).append(word)
+        return [" ".join(ws) for ws in out.values()]
+
+    @property
+    def text(self) -> str:
+        return " ".join(w for w in self.delexicalised if w)
+
+
+def learn_receptacle_aliases(examples: list[dict]) -> dict[str, str]:
+    """Phrase -> receptacle name, from the examples' annotated receptacle phrases."""
+    aliases: dict[str, str] = {}
+    for ex in examples:
+        for phrase_key, name_key in (("receptacle_phrase", "receptacle"), ("source_phrase", "source_receptacle")):
+            phrase, name = ex.get(phrase_key), ex.get(name_key)
+            if phrase and name and phrase != name.replace("_", " "):
+                aliases.setdefault(phrase, name)
+    return aliases
+
+
+def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnalysis:
+    tokens, clause_of = [], []
+    for c, clause in enumerate(re.split(r"[,.;!?]+", query)):
+        ws = words(clause)
+        tokens += ws
+        clause_of += [c] * len(ws)
+    mentions = find_mentions(tokens, object_table, receptacle_table)
+    goals, contexts, places, sources = [], [], [], []
+    for m in mentions:
+        before = tokens[max(0, m.start - 3):m.start]
+        if m.kind == "object":
+            (contexts if before and before[-1] in _DEMONSTRATIVES else goals).append(m)
+        else:
+            (sources if _SOURCE_WORDS & set(before[-2:]) else places).append(m)
+    delex = list(tokens)
+    for m in mentions:
+        if m in contexts:
+            continue
+        delex[m.start] = OBJECT_SLOT if m.kind == "object" else RECEPTACLE_SLOT
+        for i in range(m.start + 1, m.end):
+            delex[i] = ""
+    return QueryAnalysis(tuple(tokens), tuple(clause_of), tuple(goals), tuple(contexts), tuple(places),
+                         tuple(sources), tuple(delex))
+
+
+class OfflinePlanner:
+    """Plans from examples E (records of the train split) without any language model."""
+
+    def __init__(self, examples: list[dict], config: OfflineConfig = OfflineConfig()):
+        if not examples:
+            raise ValueError("the offline planner needs at least one example")
+        self.config = config
+        self.examples = list(examples)
+        self.object_table = object_surfaces()
+        self.receptacle_table = receptacle_surfaces(learn_receptacle_aliases(self.examples))
+        analyses = [self.analyse(ex["query"]) for ex in self.examples]
+        # Receptacle-mention windows labelled "target" or not, for the role vote.
+        windows, is_target = [], []
+        for ex, a in zip(self.examples, analyses):
+            for m in a.places:
+                windows.append(a.window(m))
+                is_target.append(ex["variant"] == RELOCATE and m.name == ex["receptacle"])
+        # Implicit needs: each distinct wording once, with the objects fitting its need.
+        phrases: dict[str, tuple[str, tuple[str, ...]]] = {}
+        for ex in self.examples:
+            if ex["type"] == "implicit" and ex.get("need_phrase"):
+                phrases.setdefault(ex["need_phrase"], (ex["need"], tuple(ex["objects"])))
+        self.need_phrases = sorted(phrases)
+        self.need_of = [phrases[p][0] for p in self.need_phrases]
+        self.fitting_of = {phrases[p][0]: phrases[p][1] for p in self.need_phrases}
+        self.receptacle_names = tuple(r.name for r in RECEPTACLES)
+        self.object_names = tuple(o.name for o in OBJECTS)
+        descriptions = [f"{o.name.replace('_', ' ')}: {', '.join(t.replace('_', ' ') for t in o.tags)}"
+                        for o in OBJECTS]
+        texts = ([a.text for a in analyses] + windows + self.need_phrases
+                 + [n.replace("_", " ") for n in self.receptacle_names] + descriptions)
+        vectors = embed_texts(texts)
+        n, w, p = len(analyses), len(windows), len(self.need_phrases)
+        self.example_vectors = vectors[:n]
+        self.window_vectors = vectors[n:n + w]
+        self.window_is_target = np.array(is_target, dtype=bool)
+        self.need_vectors = vectors[n + w:n + w + p]
+        self.receptacle_vectors = vectors[n + w + p:n + w + p + len(self.receptacle_names)]
+        self.description_vectors = vectors[n + w + p + len(self.receptacle_names):]
+        self.example_implicit = np.array([ex["type"] == "implicit" for ex in self.examples])
+        self.example_relocate = np.array([ex["variant"] == RELOCATE for ex in self.examples])
+        self.example_has_place = np.array([bool(a.places) for a in analyses])
+
+    def analyse(self, query: str) -> QueryAnalysis:
+        return analyse(query, self.object_table, self.receptacle_table)
+
+    # -- retrieval -------------------------------------------------------------------------
+    def neighbours(self, vector: np.ndarray, k: int) -> list[tuple[int, float]]:
+        """The ``k`` nearest examples (index into ``examples``, cosine), best first, ties by index."""
+        sims = self.example_vectors @ vector
+        order = np.lexsort((np.arange(len(sims)), -sims))[:k]
+        return [(int(j), float(sims[j])) for j in order]
+
+    def retrieve(self, query: str, k: int = 8) -> list[dict]:
+        """The ``k`` examples nearest to ``query`` (the LLM prompt's examples too)."""
+        vector = embed_texts([self.analyse(query).text])[0]
+        return [self.examples[i] for i, _ in self.neighbours(vector, k)]
+
+    def _vote(self, sims: np.ndarray, labels: np.ndarray) -> float:
+        """Weighted share of ``labels`` among the nearest ``num_neighbours`` by ``sims``."""
+        order = np.lexsort((np.arange(len(sims)), -sims))[: self.config.num_neighbours]
+        w = np.exp(self.config.sharpness * (sims[order] - sims[order[0]]))
+        return float(w @ labels[order]) / float(w.sum())
+
+    # -- planning ----------------------------------------------------------------------------
+    def plan(self, query: str, objects, receptacles) -> Plan:
+        """A validated plan for ``query`` in the home with ``objects`` O and ``receptacles`` R,
+        or ``PlanRefusal`` saying why there is none."""
+        objects, receptacles = tuple(objects), tuple(receptacles)
+        if not query or not query.strip() or not words(query):
+            raise PlanRefusal("empty", "the request is empty: say what to bring or where to put it")
+        a = self.analyse(query)
+        clauses = a.clauses() if not a.goals else []
+        texts = [a.text] + [a.window(m) for m in a.places] + clauses
+        vectors = embed_texts(texts)
+        query_vector = vectors[0]
+        window_vectors = vectors[1:1 + len(a.places)]
+        # The whole query and each clause of it ("Robot, | I'm parched"), for the need vote.
+        clause_vectors = np.concatenate([vectors[:1], vectors[1 + len(a.places):]])
+
+        example_sims = self.example_vectors @ query_vector
+        need_sims = (self.need_vectors @ clause_vectors.T).max(axis=1) \
+            if clauses else np.zeros(len(self.need_phrases))
+        if max(example_sims.max(), need_sims.max(initial=0.0)) < self.config.task_similarity:
+            raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
+                              "an object (nothing like it among the examples)")
+        obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, objects)
+        placed = self.example_has_place
+        query_vote = self._vote(np.where(placed, example_sims, -2.0), self.example_relocate) if placed.any() else 0.0
+        target = self._ground_target(query, a, window_vectors, query_vote, receptacles)
+        plan = Plan(RELOCATE, obj, target) if target else Plan(DELIVER, obj)
+        return validate_plan(plan, objects, receptacles)
+
+    def _ground_object(self, query, a, example_sims, need_sims, clause_vectors, objects) -> str:
+        if a.goals:
+            name = a.goals[0].name
+            if name not in objects:
+                raise PlanRefusal("absent", f"this home has no {name.replace('_', ' ')} "
+                                  f"(objects here: {', '.join(sorted(objects))})")
+            return name
+        best_explicit = float(example_sims[~self.example_implicit].max(initial=-1.0))
+        best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
+                            float(need_sims.max(initial=-1.0)))
+        if best_explicit > best_implicit + self.config.unknown_margin or not len(self.need_phrases):
+            raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
+                              f"objects ({', '.join(sorted(objects))})")
+        scores = self.object_scores(need_sims, clause_vectors)
+        present = [o for o in self.object_names if o in set(objects)]
+        best_any = int(np.argmax(scores))
+        if not present:
+            raise PlanRefusal("absent", f"this home has no objects to fetch for {query.strip()!r}")
+        present_scores = np.array([scores[self.object_names.index(o)] for o in present])
+        j = int(np.argmax(present_scores))
+        if present_scores[j] < scores[best_any] - self.config.absent_margin:
+            wanted = [n for n, sc in zip(self.object_names, scores) if sc >= scores[best_any] - self.config.absent_margin]
+            raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
+                              f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
+        return present[j]
+
+    def object_scores(self, need_sims: np.ndarray, query_vectors: np.ndarray) -> np.ndarray:
+        """(num_objects,) how well each catalogue object fits an implicit request: the best need
+        that lists it (a need scores the mean of its two best-matching wordings) plus
+        ``description_weight`` x the cosine of the query to the object's tag description."""
+        need_score: dict[str, float] = {}
+        for need in sorted(set(self.need_of)):
+            sims = np.sort(need_sims[[i for i, n in enumerate(self.need_of) if n == need]])[::-1]
+            need_score[need] = float(sims[:2].mean())
+        fit = np.zeros(len(self.object_names))
+        for need, score in need_score.items():
+            for o in self.fitting_of[need]:
+                k = self.object_names.index(o)
+                fit[k] = max(fit[k], score)
+        described = (self.description_vectors @ query_vectors.T).max(axis=1)
+        return fit + self.config.description_weight * described
+
+    def _ground_target(self, query, a, window_vectors, query_vote, receptacles) -> str | None:
+        """The target receptacle, or None when the object goes to the person. A place mention is
+        the target when the examples vote so, half on the words around it and half on the whole
+        query (among examples that name a place)."""
+        targets = [m for m, v in zip(a.places, window_vectors)
+                   if 0.5 * (self._vote(self.window_vectors @ v, self.window_is_target) + query_vote) >= 0.5]
+        if targets:
+            name = targets[-1].name
+            if name not in receptacles:
+                raise PlanRefusal("no_target", f"this home has no {name.replace('_', ' ')} to put it on "
+                                  f"(receptacles here: {', '.join(sorted(receptacles))})")
+            return name
+        if a.places:
+            return None
+        phrase = _target_phrase(list(a.tokens))
+        if phrase is None or query_vote < 0.5:
+            return None
+        # An unknown phrase ("the settee"): the catalogue receptacle nearest in meaning. One that
+        # is like no furniture at all ("off to the shops") is not a place to put things.
+        sims = self.receptacle_vectors @ embed_texts([phrase])[0]
+        j = int(np.argmax(sims))
+        if sims[j] < self.config.receptacle_similarity:
+            return None
+        name = self.receptacle_names[j]
+        if name not in receptacles:
+            raise PlanRefusal("no_target", f"{query.strip()!r} asks to put the object on {phrase!r} "
+                              f"({name.replace('_', ' ')}), which this home does not have "
+                              f"(receptacles here: {', '.join(sorted(receptacles))})")
+        return name
+
+
+def _target_phrase(tokens: list[str]) -> str | None:
+    """The words after the last placement preposition and a determiner ("... on the settee
+    please" -> "settee"); None when there is none ("bring it to me")."""
+    for i in range(len(tokens) - 2, -1, -1):
+        if tokens[i] in _PLACE_WORDS and tokens[i + 1] in _DETERMINERS:
+            phrase = []
+            for tok in tokens[i + 2:]:
+                if tok in _STOP_PHRASE:
+                    break
+                if phrase or tok not in _DETERMINERS:
+                    phrase.append(tok)
+            if phrase:
+                return " ".join(phrase[:3])
+    return None
