@@ -16,19 +16,17 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
 
-#: Homes per split when no splits file names them (the paper: 11 unseen test scenes).
-DEFAULT_SPLIT_SIZES = {"train": 40, "val": 5, "test": 11}
+def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
+    """The home names of ``split`` and the seed they are generated from.
 
-
-def split_scene_names(split: str, scenes_dir: str | None = None) -> tuple[str, ...]:
-    """The home names of ``split``.
-
-    A ``--scenes DIR`` of ``.usda`` files gives the stems of the files whose name starts with the
-    split (all files when none does); otherwise the scene package's splits (``scene.splits``) when
-    it has them, else ``<split>_000`` .. (generated in memory from their names).
+    With ``--scenes DIR`` (``.usda`` homes): the stems of the files whose name starts with the
+    split (all files when none does), seed None (loaded, not generated). Otherwise the authoring
+    pipeline's splits (``scenes_usd/splits.json``, or its built-in names) and its seed, so the
+    homes generated in memory are the ones ``vilabot scenes build`` writes.
     """
     if scenes_dir is not None:
         d = Path(scenes_dir)
@@ -38,16 +36,14 @@ def split_scene_names(split: str, scenes_dir: str | None = None) -> tuple[str, .
         if not stems:
             raise UserError(f"--scenes {scenes_dir}: no .usda homes in it")
         chosen = [s for s in stems if s.startswith(split)]
-        return tuple(chosen or stems)
-    try:
-        from vilabot_warp.scene import splits as scene_splits  # A's splits, once they exist
-    except ImportError:
-        scene_splits = None
-    if scene_splits is not None and hasattr(scene_splits, "scene_names"):
-        return tuple(scene_splits.scene_names(split))
-    if split not in DEFAULT_SPLIT_SIZES:
-        raise UserError(f"unknown split {split!r}; choose one of {', '.join(DEFAULT_SPLIT_SIZES)}")
-    return tuple(f"{split}_{i:03d}" for i in range(DEFAULT_SPLIT_SIZES[split]))
+        return tuple(chosen or stems), None
+    from vilabot_warp.scene.authoring_cli import DEFAULT_SEED, read_splits
+
+    splits = read_splits(None)
+    if split not in splits or not isinstance(splits[split], list):
+        names = [k for k, v in splits.items() if isinstance(v, list)]
+        raise UserError(f"unknown split {split!r}; choose one of {', '.join(names)}")
+    return tuple(splits[split]), int(splits.get("seed", DEFAULT_SEED))
 
 
 def register(subparsers) -> None:
@@ -70,10 +66,10 @@ def run_skill_eval_cli(args) -> int:
         raise UserError(f"--episodes must be >= 1, got {args.episodes}")
     if args.num_envs is not None and args.num_envs < 1:
         raise UserError(f"--num-envs must be >= 1, got {args.num_envs}")
-    names = split_scene_names(args.split, args.scenes)
+    names, home_seed = split_scenes(args.split, args.scenes)
     result = skill_eval(skill=args.skill, policy=args.policy, scenes=names, episodes=args.episodes,
                         num_envs=args.num_envs, segmentation=args.segmentation, scenes_dir=args.scenes,
-                        max_steps=args.max_steps, seed=args.seed)
+                        max_steps=args.max_steps, seed=args.seed, home_seed=home_seed)
     if args.json:
         print(json.dumps(result))
     else:
@@ -82,7 +78,7 @@ def run_skill_eval_cli(args) -> int:
     return 0
 
 
-def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed):
+def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed, home_seed=None):
     try:
         from vilabot_warp.env.batched_env import HomeEnv
         from vilabot_warp.env.config import EnvConfig
@@ -96,7 +92,16 @@ def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed
         kw["scenes_dir"] = scenes_dir
     if max_steps is not None:
         kw["max_episode_steps"] = max_steps
-    return HomeEnv(EnvConfig(**kw))
+    cfg = EnvConfig(**kw)
+    world = None
+    if scenes_dir is None and home_seed is not None:
+        from vilabot_warp.env.world import build_world
+        from vilabot_warp.scene.generator import generate_home
+
+        homes = [generate_home(name, home_seed) for name in tqdm(scenes, desc="generating homes", unit="home",
+                                                                 file=sys.stderr, leave=False)]
+        world = build_world(cfg, scenes=homes)
+    return HomeEnv(cfg, world=world)
 
 
 def _make_policy(policy: str, env):
@@ -124,17 +129,16 @@ def _make_policy(policy: str, env):
 
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
-               scenes_dir=None, max_steps=None, seed=0, progress=True) -> dict:
+               scenes_dir=None, max_steps=None, seed=0, home_seed=None, progress=True) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
-    Env ``i`` lives in home ``i mod len(scenes)``; each env runs its share of episodes (env i gets
+    ``home_seed`` given: the homes are generated in memory from (name, home_seed); else the env
+    loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each env runs its share of episodes (env i gets
     the episodes k = i, i + K, ...), so home h runs episodes h, h + H, ... whatever K is when K is a
     multiple of the number of homes (the default, K = number of homes).
     """
-    from tqdm import tqdm
-
     k = num_envs or min(len(scenes), episodes) or 1
-    env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed)
+    env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed)
     act, reset = _make_policy(policy, env)
     quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
     finished = np.zeros(k, np.int64)

@@ -52,6 +52,9 @@ def read_proprio(proprio: torch.Tensor) -> dict[str, np.ndarray]:
 class NavConfig:
     """Attributes:
     map: the semantic map's configuration.
+    cluster_m: target cells within this of the nearest target cell form the target.
+    approach_centre: measure approach and stop distances to the target cluster's centroid
+        (FindPer: success is to the person's centre) instead of to its nearest cell.
     inflate_m: obstacles grown by this for planning (base radius plus a margin), m.
     lookahead_m: how far along the path the next waypoint lies, m.
     approach_m: stand-off from the target's nearest observed cell the robot walks to, m.
@@ -67,6 +70,8 @@ class NavConfig:
     """
 
     map: MapConfig = MapConfig()
+    cluster_m: float = 0.5
+    approach_centre: bool = False
     inflate_m: float = 0.22
     lookahead_m: float = 0.75
     approach_m: float = 0.6
@@ -204,10 +209,17 @@ class NavController:
             pts = self.map.cell_to_world(rc)
             d = np.linalg.norm(pts - xy, axis=1)
             near = d.min()
-            # Face the part of the target nearest to us (a long counter: its near end).
-            centre = pts[d <= near + 0.5].mean(axis=0)
+            # The target is the cluster of cells around its nearest one (a long counter: its near
+            # end); face the cluster's centroid.
+            centre = pts[d <= near + cfg.cluster_m].mean(axis=0)
             bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
-            goal_dist = ndimage.distance_transform_edt(~target[rows, cols]) * cell
+            if cfg.approach_centre:
+                # Success is measured to the target's centre: approach and stop by the centroid.
+                near = float(np.linalg.norm(centre - xy))
+                cc = self.map.cell_to_world(np.stack(np.indices(dist.shape), -1) + [rows.start, cols.start])
+                goal_dist = np.linalg.norm(cc - centre, axis=-1)
+            else:
+                goal_dist = ndimage.distance_transform_edt(~target[rows, cols]) * cell
             reach = np.isfinite(dist)
             if near <= cfg.stop_m or not reach.any():
                 return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
@@ -297,8 +309,9 @@ class FindPersonController(NavController):
     """FindPer: explore until person pixels are seen, walk to within ~0.75 m, face them, stop."""
 
     mapped_channels = ("person",)
-    #: success is measured to the person's centre, the map sees their near surface (~0.2 m closer)
-    default_config = NavConfig(approach_m=0.45, stop_m=0.55)
+    #: success is measured to the person's centre; the map sees their near surface, so the
+    #: centroid of the observed cells (biased ~0.1-0.2 m toward the robot) is the estimate
+    default_config = NavConfig(approach_m=0.6, stop_m=0.7, cluster_m=0.9, approach_centre=True)
 
     def target_cells(self, env, semantic):
         return semantic[self.channel_index["person"]]
