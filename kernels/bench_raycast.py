@@ -2,7 +2,7 @@
 
     python kernels/bench_raycast.py [--json FILE] [--quick]
 
-The same home (~30k triangles; tiled to ~100k and ~400k), B cameras x 160x120 rays
+The same generated home (``generate_home("bench", 2)``, 29,834 triangles; tiled 3x and 14x), B cameras x 160x120 rays
 (B = 1, 4, 16, 64), through each of our backends (Taichi BVH, Warp ``mesh_query_ray`` with the
 batch over one thread per core, Warp in one launch) and the peers that import: Embree through
 ``embreex`` (one thread) and Open3D's ``RaycastingScene`` (Embree, all threads; it needs
@@ -41,20 +41,32 @@ def bench_home():
     """The ~30k-triangle home: a generated one when the generator is there, else the stand-in."""
     try:
         from vilabot_warp.scene.generator import generate_home  # noqa: PLC0415
+    except ImportError:
+        return synthetic_home(0), "synthetic_home(0) (box stand-in)"
+    return generate_home("bench", 2), 'generate_home("bench", 2)'
 
-        scene = generate_home(0)
-        if hasattr(scene, "vertices_w"):
-            return scene, "generate_home(0)"
-    except Exception:  # noqa: BLE001 - any failure falls back to the stand-in, and says so
-        pass
-    return synthetic_home(0), "synthetic_home(0) (box stand-in)"
+
+def free_spots(scene, n: int, seed: int) -> np.ndarray:
+    """(n, 2) random x, y where the robot could stand (rejection-sampled on the free-space grid)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = scene.bounds_w()
+    try:
+        from vilabot_warp.scene.free_space import build_free_space  # noqa: PLC0415
+
+        grid = build_free_space(scene)
+        spots = np.zeros((0, 2))
+        while spots.shape[0] < n:
+            xy = rng.uniform(lo[:2], hi[:2], (4 * n, 2))
+            spots = np.concatenate([spots, xy[grid.is_free_w(xy)]])
+        return spots[:n]
+    except ImportError:
+        return rng.uniform(lo[:2] + 0.5, hi[:2] - 0.5, (n, 2))
 
 
 def bench_poses(scene, b: int, seed: int = 0) -> CameraPoses:
-    """B head cameras at 1.31 m, random spots in the home's floor bounds, random yaw, a small tilt."""
+    """B head cameras at 1.31 m on free floor, random yaw, tilted 0 to 30 degrees down."""
     rng = np.random.default_rng(seed)
-    lo, hi = scene.bounds_w()
-    eye = np.c_[rng.uniform(lo[0] + 0.5, hi[0] - 0.5, b), rng.uniform(lo[1] + 0.5, hi[1] - 0.5, b), np.full(b, 1.31)]
+    eye = np.c_[free_spots(scene, b, seed), np.full(b, 1.31)]
     return CameraPoses(eye_w=eye.astype(np.float32), yaw=rng.uniform(-np.pi, np.pi, b).astype(np.float32),
                        pitch=rng.uniform(-0.5, 0.0, b).astype(np.float32), scene_index=np.zeros(b, np.int32))
 
@@ -106,10 +118,11 @@ def main(argv=None) -> int:
     home, home_source = bench_home()
     sizes = [("~30k", home)]
     if not args.quick:
-        sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 4, 3))]
+        sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 7, 2))]
     batches = [16] if args.quick else [1, 4, 16, 64]
     min_time = 0.3 if args.quick else 1.0
     results = []
+    spots_scene = home
     for label, scene in sizes:
         ours = {}
         for name in args.backends.split(","):
@@ -123,7 +136,7 @@ def main(argv=None) -> int:
             ours[name] = caster
         peer = peers(scene)
         for b in batches:
-            poses = bench_poses(scene, b)
+            poses = bench_poses(spots_scene, b)  # in the first copy of the home
             rays = b * INTRINSICS.width * INTRINSICS.height
             o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
             d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
