@@ -174,3 +174,28 @@ def test_bad_input_is_a_user_error(rooms):
     wall = rooms[0].instances_of_class("wall")[0].id
     with pytest.raises(UserError, match="not a movable"):
         caster.render(poses_of([1, 1, 1], [0], [0]), DynamicInstances(np.array([[wall]]), np.zeros((1, 1, 4), np.float32)))
+
+
+def test_backends_agree_on_a_generated_home():
+    from vilabot_warp.scene.generator import generate_home
+
+    home = generate_home("sensor_test", 0)
+    rng = np.random.default_rng(11)
+    lo, hi = home.bounds_w()
+    b = 4
+    poses = poses_of(np.c_[rng.uniform(lo[0] + 1, hi[0] - 1, b), rng.uniform(lo[1] + 1, hi[1] - 1, b),
+                           np.full(b, 1.31)], rng.uniform(-np.pi, np.pi, b), rng.uniform(-0.5, 0.0, b))
+    people = [i.id for i in home.instances_of_class("person")]
+    dyn = None
+    if people:
+        ids = np.zeros((b, 1), np.int32)
+        ids[:, 0] = people[0]
+        dyn = DynamicInstances(ids, np.tile(np.array([[[0.4, -0.3, 0.0, 1.0]]], np.float32), (b, 1, 1)))
+    intr = CameraIntrinsics(width=80, height=60)
+    a = RayCaster([home], intr, backend="warp").render(poses, dyn)
+    t = RayCaster([home], intr, backend="taichi").render(poses, dyn)
+    np.testing.assert_allclose(a.depth, t.depth, atol=1e-4)
+    # Coplanar faces (an object's base on a shelf board, say) may be told apart differently by
+    # two tree walks exactly at a tie; allow one pixel in ten thousand.
+    assert (a.instance_id != t.instance_id).mean() <= 1e-4
+    assert (a.class_id != t.class_id).mean() <= 1e-4
