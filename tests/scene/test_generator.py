@@ -192,11 +192,14 @@ def test_viewpoints_and_people_are_reachable_from_the_start_region(homes):
         receptacles = [i for i in scene.instances if i.class_name in RECEPTACLE_BY_NAME]
         assert len(receptacles) >= 8
         lo_d, hi_d = HomeConfig().viewpoint_distance_m
+        rooms = {r.name: r for r in layout.rooms}
         for rec in receptacles:
             assert len(rec.viewpoints_w) >= 1, rec.prim
+            room = rooms[rec.attributes["room"]]
             for x, y, yaw in rec.viewpoints_w:
                 r, c = grid.world_to_cell(np.array([x, y]))
                 assert reach[r, c], rec.prim
+                assert room.lo[0] < x < room.hi[0] and room.lo[1] < y < room.hi[1]  # not through a wall
                 dx = max(rec.aabb_min[0] - x, 0.0, x - rec.aabb_max[0])
                 dy = max(rec.aabb_min[1] - y, 0.0, y - rec.aabb_max[1])
                 assert lo_d - 1e-3 <= np.hypot(dx, dy) <= hi_d + 1e-3

@@ -982,7 +982,11 @@ class _Builder:
             sub = centers[r0:r1 + 1, c0:c1 + 1]
             ok = reachable[r0:r1 + 1, c0:c1 + 1]
             d = _rect_distance(sub[..., 0], sub[..., 1], it.rect)
-            cand = sub[ok & (d >= lo) & (d <= hi)]
+            ilo, ihi = self.rooms[it.room].interior()
+            in_room = ((sub[..., 0] > ilo[0]) & (sub[..., 0] < ihi[0])
+                       & (sub[..., 1] > ilo[1]) & (sub[..., 1] < ihi[1]))
+            cand = sub[ok & in_room & (d >= lo) & (d <= hi)]
+            cand = cand[_line_of_sight(grid, cand, it.rect)]
             if len(cand) == 0:
                 return False
             dist = _rect_distance(cand[:, 0], cand[:, 1], it.rect)
@@ -1111,6 +1115,23 @@ class _Builder:
 
 
 # ---------------------------------------------------------------------------------------------
+
+
+def _line_of_sight(grid: FreeSpaceGrid, points: np.ndarray, rect) -> np.ndarray:
+    """(N,) bool: nothing blocks the straight line from each point to the nearest point of
+    ``rect`` (the last 8 cm, where the receptacle's own cells begin, excepted)."""
+    if len(points) == 0 or grid.blocked is None:
+        return np.ones(len(points), bool)
+    q = np.stack([np.clip(points[:, 0], rect[0], rect[2]), np.clip(points[:, 1], rect[1], rect[3])], 1)
+    seg = q - points
+    length = np.linalg.norm(seg, axis=1, keepdims=True)
+    t = np.linspace(0.0, 1.0, 24)[None, :, None]
+    usable = (length[:, None] * t) <= (length[:, None] - 0.08)  # (N, 24, 1)
+    samples = points[:, None] + t * seg[:, None]
+    cells = grid.world_to_cell(samples)
+    h, w = grid.blocked.shape
+    hit = grid.blocked[np.clip(cells[..., 0], 0, h - 1), np.clip(cells[..., 1], 0, w - 1)]
+    return ~np.any(hit & usable[..., 0], axis=1)
 
 
 def _wrap(a: float) -> float:
