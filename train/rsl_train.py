@@ -57,7 +57,9 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--save-interval", type=int, default=50)
     parser.add_argument("--out", default="runs/train")
-    parser.add_argument("--torch-threads", type=int, default=0, help="torch intra-op threads (0: torch's default)")
+    parser.add_argument("--torch-threads", type=int, default=1,
+                        help="torch intra-op threads (0: torch's default); 1 leaves the cores to the ray caster "
+                             "and avoids thread contention on small CPUs")
     args = parser.parse_args(argv)
 
     import torch

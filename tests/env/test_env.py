@@ -1,6 +1,8 @@
 """The batched env on the built-in box_home: every skill steps, determinism, bad actions,
 partial resets, walls, the predicted-segmentation seam, and the rsl-rl adapter."""
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -112,20 +114,26 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
     assert (env.get_observations()["image"][:, 1] == 1).all()
 
 
-def test_rsl_rl_vec_env_and_categorical_ppo_iteration(world, tmp_path):
-    from rsl_rl.runners import OnPolicyRunner
-
-    from train.rsl_train import train_config
+def test_rsl_train_smoke_run_and_its_checkpoint_acts(world, tmp_path):
+    from train.rsl_train import main
     from vilabot_warp.env.vec_env import HomeVecEnv
+    from vilabot_warp.skills.policy import load_policy
 
-    env = HomeVecEnv(make(world, n=2))
-    cfg = train_config(env.num_categories, steps_per_env=4, save_interval=10, has_goal=False)
-    cfg["algorithm"]["num_mini_batches"] = 1
-    runner = OnPolicyRunner(env, cfg, log_dir=None, device="cpu")
-    runner.learn(num_learning_iterations=1)
-    policy = runner.get_inference_policy()
-    a = policy(env.get_observations())
-    assert a.shape == (2, 1) and ((a >= 0) & (a < env.num_categories)).all()
+    out = tmp_path / "run"
+    assert main(["--skill", "find_per", "--scenes", "box_home", "--num-envs", "2", "--iterations", "1",
+                 "--steps-per-env", "4", "--out", str(out)]) == 0
+    conf = json.loads((out / "config.json").read_text())
+    assert conf["env"]["skill"] == "find_per" and conf["action_names"][0] == "stop"
+    env = make(world, n=2)
+    act = load_policy(str(out / "model_0.pt"), env)
+    a = act(env.get_observations())
+    assert a.shape == (2,) and ((a >= 0) & (a < env.num_actions)).all()
+    env.step(a)
+    vec = HomeVecEnv(env)
+    obs, rew, dones, extras = vec.step(a[:, None].float())
+    assert set(extras) == {"time_outs", "log"} and dones.shape == (2,)
+    with pytest.raises(UserError):
+        load_policy(str(out / "model_0.pt"), make(world, "find_tar", n=1))
 
 
 def test_categorical_distribution_log_prob_and_entropy():
