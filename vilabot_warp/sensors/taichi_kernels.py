@@ -140,28 +140,32 @@ NP = PACKET * PACKET
 
 
 @ti.func
-def interval_entry(o, dmin, dmax, bx: ti.template(), n, k, t_max):
-    """Conservative entry distance of any ray of a packet (common origin o, direction components
-    within [dmin, dmax]) into child k's box of node n; INF when no ray of the packet can hit it
-    before t_max (interval arithmetic on the slab test: one test for all rays)."""
+def interval_entry(o, rmin, rmax, sign, bx: ti.template(), n, k, t_max):
+    """Conservative entry distance of any ray of a packet into child k's box of node n; INF when
+    no ray of the packet can hit it before t_max. The packet shares origin o; on an axis where
+    all its directions have one sign (sign = +1 or -1), rmin..rmax bound 1 / d (interval
+    arithmetic on the slab test: one test for all rays); sign 0 means directions of both signs."""
     j = 6 * k
     tn = 0.0
     tf = t_max
     for a in ti.static(range(3)):
         lo = bx[n, j + a] - o[a]
         hi = bx[n, j + 3 + a] - o[a]
-        if dmin[a] > 0.0:
-            # Rays go +a: enter at lo / d, leave at hi / d, d in [dmin, dmax].
-            tn = ti.max(tn, ti.min(lo / dmax[a], lo / dmin[a]))
-            tf = ti.min(tf, ti.max(hi / dmax[a], hi / dmin[a]))
-        elif dmax[a] < 0.0:
-            tn = ti.max(tn, ti.min(hi / dmax[a], hi / dmin[a]))
-            tf = ti.min(tf, ti.max(lo / dmax[a], lo / dmin[a]))
+        if sign[a] != 0:
+            near = lo
+            far = hi
+            if sign[a] < 0:
+                near = hi
+                far = lo
+            tn = ti.max(tn, ti.min(near * rmin[a], near * rmax[a]))
+            tf = ti.min(tf, ti.max(far * rmin[a], far * rmax[a]))
         else:
-            # Some ray is parallel to this slab: it never enters a slab its origin is outside of
-            # unless another ray does; be conservative only when the origin is outside.
-            if lo > 0.0 or hi < 0.0:
-                pass  # no bound from this axis
+            # Directions of both signs (rmin = 1 / dmin < 0 < rmax = 1 / dmax): a slab the origin
+            # is outside of is reached no sooner than by the packet's steepest ray towards it.
+            if lo > 0.0:
+                tn = ti.max(tn, lo * rmax[a])
+            elif hi < 0.0:
+                tn = ti.max(tn, hi * rmin[a])
     res = INF
     if tn <= tf:
         res = tn
@@ -172,6 +176,22 @@ def interval_entry(o, dmin, dmax, bx: ti.template(), n, k, t_max):
 def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_instance: ti.template(),
                slot_instance: ti.template(), b, num_slots, mask, root, o, dx, dy, dz, ix, iy, iz,
                dmin, dmax, t_best_in, tri_best_in, active):
+    # Bounds of 1 / d per axis over the packet, where the packet's directions share a sign.
+    sign = ti.Vector([0, 0, 0], dt=ti.i32)
+    rmin = ti.math.vec3(0.0, 0.0, 0.0)
+    rmax = ti.math.vec3(0.0, 0.0, 0.0)
+    for a in ti.static(range(3)):
+        if dmin[a] > 0.0:
+            sign[a] = 1
+            rmin[a] = 1.0 / dmax[a]
+            rmax[a] = 1.0 / dmin[a]
+        elif dmax[a] < 0.0:
+            sign[a] = -1
+            rmin[a] = 1.0 / dmax[a]
+            rmax[a] = 1.0 / dmin[a]
+        else:
+            rmin[a] = 1.0 / ti.min(dmin[a], -1.0e-30)
+            rmax[a] = 1.0 / ti.max(dmax[a], 1.0e-30)
     """Closest hits of a packet of NP rays from one origin, sharing one walk of the BVH.
 
     Inner nodes are culled for the whole packet by ``interval_entry`` against the packet's
@@ -192,8 +212,8 @@ def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_in
         sp -= 1
         n = stack_n[sp]
         if stack_t[sp] < t_pack:
-            t0 = interval_entry(o, dmin, dmax, bx, n, 0, t_pack)
-            t1 = interval_entry(o, dmin, dmax, bx, n, 1, t_pack)
+            t0 = interval_entry(o, rmin, rmax, sign, bx, n, 0, t_pack)
+            t1 = interval_entry(o, rmin, rmax, sign, bx, n, 1, t_pack)
             ka = 0
             ta = t0
             tb = t1
