@@ -19,7 +19,7 @@ How a home is made:
    a seat, standing at a counter, standing; other free spots become alternative human anchors.
 5. The free-space grid is built from the triangles (``free_space.build_free_space``); the robot
    start region is the roomiest free spot of the hallway or living room; every receptacle gets
-   viewpoints on free cells reachable from there. An attempt that leaves anything unreachable is
+   viewpoints on free cells reachable from there, in its room, with a clear line to it. An attempt that leaves anything unreachable is
    thrown away and the next attempt (a fresh Generator) is tried.
 6. Pickable objects rest on receptacle surfaces (``found_on`` guides the choice), inside the top,
    not overlapping, below the board above.
@@ -642,7 +642,7 @@ class _Builder:
     def _chairs_at(self, table: _Item, room: Room, grid: _RoomGrid, count: int) -> None:
         """Chairs along the free sides of ``table``, facing it."""
         spec = RECEPTACLE_BY_NAME["chair"]
-        cw, cd = spec.size[0], spec.size[1]
+        cd = spec.size[1]
         x0, y0, x1, y1 = table.rect
         slots = []
         for nx, ny in ((0, -1), (0, 1), (-1, 0), (1, 0)):
@@ -666,7 +666,6 @@ class _Builder:
             if item is not None:
                 self.items.append(item)
                 placed += 1
-        del cw
 
     def _furnish(self, room: Room) -> bool:
         spec_room = ROOM_BY_NAME[room.kind]

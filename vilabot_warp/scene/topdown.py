@@ -56,8 +56,8 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
     for name, b in zip(rooms, bounds):
         ax.add_patch(Rectangle((b[0], b[1]), b[2] - b[0], b[3] - b[1], fill=False, lw=0.6, ls=":",
                                ec=(0.4, 0.4, 0.4), zorder=1))
-        ax.text((b[0] + b[2]) / 2, b[3] - 0.25, name, ha="center", va="top", fontsize=8, color=(0.25, 0.25, 0.25),
-                zorder=6)
+        ax.text(b[0] + 0.15, b[3] - 0.15, name, ha="left", va="top", fontsize=8, color=(0.2, 0.2, 0.2), zorder=9,
+                bbox={"fc": (1.0, 1.0, 1.0, 0.7), "lw": 0.0, "pad": 1.0})
 
     # Walls (and door frames): triangles crossing the 1 m slice, projected.
     tri = scene.vertices_w[scene.triangles]
