@@ -105,24 +105,23 @@ class FreeSpaceGrid:
         h, w = free.shape
         node = np.full((h, w), -1, np.int64)
         node[free] = np.arange(int(free.sum()))
-        src, dst, cost = [], [], []
-        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1), (0, -1), (-1, 0), (-1, -1), (-1, 1)):
-            ok = free.copy()
-            # ok[r, c]: (r, c) and (r + dr, c + dc) both free (and, diagonally, both side cells).
-            ok &= _shifted(free, dr, dc)
+        moves = ((0, 1), (1, 0), (1, 1), (1, -1), (0, -1), (-1, 0), (-1, -1), (-1, 1))
+        ok = np.empty((h, w, 8), bool)
+        dst_all = np.empty((h, w, 8), np.int64)
+        for k, (dr, dc) in enumerate(moves):
+            # ok[r, c, k]: (r, c) and (r + dr, c + dc) both free (and, diagonally, both side cells).
+            ok[..., k] = free & _shifted(free, dr, dc)
             if dr and dc:
-                ok &= _shifted(free, dr, 0) & _shifted(free, 0, dc)
-            r, c = np.nonzero(ok)
-            src.append(node[r, c])
-            dst.append(node[r + dr, c + dc])
-            cost.append(np.full(len(r), self.cell_m * (np.sqrt(2.0) if dr and dc else 1.0)))
-        src, dst, cost = np.concatenate(src), np.concatenate(dst), np.concatenate(cost)
-        n = int(free.sum())
-        order = np.lexsort((dst, src))
-        src, dst, cost = src[order], dst[order], cost[order]
+                ok[..., k] &= _shifted(free, dr, 0) & _shifted(free, 0, dc)
+            dst_all[..., k] = _shifted_int(node, dr, dc)
+        step = self.cell_m * np.array([np.sqrt(2.0) if dr and dc else 1.0 for dr, dc in moves])
+        ok_f, dst_f = ok[free], dst_all[free]  # (N, 8), rows in node order: already CSR order
+        dst = dst_f[ok_f]
+        cost = np.broadcast_to(step, ok_f.shape)[ok_f]
+        n = len(ok_f)
         indptr = np.zeros(n + 2, np.int64)  # one extra row: the per-call super source
-        np.add.at(indptr, src + 1, 1)
-        indptr = np.cumsum(indptr)
+        indptr[1:n + 1] = np.cumsum(ok_f.sum(axis=1))
+        indptr[n + 1] = indptr[n]
         return indptr, dst, cost, node
 
     @cached_property
@@ -159,7 +158,7 @@ class FreeSpaceGrid:
                             np.concatenate([indices, targets[order]]),
                             np.concatenate([indptr[:-1], [indptr[-2] + len(targets)]])),
                            shape=(n + 1, n + 1))
-        dist = dijkstra(graph, directed=True, indices=n)
+        dist = dijkstra(graph, directed=True, indices=n, min_only=True)
         out[self.free] = dist[:n].astype(np.float32)
         return out
 
@@ -168,6 +167,16 @@ def _shifted(a: np.ndarray, dr: int, dc: int) -> np.ndarray:
     """b[r, c] = a[r + dr, c + dc], False outside."""
     h, w = a.shape
     b = np.zeros_like(a)
+    rs, re = max(0, -dr), min(h, h - dr)
+    cs, ce = max(0, -dc), min(w, w - dc)
+    b[rs:re, cs:ce] = a[rs + dr:re + dr, cs + dc:ce + dc]
+    return b
+
+
+def _shifted_int(a: np.ndarray, dr: int, dc: int) -> np.ndarray:
+    """b[r, c] = a[r + dr, c + dc], -1 outside."""
+    h, w = a.shape
+    b = np.full_like(a, -1)
     rs, re = max(0, -dr), min(h, h - dr)
     cs, ce = max(0, -dc), min(w, w - dc)
     b[rs:re, cs:ce] = a[rs + dr:re + dr, cs + dc:ce + dc]
