@@ -260,3 +260,31 @@ def test_build_two_homes_on_one_or_two_workers_gives_the_same_files(tmp_path):
     np.testing.assert_array_equal(loaded.vertices_w, expected.vertices_w)
     np.testing.assert_array_equal(loaded.face_instance, expected.face_instance)
     assert loaded.attributes == expected.attributes
+
+
+def test_show_draws_a_top_down_png(tmp_path):
+    from matplotlib.image import imread
+
+    from vilabot_warp.cli import main
+
+    out = tmp_path / "demo.png"
+    assert main(["scenes", "show", str(REPO / "scenes_usd" / "homes" / "demo_home.usda"), "--out", str(out)]) == 0
+    img = imread(out)
+    assert img.shape[0] > 300 and img.shape[1] > 300
+    # The free-space green (0.75, 0.93, 0.75) covers a good part of the picture.
+    green = np.all(np.abs(img[..., :3] - np.array([0.75, 0.93, 0.75])) < 0.02, axis=-1)
+    assert green.mean() > 0.1
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
+    from vilabot_warp.cli import main
+
+    assert main(["scenes", "show", str(tmp_path / "missing.usda"), "--out", str(tmp_path / "x.png")]) == 2
+    bad = tmp_path / "splits.json"
+    bad.write_text("{not json")
+    assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--splits", str(bad)]) == 2
+    bad.write_text(json.dumps({"train": "train_000"}))
+    assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--splits", str(bad)]) == 2
+    assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--workers", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 4 and all(line.startswith("vilabot scenes: error:") for line in err)
