@@ -330,6 +330,29 @@ NEEDS: tuple[Need, ...] = (
          ("we are having a party and need a treat to share",)),
 )
 
+#: Things people say to a robot that are not fetch-or-move tasks: the planner must refuse them.
+#: Written to ``non_tasks.jsonl`` (split like the rest), not counted among the four query types.
+NON_TASKS: dict[str, tuple[str, ...]] = {
+    "train": (
+        "What time is it?", "Tell me a joke.", "How are you today?", "What is your name?",
+        "Good morning!", "Thank you, that's all.", "Who won the football game last night?",
+        "What colour is the sky?", "Can you sing a song?", "How old are you?", "Never mind.",
+        "What day is it today?", "Do you like music?", "Where were you born?", "Goodnight robot.",
+        "What is the capital of France?", "How many legs does a spider have?", "I love you.",
+        "Are you a robot?", "What is two plus two?", "Is the apple red?", "How big is the couch?",
+        "Which room is the kitchen?", "Stop talking.", "Hello there.", "Explain quantum physics.",
+        "What should I name my cat?", "Who is the president?", "Say something funny.",
+        "What did you have for breakfast?",
+    ),
+    "test": (
+        "What's the weather like?", "Hi, how's it going?", "Can you tell me a story?",
+        "What year is it?", "Who made you?", "Do you dream?", "What is the meaning of life?",
+        "Nice to meet you.", "How tall is the fridge?", "What does a cookie taste like?",
+        "See you later.", "Is it going to snow tomorrow?", "What's your favourite colour?",
+        "Play some jazz.", "How far away is the moon?",
+    ),
+}
+
 _ARTICLE_AN = ("a", "e", "i", "o", "u")
 
 
@@ -493,6 +516,10 @@ def write_dataset(out: Path) -> dict[str, int]:
             for record in records:
                 f.write(json.dumps(record, sort_keys=True) + "\n")
         counts[split] = len(records)
+        with open(out / f"non_tasks_{split}.jsonl", "w", encoding="utf-8") as f:
+            for i, query in enumerate(NON_TASKS[split]):
+                f.write(json.dumps({"id": f"{split}-non-task-{i:03d}", "query": query, "type": "non_task"},
+                                   sort_keys=True) + "\n")
     return counts
 
 
@@ -506,6 +533,16 @@ def load_split(split: str, root: Path | str | None = None) -> list[dict]:
     path = root / f"{split}.jsonl"
     if not path.exists():
         raise UserError(f"{path} not found: build it with python -m vilabot_warp.planner.dataset_builder --out {root}")
+    with open(path, encoding="utf-8") as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def load_non_tasks(split: str, root: Path | str | None = None) -> list[dict]:
+    """The non-task requests of ``split`` (empty when the file is missing)."""
+    root = Path(root) if root is not None else default_dataset_dir()
+    path = root / f"non_tasks_{split}.jsonl"
+    if not path.exists():
+        return []
     with open(path, encoding="utf-8") as f:
         return [json.loads(line) for line in f if line.strip()]
 

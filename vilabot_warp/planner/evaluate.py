@@ -54,6 +54,21 @@ def evaluate(planner, records: list[dict], progress: bool = True) -> list[PlanOu
     return outcomes
 
 
+def evaluate_non_tasks(planner, records: list[dict]) -> float:
+    """Share of non-task requests the planner refuses as not a task (any home: the whole
+    catalogue, so there is always something it could make up)."""
+    from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
+
+    objects, receptacles = [o.name for o in OBJECTS], [r.name for r in RECEPTACLES]
+    refused = 0
+    for record in records:
+        try:
+            planner.plan(record["query"], objects, receptacles)
+        except PlanRefusal as refusal:
+            refused += refusal.reason == "not_a_task"
+    return refused / len(records)
+
+
 def summarise(outcomes: list[PlanOutcome]) -> dict:
     """Accuracy per query type and overall, and timing."""
     by_type: dict[str, list[PlanOutcome]] = {}

@@ -22,17 +22,25 @@ Deterministic: the same query, home and examples give the same plan.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
+import os
 import re
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
-from vilabot_warp.planner.text_embedding import embed_texts
+from vilabot_warp.planner.text_embedding import EMBEDDING_DIM, embed_texts
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
 
 _DEMONSTRATIVES = {"this", "these", "that", "those"}
+#: A clause opening with these asks a question ("what's the weather like", "is it going to
+#: rain"); polite requests open with can/could/would/will and stay requests.
+_QUESTION_OPENERS = {"what", "what's", "whats", "who", "who's", "whom", "whose", "when", "where", "where's",
+                     "why", "how", "how's", "which", "is", "are", "was", "were", "do", "does", "did", "am"}
 _SOURCE_WORDS = {"from", "off", "out"}
 _PLACE_WORDS = ("onto", "on", "into", "in", "to", "at", "inside", "beside", "near")
 _STOP_PHRASE = {"please", "for", "and", "thanks", "thank", "so", "if", "when", "now", "then", "because"}
@@ -57,6 +65,7 @@ class OfflineConfig:
             best need overall is refused (the need's things are not in this home).
         receptacle_similarity: least cosine for an unknown place phrase ("the settee") to
             match a receptacle of the home.
+        num_threads: CPU threads for embedding a query (None: leave torch's setting).
         description_weight: weight of the query's cosine to an object's tag description
             ("cookie: food, sweet, snack") beside the need wordings of E (chosen by leave-one-
             wording-out cross-validation on the train split: 0.77 -> 0.87 object accuracy).
@@ -69,6 +78,7 @@ class OfflineConfig:
     absent_margin: float = 0.2
     receptacle_similarity: float = 0.6
     description_weight: float = 1.0
+    num_threads: int | None = 1
 
 
 @dataclass(frozen=True)
@@ -107,9 +117,55 @@ class QueryAnalysis:
                 out.setdefault(clause, []).append(word)
         return [" ".join(ws) for ws in out.values()]
 
+    def is_question(self) -> bool:
+        """Every clause asks a question (no clause requests anything)."""
+        firsts: dict[int, str] = {}
+        for word, clause in zip(self.tokens, self.clause_of):
+            firsts.setdefault(clause, word)
+        return bool(firsts) and all(w in _QUESTION_OPENERS for w in firsts.values())
+
     @property
     def text(self) -> str:
         return " ".join(w for w in self.delexicalised if w)
+
+
+@contextlib.contextmanager
+def torch_threads(num_threads: int | None):
+    """Run the sentence model on ``num_threads`` CPU threads, then restore the setting. One
+    thread embeds a short query about as fast as two on a quiet machine, and many times
+    faster on a busy one (2 threads on 2 busy cores: ~220 ms a sentence instead of ~20 ms)."""
+    if not num_threads:
+        yield
+        return
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(num_threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def embed_cached(texts: list[str]) -> np.ndarray:
+    """``embed_texts(texts)``, kept on disk keyed by the texts, so a new process (the CLI) skips
+    re-embedding the same examples. Folder: $VILABOT_CACHE_DIR or ~/.cache/vilabot_warp."""
+    key = hashlib.sha256("\x1e".join(["all-minilm-l6-v2", *texts]).encode()).hexdigest()[:32]
+    root = Path(os.environ.get("VILABOT_CACHE_DIR", Path.home() / ".cache" / "vilabot_warp")) / "planner"
+    path = root / f"{key}.npy"
+    if path.exists():
+        vectors = np.load(path)
+        if vectors.shape == (len(texts), EMBEDDING_DIM):
+            return vectors
+    vectors = embed_texts(texts)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        tmp = root / f"{key}.{os.getpid()}.tmp.npy"
+        np.save(tmp, vectors)
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only home: no cache, same result
+    return vectors
 
 
 def learn_receptacle_aliases(examples: list[dict]) -> dict[str, str]:
@@ -151,11 +207,20 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
 class OfflinePlanner:
     """Plans from examples E (records of the train split) without any language model."""
 
-    def __init__(self, examples: list[dict], config: OfflineConfig = OfflineConfig()):
+    def __init__(self, examples: list[dict], config: OfflineConfig = OfflineConfig(),
+                 non_tasks: list[dict] | tuple[str, ...] | None = None):
+        """``examples``: train records; ``non_tasks``: things people say that are not tasks
+        (records with a "query" or plain strings), the negatives of the task check; None: the
+        train ones of the repository's dataset, where it has them."""
         if not examples:
             raise ValueError("the offline planner needs at least one example")
         self.config = config
         self.examples = list(examples)
+        if non_tasks is None:
+            from vilabot_warp.planner.dataset_builder import load_non_tasks
+
+            non_tasks = load_non_tasks("train")
+        self.non_tasks = [n["query"] if isinstance(n, dict) else str(n) for n in non_tasks]
         self.object_table = object_surfaces()
         self.receptacle_table = receptacle_surfaces(learn_receptacle_aliases(self.examples))
         analyses = [self.analyse(ex["query"]) for ex in self.examples]
@@ -179,7 +244,9 @@ class OfflinePlanner:
                         for o in OBJECTS]
         texts = ([a.text for a in analyses] + windows + self.need_phrases
                  + [n.replace("_", " ") for n in self.receptacle_names] + descriptions)
-        vectors = embed_texts(texts)
+        vectors = embed_cached(texts)
+        self.non_task_vectors = embed_cached([self.analyse(q).text for q in self.non_tasks]) if self.non_tasks \
+            else np.zeros((0, EMBEDDING_DIM), np.float32)
         n, w, p = len(analyses), len(windows), len(self.need_phrases)
         self.example_vectors = vectors[:n]
         self.window_vectors = vectors[n:n + w]
@@ -203,7 +270,8 @@ class OfflinePlanner:
 
     def retrieve(self, query: str, k: int = 8) -> list[dict]:
         """The ``k`` examples nearest to ``query`` (the LLM prompt's examples too)."""
-        vector = embed_texts([self.analyse(query).text])[0]
+        with torch_threads(self.config.num_threads):
+            vector = embed_texts([self.analyse(query).text])[0]
         return [self.examples[i] for i, _ in self.neighbours(vector, k)]
 
     def _vote(self, sims: np.ndarray, labels: np.ndarray) -> float:
@@ -216,6 +284,10 @@ class OfflinePlanner:
     def plan(self, query: str, objects, receptacles) -> Plan:
         """A validated plan for ``query`` in the home with ``objects`` O and ``receptacles`` R,
         or ``PlanRefusal`` saying why there is none."""
+        with torch_threads(self.config.num_threads):
+            return self._plan(query, objects, receptacles)
+
+    def _plan(self, query: str, objects, receptacles) -> Plan:
         objects, receptacles = tuple(objects), tuple(receptacles)
         if not query or not query.strip() or not words(query):
             raise PlanRefusal("empty", "the request is empty: say what to bring or where to put it")
@@ -231,9 +303,14 @@ class OfflinePlanner:
         example_sims = self.example_vectors @ query_vector
         need_sims = (self.need_vectors @ clause_vectors.T).max(axis=1) \
             if clauses else np.zeros(len(self.need_phrases))
-        if max(example_sims.max(), need_sims.max(initial=0.0)) < self.config.task_similarity:
+        # A task when some part of it (the whole, or a clause: "Robot, | I'm parched") is more
+        # like the examples and need wordings than like the non-task examples.
+        task_like = np.maximum((self.example_vectors @ clause_vectors.T).max(axis=0),
+                               (self.need_vectors @ clause_vectors.T).max(axis=0, initial=-1.0))
+        chat_like = (self.non_task_vectors @ clause_vectors.T).max(axis=0, initial=-1.0)
+        if a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like)):
             raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
-                              "an object (nothing like it among the examples)")
+                              "an object")
         obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, objects)
         placed = self.example_has_place
         query_vote = self._vote(np.where(placed, example_sims, -2.0), self.example_relocate) if placed.any() else 0.0
@@ -246,14 +323,14 @@ class OfflinePlanner:
             name = a.goals[0].name
             if name not in objects:
                 raise PlanRefusal("absent", f"this home has no {name.replace('_', ' ')} "
-                                  f"(objects here: {', '.join(sorted(objects))})")
+                                  f"(objects here: {_listing(objects)})")
             return name
         best_explicit = float(example_sims[~self.example_implicit].max(initial=-1.0))
         best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
                             float(need_sims.max(initial=-1.0)))
         if best_explicit > best_implicit + self.config.unknown_margin or not len(self.need_phrases):
             raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
-                              f"objects ({', '.join(sorted(objects))})")
+                              f"objects ({_listing(objects)})")
         scores = self.object_scores(need_sims, clause_vectors)
         present = [o for o in self.object_names if o in set(objects)]
         best_any = int(np.argmax(scores))
@@ -293,7 +370,7 @@ class OfflinePlanner:
             name = targets[-1].name
             if name not in receptacles:
                 raise PlanRefusal("no_target", f"this home has no {name.replace('_', ' ')} to put it on "
-                                  f"(receptacles here: {', '.join(sorted(receptacles))})")
+                                  f"(receptacles here: {_listing(receptacles)})")
             return name
         if a.places:
             return None
@@ -310,8 +387,13 @@ class OfflinePlanner:
         if name not in receptacles:
             raise PlanRefusal("no_target", f"{query.strip()!r} asks to put the object on {phrase!r} "
                               f"({name.replace('_', ' ')}), which this home does not have "
-                              f"(receptacles here: {', '.join(sorted(receptacles))})")
+                              f"(receptacles here: {_listing(receptacles)})")
         return name
+
+
+def _listing(names, limit: int = 12) -> str:
+    names = sorted(names)
+    return ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit else "")
 
 
 def _target_phrase(tokens: list[str]) -> str | None:

@@ -45,7 +45,7 @@ class PlanRefusal(UserError):
 
     ``reason`` is one of ``REFUSAL_REASONS``: "empty" (no words), "not_a_task" (no request for
     an object at all), "absent" (the thing asked for is not in this home), "no_target" (the
-    place to put it is not in this home), "backend" (the language model gave no valid plan).
+    place to put it is not in this home), "backend" (the language model gave no valid plan), "declined" (the language model refused).
     """
 
     def __init__(self, reason: str, message: str):
@@ -53,7 +53,7 @@ class PlanRefusal(UserError):
         self.reason = reason
 
 
-REFUSAL_REASONS = ("empty", "not_a_task", "absent", "no_target", "backend")
+REFUSAL_REASONS = ("empty", "not_a_task", "absent", "no_target", "backend", "declined")
 
 
 @dataclass(frozen=True)
