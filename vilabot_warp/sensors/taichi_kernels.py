@@ -14,7 +14,8 @@ hit; only at leaves do rays test boxes and triangles one by one. Each ray is see
 triangle its counterpart in the previous packet (PACKET pixels to the left) hit, usually the
 closest hit, so the walk starts with a tight range. One task is one packet row of one camera;
 tasks spread over every core. Measured single-threaded on the 30k-triangle home: per-ray
-traversal 2.35 Mrays/s, packets 5.3, packets + seeds 5.9. Dynamic slots use the per-ray walk
+traversal 2.35 Mrays/s; 4x4 packets 5.3; + seeds 5.9; + reciprocal bounds 6.6; + a bound on
+mixed-sign axes 8.4; 8x8 packets 9.6 (CPU time, one thread). Dynamic slots use the per-ray walk
 ``closest_hit`` on the instance's own small tree.
 """
 
@@ -135,7 +136,7 @@ def tri_normal(tri: ti.template(), k):
     return e1.cross(e2).normalized()
 
 
-PACKET = 4  # a packet is PACKET x PACKET rays of one camera
+PACKET = 8  # a packet is PACKET x PACKET rays of one camera
 NP = PACKET * PACKET
 
 
