@@ -288,3 +288,17 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--workers", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 4 and all(line.startswith("vilabot scenes: error:") for line in err)
+
+
+def test_people_watching_tv_face_the_tv(homes):
+    watching = 0
+    for _, scene, _, _ in homes.values():
+        stands = scene.instances_of_class("tv_stand")
+        for k, person in enumerate(scene.instances_of_class("person")):
+            if person.attributes["activity"] != "watching_tv":
+                continue
+            watching += 1
+            x, y, yaw = scene.human_anchors_w[k][:3]
+            to_tv = [(s.aabb_min[:2] + s.aabb_max[:2]) / 2 - (x, y) for s in stands]
+            assert any(np.dot((np.cos(yaw), np.sin(yaw)), d) > 0.3 * np.linalg.norm(d) for d in to_tv)
+    assert watching >= 1

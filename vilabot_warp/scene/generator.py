@@ -750,7 +750,7 @@ class _Builder:
                     for it in here:
                         if it.spec.name not in _SEATS:
                             continue
-                        if activity == "watching_tv" and it.spec.name == "chair":
+                        if activity == "watching_tv" and (it.spec.name == "chair" or not _faces_tv(it, here)):
                             continue
                         if activity == "eating" and room.kind == "living_room":
                             continue
@@ -1131,6 +1131,17 @@ def _line_of_sight(grid: FreeSpaceGrid, points: np.ndarray, rect) -> np.ndarray:
     h, w = grid.blocked.shape
     hit = grid.blocked[np.clip(cells[..., 0], 0, h - 1), np.clip(cells[..., 1], 0, w - 1)]
     return ~np.any(hit & usable[..., 0], axis=1)
+
+
+def _faces_tv(seat: _Item, here: list[_Item]) -> bool:
+    """Does the seat face a TV stand in its room (within about 70 degrees)?"""
+    fx, fy = _rotate_xy(0.0, -1.0, seat.yaw)  # the seat's front direction
+    for it in here:
+        if it.spec.name == "tv_stand":
+            dx, dy = it.x - seat.x, it.y - seat.y
+            if (fx * dx + fy * dy) > 0.35 * np.hypot(dx, dy):
+                return True
+    return False
 
 
 def _wrap(a: float) -> float:
