@@ -81,7 +81,7 @@ def main(argv=None) -> int:
         print(f"rsl_train: error: {error}", file=sys.stderr)
         return 2
     train_cfg = train_config(env.num_categories, args.steps_per_env, args.save_interval,
-                             "goal" in env.get_observations().keys())
+                             "goal" in env.get_observations().keys())  # noqa: SIM118
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps({"env": dataclasses.asdict(cfg), "train": train_cfg,

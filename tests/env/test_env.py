@@ -32,14 +32,14 @@ def test_every_skill_builds_resets_and_steps_without_nan(world, skill):
     obs = env.reset()
     g = torch.Generator().manual_seed(1)
     for _ in range(12):
-        obs, rew, dones, extras = env.step(torch.randint(0, env.num_actions, (3,), generator=g))
-        for key in obs.keys():
+        obs, rew, _dones, extras = env.step(torch.randint(0, env.num_actions, (3,), generator=g))
+        for key in obs.keys():  # noqa: SIM118 (iterating a TensorDict walks its batch)
             assert torch.isfinite(obs[key]).all(), key
         assert torch.isfinite(rew).all()
         assert extras["time_outs"].dtype == torch.bool
     assert obs["image"].shape == (3, 1 + len(env.channel_names), 120, 160)
     assert obs["proprio"].shape == (3, 10)
-    assert ("goal" in obs.keys()) == bool(env.skill.embeddings)
+    assert ("goal" in obs.keys()) == bool(env.skill.embeddings)  # noqa: SIM118
 
 
 def test_same_seed_same_trajectory_bit_for_bit(world):
@@ -130,7 +130,7 @@ def test_rsl_train_smoke_run_and_its_checkpoint_acts(world, tmp_path):
     assert a.shape == (2,) and ((a >= 0) & (a < env.num_actions)).all()
     env.step(a)
     vec = HomeVecEnv(env)
-    obs, rew, dones, extras = vec.step(a[:, None].float())
+    _obs, _rew, dones, extras = vec.step(a[:, None].float())
     assert set(extras) == {"time_outs", "log"} and dones.shape == (2,)
     with pytest.raises(UserError):
         load_policy(str(out / "model_0.pt"), make(world, "find_tar", n=1))

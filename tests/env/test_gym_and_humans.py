@@ -29,7 +29,7 @@ def test_gym_episode_ends_and_needs_a_reset(world):
     obs, info = env.reset(seed=3)
     assert obs["image"].shape == (2, 120, 160) and info["action_names"][0] == "stop"
     for k in range(5):
-        obs, reward, terminated, truncated, info = env.step(1)
+        obs, _reward, terminated, truncated, info = env.step(1)
         assert not terminated
     assert truncated
     with pytest.raises(UserError):
@@ -60,3 +60,16 @@ def test_v2_person_walks_to_another_spot_along_free_space(world):
     moved = p[10:].reshape(-1, 2).numpy()
     assert scene.is_free(moved).all()
     assert env.walk_len.min() > 1
+
+
+def test_start_walk_sets_the_person_off_mid_episode(world):
+    env = HomeEnv(EnvConfig(num_envs=1, scenes=("box_home",), skill="find_per", max_episode_steps=400), world=world)
+    turn = torch.full((1,), env.action_index("turn_left"))
+    for _ in range(3):
+        env.step(turn)
+    assert torch.allclose(env.state.human_xy[0], torch.tensor(PERSON_XY, dtype=torch.float32))
+    assert env.start_walk([0]).all()
+    for _ in range(5):
+        env.step(turn)
+    moved = torch.linalg.norm(env.state.human_xy[0] - torch.tensor(PERSON_XY, dtype=torch.float32))
+    assert 0.3 < moved.item() <= 0.5 + 1e-4  # 5 steps at 0.1 m/step

@@ -25,7 +25,7 @@ finished envs have already started their next episode (``state.geo_start`` is it
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import torch
@@ -105,6 +105,7 @@ class HomeEnv:
         self.geo = torch.full((n, h, w), float("inf"), device=dev)
         self.walk = torch.zeros(n, 1, 3, device=dev)
         self.walk_len = torch.zeros(n, dtype=torch.long, device=dev)
+        self.walk_t0 = torch.zeros(n, dtype=torch.long, device=dev)
         self.images = None
         self._ran = torch.arange(n, device=dev)
         self._reset_idx(torch.arange(n, device=dev))
@@ -227,7 +228,7 @@ class HomeEnv:
         fwd = code == ACTION_CODE["move_forward"]
         delta = forward_delta(s.base_yaw) * fwd[:, None]
         blockers = None
-        if self.cfg.humans_walk:
+        if (self.walk_len > 1).any():
             walking = (self.walk_len > 1)[:, None]
             blockers = torch.where(walking, s.human_xy, torch.full_like(s.human_xy, float("nan")))[:, None, :]
         new_xy, hit = move_base(self.grids, s.scene, s.base_xy, delta, blockers, PERSON_RADIUS_M + BASE_RADIUS_M)
@@ -373,7 +374,7 @@ class HomeEnv:
 
     def _write_spec(self, i: int, scene: SceneIndex, spec: EpisodeSpec) -> None:
         s, dev = self.state, self.device
-        t = lambda x, dt=torch.float32: torch.as_tensor(np.asarray(x), dtype=dt, device=dev)  # noqa: E731
+        t = lambda x, dt=torch.float32: torch.as_tensor(np.asarray(x), dtype=dt, device=dev)
         s.base_xy[i] = t(spec.start_xy)
         s.base_yaw[i] = float(wrap_angle(torch.tensor(spec.start_yaw)))
         s.start_xy[i] = s.base_xy[i]
@@ -395,18 +396,7 @@ class HomeEnv:
         anchor = own_anchor(scene, spec.person) if spec.person else -1
         s.human_yaw[i] = float(scene.anchors[anchor, 2]) if anchor >= 0 else 0.0
         self.state.path_length[i] = 0.0
-        if spec.walk_path is not None and len(spec.walk_path) > 1:
-            path = t(spec.walk_path)
-            if path.shape[0] > self.walk.shape[1]:
-                grown = torch.zeros(self.num_envs, path.shape[0], 3, device=dev)
-                grown[:, : self.walk.shape[1]] = self.walk
-                grown[:, self.walk.shape[1]:] = self.walk[:, -1:]
-                self.walk = grown
-            self.walk[i, : path.shape[0]] = path
-            self.walk[i, path.shape[0]:] = path[-1]
-            self.walk_len[i] = path.shape[0]
-        else:
-            self.walk_len[i] = 0
+        self._set_walk(i, spec.walk_path, 0)
         # Success tables.
         vp = np.asarray(spec.viewpoints, np.float32).reshape(-1, 2)[:MAX_VIEWPOINTS]
         face = np.asarray(spec.face, np.float32).reshape(-1, 2)[:MAX_VIEWPOINTS]
@@ -447,14 +437,45 @@ class HomeEnv:
         return m
 
     # ---- humans ----------------------------------------------------------------------------------
-    def _update_humans(self) -> None:
-        if not self.cfg.humans_walk:
+    def start_walk(self, env_ids) -> torch.Tensor:
+        """V2: the person of each env in ``env_ids`` sets off now to another activity spot (e.g.
+        right after giving the request); (len,) bool which of them have somewhere to go."""
+        ids = torch.as_tensor(env_ids, dtype=torch.long, device=self.device).reshape(-1)
+        started = torch.zeros(len(ids), dtype=torch.bool)
+        for k, i in enumerate(ids.tolist()):
+            person = int(self.state.human_id[i])
+            if not person:
+                continue
+            scene = self.scenes[int(self.state.scene[i])]
+            rng = rng_for(self.seed, scene.scene.name, self.skill.name, int(self.state.episode[i]), "walk",
+                          int(self.state.step[i]))
+            path = plan_walk(scene, person, rng, self.cfg.human_speed_m_per_step)
+            self._set_walk(i, path, int(self.state.step[i]))
+            started[k] = path is not None and len(path) > 1
+        return started
+
+    def _set_walk(self, i: int, path, t0: int) -> None:
+        """Env ``i``'s person follows ``path`` (L, 3) rows (x, y, yaw), one per step from step ``t0``."""
+        if path is None or len(path) < 2:
+            self.walk_len[i] = 0
             return
+        path = torch.as_tensor(np.asarray(path), dtype=torch.float32, device=self.device)
+        if path.shape[0] > self.walk.shape[1]:
+            grown = torch.zeros(self.num_envs, path.shape[0], 3, device=self.device)
+            grown[:, : self.walk.shape[1]] = self.walk
+            grown[:, self.walk.shape[1]:] = self.walk[:, -1:]
+            self.walk = grown
+        self.walk[i, : path.shape[0]] = path
+        self.walk[i, path.shape[0]:] = path[-1]
+        self.walk_len[i] = path.shape[0]
+        self.walk_t0[i] = t0
+
+    def _update_humans(self) -> None:
         s = self.state
         walking = self.walk_len > 1
         if not walking.any():
             return
-        k = torch.minimum(s.step, (self.walk_len - 1).clamp_min(0))
+        k = torch.minimum((s.step - self.walk_t0).clamp_min(0), (self.walk_len - 1).clamp_min(0))
         row = self.walk[self._ran, k]
         s.human_xy[:] = torch.where(walking[:, None], row[:, :2], s.human_xy)
         s.human_dyaw[:] = torch.where(walking, wrap_angle(row[:, 2] - s.human_yaw), s.human_dyaw)

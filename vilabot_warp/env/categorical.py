@@ -13,8 +13,8 @@ what rsl-rl's rollout storage keeps and what ``HomeEnv.step`` accepts.
 from __future__ import annotations
 
 import torch
-import torch.nn as nn
 from rsl_rl.modules.distribution import Distribution
+from torch import nn
 from torch.distributions import Categorical
 
 

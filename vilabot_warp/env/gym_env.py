@@ -25,14 +25,14 @@ from vilabot_warp.errors import UserError
 class HomeGymEnv(gym.Env):
     """Args: cfg: the env config (``num_envs`` is forced to 1); world: optional prebuilt world."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": []}  # noqa: RUF012 (gymnasium reads it as a class attribute)
 
     def __init__(self, cfg: EnvConfig, world=None, segmenter=None):
         cfg = dataclasses.replace(cfg, num_envs=1, auto_reset=False)
         self.env = HomeEnv(cfg, world=world, segmenter=segmenter)
         obs = self.env.get_observations()
         spaces = {}
-        for key in obs.keys():
+        for key in obs.keys():  # noqa: SIM118 (iterating a TensorDict walks its batch)
             shape = tuple(obs[key].shape[1:])
             low = 0.0 if key == "image" else -np.inf
             spaces[key] = gym.spaces.Box(low=low, high=np.inf, shape=shape, dtype=np.float32)
@@ -42,7 +42,7 @@ class HomeGymEnv(gym.Env):
         self._needs_reset = True
 
     def _obs(self, td) -> dict:
-        return {k: td[k][0].cpu().numpy().astype(np.float32) for k in td.keys()}
+        return {k: td[k][0].cpu().numpy().astype(np.float32) for k in td.keys()}  # noqa: SIM118
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -62,7 +62,7 @@ class HomeGymEnv(gym.Env):
         a = np.asarray(action).reshape(-1)
         if a.size != 1:
             raise UserError(f"one action expected, got {a.size}")
-        td, reward, done, extras = self.env.step(torch.as_tensor(a))
+        td, reward, _done, extras = self.env.step(torch.as_tensor(a))
         terminated = bool(extras["terminated"][0])
         truncated = bool(extras["time_outs"][0])
         self._needs_reset = terminated or truncated

@@ -9,7 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from vilabot_warp.scene.catalog import CLASS_ID, FURNITURE_BY_NAME, OBJECT_BY_NAME, PERSON_CLASS, RECEPTACLE_BY_NAME
+from vilabot_warp.scene.catalog import (
+    CLASS_ID,
+    FURNITURE_BY_NAME,
+    OBJECT_BY_NAME,
+    PERSON_CLASS,
+    RECEPTACLE_BY_NAME,
+)
 from vilabot_warp.scene.geometry import SceneGeometry
 
 #: Classes an arm motion may not push the gripper point into.

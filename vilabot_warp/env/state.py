@@ -69,11 +69,11 @@ class EnvState:
     path_length: torch.Tensor
 
     @staticmethod
-    def zeros(num_envs: int, device: str = "cpu") -> "EnvState":
+    def zeros(num_envs: int, device: str = "cpu") -> EnvState:
         n = num_envs
-        f = dict(dtype=torch.float32, device=device)
-        i = dict(dtype=torch.long, device=device)
-        b = dict(dtype=torch.bool, device=device)
+        f = {"dtype": torch.float32, "device": device}
+        i = {"dtype": torch.long, "device": device}
+        b = {"dtype": torch.bool, "device": device}
         return EnvState(
             scene=torch.zeros(n, **i), episode=torch.zeros(n, **i),
             base_xy=torch.zeros(n, 2, **f), base_yaw=torch.zeros(n, **f),
@@ -90,5 +90,5 @@ class EnvState:
             geo_start=torch.zeros(n, **f), path_length=torch.zeros(n, **f),
         )
 
-    def clone(self) -> "EnvState":
+    def clone(self) -> EnvState:
         return EnvState(**{f.name: getattr(self, f.name).clone() for f in fields(self)})

@@ -103,11 +103,11 @@ class SkillTask:
     #: The action that ends the episode and triggers the success test.
     terminal_action: ClassVar[str] = "stop"
 
-    def sample_episode(self, scene: "SceneIndex", rng: np.random.Generator) -> EpisodeSpec:
+    def sample_episode(self, scene: SceneIndex, rng: np.random.Generator) -> EpisodeSpec:
         """Draw one episode in ``scene``; raise ``NoEpisode`` when the home cannot host one."""
         raise NotImplementedError
 
-    def evaluate(self, env: "HomeEnv", ended: torch.Tensor) -> torch.Tensor:
+    def evaluate(self, env: HomeEnv, ended: torch.Tensor) -> torch.Tensor:
         """(N,) bool success of the envs whose terminal action was taken (``ended``); batched."""
         raise NotImplementedError
 
