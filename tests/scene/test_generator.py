@@ -302,3 +302,21 @@ def test_people_watching_tv_face_the_tv(homes):
             to_tv = [(s.aabb_min[:2] + s.aabb_max[:2]) / 2 - (x, y) for s in stands]
             assert any(np.dot((np.cos(yaw), np.sin(yaw)), d) > 0.3 * np.linalg.norm(d) for d in to_tv)
     assert watching >= 1
+
+
+def test_doors_join_adjacent_rooms_into_one_connected_home(homes):
+    for layout, scene, _, _ in homes.values():
+        doors = np.asarray(scene.attributes["doors"])
+        bounds = np.asarray(scene.attributes["room_bounds"])
+        assert len(doors) >= len(layout.rooms) - 1
+        linked = {0}
+        for _ in range(len(layout.rooms)):
+            for x, y, a, b in doors:
+                for i in (int(a), int(b)):  # the door lies on both rooms' boundaries
+                    x0, y0, x1, y1 = bounds[i]
+                    on_x = min(abs(x - x0), abs(x - x1)) < 1e-4 and y0 < y < y1
+                    on_y = min(abs(y - y0), abs(y - y1)) < 1e-4 and x0 < x < x1
+                    assert on_x or on_y
+                if int(a) in linked or int(b) in linked:
+                    linked |= {int(a), int(b)}
+        assert linked == set(range(len(layout.rooms)))

@@ -186,6 +186,10 @@ class HomeLayout:
         rows = [[a.x, a.y, a.yaw, a.room] for a in self.human_anchors]
         return np.asarray(rows, np.float32).reshape(-1, 4)
 
+    def doors_array(self) -> np.ndarray:
+        """(D, 4) float32 rows (x, y, room a, room b): doorway centres and the rooms they join."""
+        return np.asarray([[*d.center, d.a, d.b] for d in self.doors], np.float32).reshape(-1, 4)
+
     def room_bounds_array(self) -> np.ndarray:
         """(R, 4) float32 rows (xmin, ymin, xmax, ymax)."""
         return np.asarray([[*r.lo, *r.hi] for r in self.rooms], np.float32).reshape(-1, 4)
@@ -198,6 +202,7 @@ class HomeLayout:
             return [[float(v) for v in row] for row in np.asarray(a, np.float32)]
 
         return {
+            "doors": rows(self.doors_array()),
             "human_anchor_activities": [a.activity for a in self.human_anchors],
             "human_anchor_postures": [a.posture for a in self.human_anchors],
             "human_anchors": rows(self.human_anchors_array()),
@@ -880,7 +885,7 @@ class _Builder:
         for room in self.rooms:
             color = ROOM_BY_NAME[room.kind].floor_color
             m = _tiled_quad(room.lo, room.hi, cfg.floor_tile_m, 0.0, True)
-            out.append(_single(f"/World/structure/floor_{room.name}", "floor", m, color))
+            out.append(_single(f"/World/structure/floor_{room.name}", "floor", m, color, {"room": room.name}))
         door_frames = []
         for k, (start, end) in enumerate(self.walls):
             horizontal = abs(start[1] - end[1]) < 1e-9
@@ -904,7 +909,8 @@ class _Builder:
         if cfg.ceilings:
             for room in self.rooms:
                 m = _tiled_quad(room.lo, room.hi, cfg.floor_tile_m * 2, meshes.WALL_HEIGHT_M, False)
-                out.append(_single(f"/World/structure/ceiling_{room.name}", "ceiling", m, class_color("ceiling")))
+                out.append(_single(f"/World/structure/ceiling_{room.name}", "ceiling", m, class_color("ceiling"),
+                                   {"room": room.name}))
         return out
 
     def _furniture_instances(self) -> list[PlacedInstance]:

@@ -12,8 +12,9 @@ Every labelled prim carries ``UsdSemantics.LabelsAPI`` in the taxonomy ``class``
 a ``primvars:displayColor``. Custom attributes follow the schema in the team brief:
 receptacles ``vilabot:viewpoints`` (float3[] x, y, yaw), objects ``vilabot:on_receptacle``,
 people ``vilabot:activity``/``posture``/``room``, /World ``vilabot:human_anchors``,
-``robot_start_region``, ``rooms``, ``room_bounds`` (plus ``human_anchor_activities``,
-``human_anchor_postures``, ``num_people``, ``seed``). Points are float32 world coordinates, so
+``robot_start_region``, ``rooms``, ``room_bounds`` (plus ``doors`` float4[] x, y, room a,
+room b, ``human_anchor_activities``, ``human_anchor_postures``, ``num_people``, ``seed``); floors,
+ceilings, furniture and objects also carry ``vilabot:room``. Points are float32 world coordinates, so
 loading the file gives back exactly the generator's ``SceneGeometry``.
 
 The bytes depend only on the layout: prims in a fixed order, attributes authored in a fixed
@@ -99,6 +100,7 @@ def home_stage(layout: HomeLayout) -> Usd.Stage:
     world = UsdGeom.Xform.Define(stage, "/World").GetPrim()
     stage.SetDefaultPrim(world)
     anchors = layout.human_anchors_array()
+    _attr(world, "doors", Sdf.ValueTypeNames.Float4Array, Vt.Vec4fArray.FromNumpy(layout.doors_array()))
     _attr(world, "human_anchors", Sdf.ValueTypeNames.Float4Array, Vt.Vec4fArray.FromNumpy(anchors))
     _attr(world, "human_anchor_activities", Sdf.ValueTypeNames.StringArray,
           Vt.StringArray([a.activity for a in layout.human_anchors]))
