@@ -286,8 +286,9 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys):
     bad.write_text(json.dumps({"train": "train_000"}))
     assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--splits", str(bad)]) == 2
     assert main(["scenes", "build", "--out", str(tmp_path / "h"), "--workers", "0"]) == 2
+    assert main(["scenes", "build", "--out", str(bad)]) == 2  # a file, not a directory
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 4 and all(line.startswith("vilabot scenes: error:") for line in err)
+    assert len(err) == 5 and all(line.startswith("vilabot scenes: error:") for line in err)
 
 
 def test_people_watching_tv_face_the_tv(homes):

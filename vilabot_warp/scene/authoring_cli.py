@@ -80,6 +80,8 @@ def build(out: Path, split: str = "all", seed: int | None = None, splits_path: P
     jobs = [(name, s, seed, str(out)) for s in chosen for name in splits[s]]
     if len({j[0] for j in jobs}) != len(jobs):
         raise UserError("home names in the splits file must be unique")
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     bar = tqdm(total=len(jobs), desc="homes", unit="home", disable=not progress)
