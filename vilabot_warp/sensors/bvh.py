@@ -1,4 +1,5 @@
-"""A bounding-volume hierarchy built in numpy (full-sweep SAH), flattened for a traversal kernel.
+"""A bounding-volume hierarchy built in numpy (SAH: binned for big nodes, a full sweep for small
+ones), flattened for a traversal kernel.
 
 Layout (what ``taichi_backend`` traverses): node ``n`` has its box ``node_lo[n], node_hi[n]``
 and ``node_index[n] = (a, count)``: ``count == 0`` is an inner node with children ``a`` and
@@ -16,6 +17,9 @@ import numpy as np
 MAX_LEAF = 4
 #: SAH cost of one node visit relative to one triangle test.
 TRAVERSAL_COST = 1.0
+#: Nodes with more triangles than this are split by binned SAH (BINS bins per axis).
+BINNED_ABOVE = 128
+BINS = 32
 
 
 @dataclass(frozen=True)
@@ -44,19 +48,41 @@ def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 
 def _best_split(lo: np.ndarray, hi: np.ndarray, cen: np.ndarray) -> tuple[float, int, np.ndarray]:
-    """Full SAH sweep over the three axes: (cost, split count, index order) for n > 1 boxes."""
+    """Full SAH sweep over the three axes at once: (cost, split count, index order), n > 1 boxes."""
     n = lo.shape[0]
-    best = (np.inf, 0, None)
+    idx = np.argsort(cen, axis=0, kind="stable")          # (n, 3): the order along each axis
+    l, h = lo[idx], hi[idx]                                 # (n, axis, 3)
+    left = _area(np.minimum.accumulate(l, axis=0), np.maximum.accumulate(h, axis=0))[:-1]
+    right = _area(np.minimum.accumulate(l[::-1], axis=0), np.maximum.accumulate(h[::-1], axis=0))[::-1][1:]
+    counts = np.arange(1, n)[:, None]
+    cost = left * counts + right * (n - counts)             # (n - 1, axis)
+    k, axis = np.unravel_index(int(np.argmin(cost)), cost.shape)
+    return float(cost[k, axis]), int(k) + 1, idx[:, axis]
+
+
+def _binned_split(lo: np.ndarray, hi: np.ndarray, cen: np.ndarray) -> tuple[float, np.ndarray | None]:
+    """Binned SAH over the three axes: (cost, left-side mask) or (inf, None) if no bin split works."""
+    n = lo.shape[0]
+    best = (np.inf, None)
+    c_lo, c_hi = cen.min(axis=0), cen.max(axis=0)
     for axis in range(3):
-        idx = np.argsort(cen[:, axis], kind="stable")
-        l, h = lo[idx], hi[idx]
-        left = _area(np.minimum.accumulate(l, axis=0), np.maximum.accumulate(h, axis=0))[:-1]
-        right = _area(np.minimum.accumulate(l[::-1], axis=0), np.maximum.accumulate(h[::-1], axis=0))[::-1][1:]
-        counts = np.arange(1, n)
-        cost = left * counts + right * (n - counts)
+        extent = c_hi[axis] - c_lo[axis]
+        if extent <= 0.0:
+            continue
+        b = np.minimum(((cen[:, axis] - c_lo[axis]) * (BINS / extent)).astype(np.int64), BINS - 1)
+        counts = np.bincount(b, minlength=BINS)
+        bl = np.full((BINS, 3), np.inf)
+        bh = np.full((BINS, 3), -np.inf)
+        np.minimum.at(bl, b, lo)
+        np.maximum.at(bh, b, hi)
+        left = _area(np.minimum.accumulate(bl, axis=0), np.maximum.accumulate(bh, axis=0))[:-1]
+        right = _area(np.minimum.accumulate(bl[::-1], axis=0), np.maximum.accumulate(bh[::-1], axis=0))[::-1][1:]
+        nl = np.cumsum(counts)[:-1]
+        cost = np.where((nl > 0) & (nl < n), np.nan_to_num(left, posinf=0.0) * nl
+                        + np.nan_to_num(right, posinf=0.0) * (n - nl), np.inf)
         k = int(np.argmin(cost))
         if cost[k] < best[0]:
-            best = (float(cost[k]), k + 1, idx)
+            best = (float(cost[k]), b <= k)
     return best
 
 
@@ -80,6 +106,17 @@ def build_bvh(corners: np.ndarray, max_leaf: int = MAX_LEAF) -> Bvh:
         lo, hi = tri_lo[ids], tri_hi[ids]
         node_lo[node], node_hi[node] = lo.min(axis=0), hi.max(axis=0)
         n = end - start
+        if n > BINNED_ABOVE:
+            cost, left = _binned_split(lo, hi, cen[ids])
+            if left is not None:
+                k = int(left.sum())
+                order[start:end] = np.concatenate([ids[left], ids[~left]])
+                a = count
+                count += 2
+                node_index[node] = (a, 0)
+                stack.append((a + 1, start + k, end))
+                stack.append((a, start, start + k))
+                continue
         if n > 1:
             cost, k, idx = _best_split(lo, hi, cen[ids])
             leaf_cost = n * _area(node_lo[node], node_hi[node])

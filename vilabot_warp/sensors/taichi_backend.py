@@ -3,9 +3,9 @@
 One BVH per home over all its triangles (moved instances are masked out during the static
 traversal: the exact "no longer seen where it was"), plus one small BVH per movable instance for
 the ``DynamicInstances`` slots; all live in one set of flat arrays, addressed by root node.
-Traversal is closest-hit, near child first, with a short stack; each ray first tests the
-triangle its neighbour hit, which gives a tight range before the tree walk (camera rays are
-coherent: neighbours mostly hit the same triangle). On the CPU the outer loop runs on every core.
+The trees are walked by packets of camera rays (``taichi_kernels``: interval-culled 8x8
+packets, seeded with the previous packet's hits); on the CPU the packets spread over every core.
+``ti.init`` runs once per process (``init_taichi``), for the CPU or CUDA.
 """
 
 from __future__ import annotations
@@ -114,6 +114,14 @@ class TaichiBackend:
         scene_roots = [packed.add(full) for full in scene_set.full]
         inst_roots = [packed.add(mm.mesh) for mm in scene_set.movable_meshes]
         self.geometry = packed.arrays()
+        if device != "cpu":
+            # On a GPU, keep the trees on the device (numpy arguments would be copied every call).
+            import taichi as ti
+
+            for key, a in self.geometry.items():
+                nd = ti.ndarray(dtype=ti.f32 if a.dtype == np.float32 else ti.i32, shape=a.shape)
+                nd.from_numpy(a)
+                self.geometry[key] = nd
         mm = scene_set.movable_meshes
         self.scene_root = np.array(scene_roots, np.int32)
         self.inst_root = np.array(inst_roots or [0], np.int32)
