@@ -148,3 +148,22 @@ def test_categorical_distribution_log_prob_and_entropy():
     assert torch.allclose(d.entropy, -(p * p.log()).sum()[None], atol=1e-6)
     assert d.sample().shape == (1, 1)
     assert d.kl_divergence(d.params, d.params).abs().max() < 1e-6
+
+
+def test_an_extended_arm_cannot_be_driven_into_furniture(world):
+    env = make(world, "place_obj", n=1)
+    spec = env.draw_episode(0, 0)
+    env.set_episode(0, spec)
+    s = env.state
+    # facing the dining table's south edge (y = 2.0) from 0.45 m, arm out 0.1 m at table height
+    s.base_xy[0] = torch.tensor([1.55, 1.55])
+    s.base_yaw[0] = np.pi / 2
+    s.lift[0] = 0.5
+    s.extension[0] = 0.1
+    env.refresh()
+    env.step(torch.tensor([env.action_index("move_forward")]))  # gripper would end at y = 2.18
+    assert torch.allclose(s.base_xy[0], torch.tensor([1.55, 1.55]))
+    assert s.collisions[0] == 1
+    s.extension[0] = 0.0  # retracted: the base itself may drive on
+    env.step(torch.tensor([env.action_index("move_forward")]))
+    assert s.base_xy[0, 1] > 1.6 and s.collisions[0] == 1

@@ -232,11 +232,18 @@ class HomeEnv:
             walking = (self.walk_len > 1)[:, None]
             blockers = torch.where(walking, s.human_xy, torch.full_like(s.human_xy, float("nan")))[:, None, :]
         new_xy, hit = move_base(self.grids, s.scene, s.base_xy, delta, blockers, PERSON_RADIUS_M + BASE_RADIUS_M)
+        direction = (code == ACTION_CODE["turn_left"]).long() - (code == ACTION_CODE["turn_right"]).long()
+        new_yaw = turn(s.base_yaw, direction)
+        # An extended arm moves with the base: a drive or turn that would push the gripper into
+        # furniture or a person is refused.
+        moving = fwd | (direction != 0)
+        arm_hit = moving & self._gripper_blocked(new_xy, new_yaw, s.lift, s.extension)
+        new_xy = torch.where(arm_hit[:, None], s.base_xy, new_xy)
+        new_yaw = torch.where(arm_hit, s.base_yaw, new_yaw)
         self.state.path_length += torch.linalg.norm(new_xy - s.base_xy, dim=-1)
         s.base_xy[:] = new_xy
-        collided = hit & fwd
-        direction = (code == ACTION_CODE["turn_left"]).long() - (code == ACTION_CODE["turn_right"]).long()
-        s.base_yaw[:] = turn(s.base_yaw, direction)
+        s.base_yaw[:] = new_yaw
+        collided = (hit & fwd) | arm_hit
         tilt = (code == ACTION_CODE["tilt_up"]).float() - (code == ACTION_CODE["tilt_down"]).float()
         pan = (code == ACTION_CODE["pan_left"]).float() - (code == ACTION_CODE["pan_right"]).float()
         lift = (code == ACTION_CODE["lift_up"]).float() - (code == ACTION_CODE["lift_down"]).float()
@@ -248,7 +255,7 @@ class HomeEnv:
         s.head_pan[:], s.head_tilt[:] = p, t
         arm_moved = (lift != 0) | (ext != 0)
         if arm_moved.any():
-            blocked = arm_moved & self._gripper_blocked(new_lift, new_ext)
+            blocked = arm_moved & self._gripper_blocked(s.base_xy, s.base_yaw, new_lift, new_ext)
             s.lift[:] = torch.where(blocked, s.lift, new_lift)
             s.extension[:] = torch.where(blocked, s.extension, new_ext)
             collided = collided | blocked
@@ -256,13 +263,15 @@ class HomeEnv:
         self._update_held()
         return collided
 
-    def _gripper_blocked(self, lift: torch.Tensor, extension: torch.Tensor) -> torch.Tensor:
-        """(N,) bool: the gripper point at these joints would be inside furniture or a person."""
+    def _gripper_blocked(self, base_xy: torch.Tensor, base_yaw: torch.Tensor, lift: torch.Tensor,
+                         extension: torch.Tensor) -> torch.Tensor:
+        """(N,) bool: at this pose and these joints the gripper point would be inside furniture or a
+        person. A retracted arm (extension 0) is tucked over the base and never collides."""
         s = self.state
-        g = arm.gripper_point_w(s.base_xy, s.base_yaw, lift, extension)
+        g = arm.gripper_point_w(base_xy, base_yaw, lift, extension)
         box = self.inst_aabb[s.scene]  # (N, I, 2, 3)
         inside = ((g[:, None, :] >= box[:, :, 0]) & (g[:, None, :] <= box[:, :, 1])).all(dim=-1)
-        return (inside & self.arm_blocking[s.scene]).any(dim=1)
+        return (inside & self.arm_blocking[s.scene]).any(dim=1) & (extension > 1e-6)
 
     def _update_held(self) -> None:
         """Carry the held object with the gripper (its aabb centre sits on the gripper point)."""

@@ -14,7 +14,8 @@ of the mast sideways and HomeRobot turns the base 90 degrees before manipulating
 points along the base heading, so a robot that faces an object can reach it without that turn.
 The gripper point in the base frame is
 ``(ARM_ROOT_FORWARD_M + extension + GRIPPER_LENGTH_M, 0, lift)``; reach from the base centre is
-therefore 0.28 .. 0.80 m.
+therefore 0.28 .. 0.80 m. Collisions of the arm are checked at the gripper point only, and only
+while the arm is extended (extension > 0): retracted, it counts as tucked over the base.
 
 The head camera's optical centre sits over the base centre at CAMERA_HEIGHT_M (1.31 m).
 """

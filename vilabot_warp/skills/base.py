@@ -11,7 +11,9 @@ Actions. Every skill's discrete action ``a`` indexes its ``action_names``; the n
 - ``move_forward`` 0.25 m, ``turn_left`` / ``turn_right`` 10 deg (the paper's step sizes).
 - ``tilt_up`` / ``tilt_down``: head tilt +-10 deg; ``pan_left`` / ``pan_right``: head pan +-10 deg.
 - ``lift_up`` / ``lift_down``: lift +-0.1 m; ``extend`` / ``retract``: arm +-0.1 m. An arm motion
-  that would put the gripper point inside furniture or a person is refused and counts a collision.
+  that would put the gripper point inside furniture or a person is refused and counts a collision;
+  so is a drive or turn that would, with the arm extended (a retracted arm, extension 0, is
+  tucked over the base and never collides).
 - ``grasp``: close the gripper; ends PickObj (the object attaches if the success test passes).
 - ``release``: open the gripper; ends PlaceObj (the object goes where the test says).
 
