@@ -321,3 +321,14 @@ def test_doors_join_adjacent_rooms_into_one_connected_home(homes):
                 if int(a) in linked or int(b) in linked:
                     linked |= {int(a), int(b)}
         assert linked == set(range(len(layout.rooms)))
+
+
+def test_free_space_can_leave_people_out(homes):
+    layout, scene, grid, _ = homes["train_000"]
+    without = build_free_space(scene, ignore_classes=("person",))
+    assert np.all(without.free >= grid.free)  # only more room
+    for k in range(layout.num_people):
+        x, y = scene.human_anchors_w[k][:2]
+        person = scene.instances_of_class("person")[k]
+        if person.attributes["posture"] != "sitting":  # a seated person's spot is on the seat
+            assert without.is_free_w(np.array([x, y])) and not grid.is_free_w(np.array([x, y]))

@@ -237,9 +237,14 @@ def _floor_z(scene: SceneGeometry) -> float:
 
 
 def build_free_space(scene: SceneGeometry, robot_radius_m: float = 0.17, robot_height_m: float = 1.4,
-                     cell_m: float = GRID_CELL_M) -> FreeSpaceGrid:
-    """The free-space grid of ``scene`` for a cylindrical robot of the given radius and height."""
+                     cell_m: float = GRID_CELL_M, ignore_classes: tuple[str, ...] = ()) -> FreeSpaceGrid:
+    """The free-space grid of ``scene`` for a cylindrical robot of the given radius and height.
+
+    ``ignore_classes`` (e.g. ``("person",)``) leaves those classes out of the obstacles, for
+    things the caller moves itself and collides with separately.
+    """
     tri = scene.vertices_w[scene.triangles].astype(np.float64)  # (T, 3, 3)
+    ignored = np.isin(scene.face_class, [scene.class_names.index(c) for c in ignore_classes if c in scene.class_names])
     floor_z = _floor_z(scene)
     zmin, zmax = tri[:, :, 2].min(axis=1), tri[:, :, 2].max(axis=1)
     lo = scene.vertices_w[:, :2].min(axis=0).astype(np.float64)
@@ -247,7 +252,7 @@ def build_free_space(scene: SceneGeometry, robot_radius_m: float = 0.17, robot_h
     origin = np.floor(lo / cell_m) * cell_m - cell_m
     w = int(np.ceil((hi[0] - origin[0]) / cell_m)) + 1
     h = int(np.ceil((hi[1] - origin[1]) / cell_m)) + 1
-    obstacle = (zmax > floor_z + FLOOR_TOLERANCE_M) & (zmin < floor_z + robot_height_m)
+    obstacle = (zmax > floor_z + FLOOR_TOLERANCE_M) & (zmin < floor_z + robot_height_m) & ~ignored
     on_floor = zmax <= floor_z + FLOOR_TOLERANCE_M
     blocked = rasterize_triangles_xy(tri[obstacle][:, :, :2], origin, cell_m, (h, w))
     floor = rasterize_triangles_xy(tri[on_floor][:, :, :2], origin, cell_m, (h, w))
