@@ -332,3 +332,12 @@ def test_free_space_can_leave_people_out(homes):
         person = scene.instances_of_class("person")[k]
         if person.attributes["posture"] != "sitting":  # a seated person's spot is on the seat
             assert without.is_free_w(np.array([x, y])) and not grid.is_free_w(np.array([x, y]))
+
+
+def test_objects_keep_clear_of_people(homes):
+    for _, scene, _, _ in homes.values():
+        people = scene.instances_of_class("person")
+        for obj in (i for i in scene.instances if i.class_name in OBJECT_BY_NAME):
+            for p in people:
+                apart = (np.any(obj.aabb_max[:2] <= p.aabb_min[:2]) or np.any(p.aabb_max[:2] <= obj.aabb_min[:2]))
+                assert apart, (obj.prim, p.prim)
