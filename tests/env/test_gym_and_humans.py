@@ -41,7 +41,7 @@ def test_gym_episode_ends_and_needs_a_reset(world):
 
 def test_v2_person_walks_to_another_spot_along_free_space(world):
     cfg = EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per", humans_walk=True,
-                    human_speed_m_per_step=0.1, max_episode_steps=400)
+                    human_walk_prob=1.0, human_speed_m_per_step=0.1, max_episode_steps=400)
     env = HomeEnv(cfg, world=world)
     start = env.state.human_xy.clone()
     assert torch.allclose(start, torch.tensor(PERSON_XY, dtype=torch.float32).expand(2, 2))

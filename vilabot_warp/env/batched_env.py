@@ -369,7 +369,7 @@ class HomeEnv:
             except NoEpisode as error:
                 last = error
                 continue
-            if self.cfg.humans_walk and spec.person:
+            if self.cfg.humans_walk and spec.person and rng.uniform() < self.cfg.human_walk_prob:
                 spec.walk_path = plan_walk(scene, spec.person, rng, self.cfg.human_speed_m_per_step)
                 if spec.walk_path is not None and self.skill.name == "find_per":
                     end = spec.walk_path[-1, :2]

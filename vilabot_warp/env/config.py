@@ -49,6 +49,7 @@ class EnvConfig:
         max_episode_steps: time-out, steps (the paper's 2050 for a whole plan).
         seed: mixed into every (home, episode) seed, so two seeds give two episode streams.
         humans_walk: V2 behaviour: a person may walk to another activity spot after the request.
+        human_walk_prob: with ``humans_walk``, the chance an episode's person walks (drawn per episode).
         human_speed_m_per_step: how far a walking person moves per env step, m.
         caster_backend: ``RayCaster`` backend ("auto", "warp", "taichi", ...).
         device: torch device of the state and observations ("cpu").
@@ -71,6 +72,7 @@ class EnvConfig:
     max_episode_steps: int = 500
     seed: int = 0
     humans_walk: bool = False
+    human_walk_prob: float = 0.5
     human_speed_m_per_step: float = 0.1
     caster_backend: str = "auto"
     device: str = "cpu"
@@ -88,5 +90,9 @@ class EnvConfig:
             raise UserError(f"segmentation must be one of {SEGMENTATION_MODES}, got {self.segmentation!r}")
         if not 1 <= self.max_episode_steps <= 100 * MAX_EPISODE_STEPS:
             raise UserError(f"max_episode_steps out of range: {self.max_episode_steps}")
+        if not 0.0 <= self.human_walk_prob <= 1.0:
+            raise UserError(f"human_walk_prob must be in [0, 1], got {self.human_walk_prob}")
+        if not self.human_speed_m_per_step > 0:
+            raise UserError(f"human_speed_m_per_step must be > 0, got {self.human_speed_m_per_step}")
         if not (1 <= self.image_width <= 640 and 1 <= self.image_height <= 480):
             raise UserError(f"image size {self.image_width}x{self.image_height} outside 1..640 x 1..480")
