@@ -456,7 +456,7 @@ def _implicit_record(split: str, variant: str, template: str, index: int) -> dic
     rec_words = _receptacle_words(target, "implicit", rng) if target else ""
     query = _fill(template, need=phrase, rec=rec_words)
     found_on = [OBJECT_BY_NAME[o].found_on[0] for o in present]
-    tags = set(t for o in present for t in OBJECT_BY_NAME[o].tags)
+    tags = {t for o in present for t in OBJECT_BY_NAME[o].tags}
     objects, receptacles = _home(rng, present, found_on + ([target] if target else []),
                                  avoid_objects=fitting, hard_tags=tags)
     plan = Plan(variant, present[0], target)
@@ -474,7 +474,7 @@ def build_split(split: str) -> list[dict]:
     records = []
     for type_ in QUERY_TYPES:
         count = COUNTS[split]
-        num_relocate = int(round(count * RELOCATE_SHARE[type_]))
+        num_relocate = round(count * RELOCATE_SHARE[type_])
         for variant, num in ((RELOCATE, num_relocate), (DELIVER, count - num_relocate)):
             templates = TEMPLATES[(split, type_, variant)]
             for i in range(num):
@@ -513,13 +513,11 @@ def write_dataset(out: Path) -> dict[str, int]:
     for split in SPLITS:
         records = build_split(split)
         with open(out / f"{split}.jsonl", "w", encoding="utf-8") as f:
-            for record in records:
-                f.write(json.dumps(record, sort_keys=True) + "\n")
+            f.writelines(json.dumps(record, sort_keys=True) + "\n" for record in records)
         counts[split] = len(records)
         with open(out / f"non_tasks_{split}.jsonl", "w", encoding="utf-8") as f:
-            for i, query in enumerate(NON_TASKS[split]):
-                f.write(json.dumps({"id": f"{split}-non-task-{i:03d}", "query": query, "type": "non_task"},
-                                   sort_keys=True) + "\n")
+            f.writelines(json.dumps({"id": f"{split}-non-task-{i:03d}", "query": query, "type": "non_task"},
+                                   sort_keys=True) + "\n" for i, query in enumerate(NON_TASKS[split]))
     return counts
 
 

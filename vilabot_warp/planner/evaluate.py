@@ -87,5 +87,6 @@ def summarise(outcomes: list[PlanOutcome]) -> dict:
         "overall": stats(outcomes),
         "plans_per_second": len(outcomes) / total if total > 0 else float("inf"),
         "mean_ms_per_plan": 1000.0 * total / len(outcomes),
+        "median_ms_per_plan": 1000.0 * sorted(o.seconds for o in outcomes)[len(outcomes) // 2],
         "max_ms_per_plan": 1000.0 * max(o.seconds for o in outcomes),
     }

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import socket
 import urllib.error
 import urllib.request
 from dataclasses import dataclass
@@ -71,7 +70,7 @@ def chat(config: LLMConfig, messages: list[dict]) -> str:
             payload = json.loads(response.read().decode("utf-8"))
     except urllib.error.HTTPError as error:
         raise BackendError(f"HTTP {error.code} from {config.url}") from error
-    except (urllib.error.URLError, socket.timeout, TimeoutError, ConnectionError) as error:
+    except (urllib.error.URLError, TimeoutError, ConnectionError) as error:
         reason = getattr(error, "reason", error)
         raise BackendError(f"no reply from {config.url} within {config.timeout_s:g} s ({reason})") from error
     except (json.JSONDecodeError, UnicodeDecodeError) as error:

@@ -65,6 +65,8 @@ class OfflineConfig:
             best need overall is refused (the need's things are not in this home).
         receptacle_similarity: least cosine for an unknown place phrase ("the settee") to
             match a receptacle of the home.
+        absent_target_vote: least target vote for a mentioned receptacle the home lacks to be
+            refused as the target (below it, the mention is taken as a location).
         num_threads: CPU threads for embedding a query (None: leave torch's setting).
         description_weight: weight of the query's cosine to an object's tag description
             ("cookie: food, sweet, snack") beside the need wordings of E (chosen by leave-one-
@@ -78,6 +80,7 @@ class OfflineConfig:
     absent_margin: float = 0.2
     receptacle_similarity: float = 0.6
     description_weight: float = 1.0
+    absent_target_vote: float = 0.8
     num_threads: int | None = 1
 
 
@@ -255,6 +258,8 @@ class OfflinePlanner:
         self.receptacle_vectors = vectors[n + w + p:n + w + p + len(self.receptacle_names)]
         self.description_vectors = vectors[n + w + p + len(self.receptacle_names):]
         self.example_implicit = np.array([ex["type"] == "implicit" for ex in self.examples])
+        with torch_threads(config.num_threads):
+            embed_texts(["load the model now, not in the first plan"])
         self.example_relocate = np.array([ex["variant"] == RELOCATE for ex in self.examples])
         self.example_has_place = np.array([bool(a.places) for a in analyses])
 
@@ -364,8 +369,12 @@ class OfflinePlanner:
         """The target receptacle, or None when the object goes to the person. A place mention is
         the target when the examples vote so, half on the words around it and half on the whole
         query (among examples that name a place)."""
-        targets = [m for m, v in zip(a.places, window_vectors)
-                   if 0.5 * (self._vote(self.window_vectors @ v, self.window_is_target) + query_vote) >= 0.5]
+        votes = [0.5 * (self._vote(self.window_vectors @ v, self.window_is_target) + query_vote)
+                 for v in window_vectors]
+        # A receptacle this home lacks is refused as the target only on clear evidence; on weak
+        # evidence it is taken as where the person is or means ("... before bed").
+        targets = [m for m, vote in zip(a.places, votes)
+                   if vote >= 0.5 and (m.name in receptacles or vote >= self.config.absent_target_vote)]
         if targets:
             name = targets[-1].name
             if name not in receptacles:

@@ -1,0 +1,87 @@
+"""The offline planner: each query type, grounding in the home, refusals, determinism, speed."""
+
+import time
+
+import pytest
+
+from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal
+
+HOME_O = ("apple", "cookie", "candy", "mug", "soda_can", "book", "knife", "blanket", "remote", "backpack")
+HOME_R = ("counter", "couch", "shelf", "nightstand", "kitchen_table", "fridge")
+
+
+@pytest.mark.parametrize("query, plan", [
+    ("Move the knife to the counter", Plan(RELOCATE, "knife", "counter")),
+    ("Put the book on the shelf.", Plan(RELOCATE, "book", "shelf")),
+    ("Bring me the remote.", Plan(DELIVER, "remote")),
+    ("Bring me an apple", Plan(DELIVER, "apple")),
+    ("Can I have a cookie?", Plan(DELIVER, "cookie")),
+    ("I want to read a book, can you bring me one?", Plan(DELIVER, "book")),
+    ("Could you put my backpack on the sofa please?", Plan(RELOCATE, "backpack", "couch")),
+    ("My book is on the nightstand, could you bring it to me?", Plan(DELIVER, "book")),
+    ("Grab the mug from the kitchen table and put it on the counter", Plan(RELOCATE, "mug", "counter")),
+    ("I need a knife to cut this bread.", Plan(DELIVER, "knife")),
+    ("I am cold", Plan(DELIVER, "blanket")),
+])
+def test_queries_of_each_type(planner, query, plan):
+    assert planner.plan(query, HOME_O, HOME_R) == plan
+
+
+def test_implicit_need_grounds_in_what_the_home_has(planner):
+    query = "I am feeling hungry, bring me something sweet"
+    sweet = {"cookie", "candy", "chocolate", "cake", "donut", "apple"}
+    assert planner.plan(query, HOME_O, HOME_R).object in sweet & set(HOME_O)
+    # Only one sweet thing in this home: that one, not a made-up cookie.
+    assert planner.plan(query, ("chocolate", "book", "mug", "knife"), HOME_R) == Plan(DELIVER, "chocolate")
+    thirsty = planner.plan("I'm so thirsty", ("book", "water_bottle", "knife", "pillow"), HOME_R)
+    assert thirsty == Plan(DELIVER, "water_bottle")
+
+
+def test_synonyms_and_plurals(planner):
+    assert planner.plan("Fetch me a soda", HOME_O, HOME_R).object == "soda_can"
+    assert planner.plan("Do we have any cookies? Bring me one.", HOME_O, HOME_R).object == "cookie"
+
+
+@pytest.mark.parametrize("query, reason", [
+    ("", "empty"),
+    ("   ", "empty"),
+    ("?!", "empty"),
+    ("what's the weather like?", "not_a_task"),
+    ("Tell me a joke.", "not_a_task"),
+    ("Bring me the laptop", "absent"),                 # a catalogue object this home lacks
+    ("Bring me a giraffe", "absent"),                  # not a thing the robot knows
+    ("I have a headache", "absent"),                   # nothing for it in this home
+    ("Put the apple on the bed", "no_target"),         # no bed in this home
+])
+def test_bad_requests_are_refused_with_a_reason(planner, query, reason):
+    with pytest.raises(PlanRefusal) as refused:
+        planner.plan(query, HOME_O, HOME_R)
+    assert refused.value.reason == reason
+    assert str(refused.value)
+
+
+def test_deterministic_and_fast(planner, test_records):
+    records = test_records[::10]
+    first = [_try(planner, r) for r in records]
+    start = time.perf_counter()
+    second = [_try(planner, r) for r in records]
+    per_plan = (time.perf_counter() - start) / len(records)
+    assert first == second
+    # 50 ms is the target on a quiet 2-core machine; leave headroom for a busy shared one.
+    assert per_plan < 0.25, per_plan
+
+
+def test_accuracy_on_a_slice_of_the_test_split(planner, test_records):
+    from vilabot_warp.planner.evaluate import evaluate, summarise
+
+    summary = summarise(evaluate(planner, test_records[::4], progress=False))
+    assert summary["per_type"]["structured"]["exact_plan"] >= 0.95
+    assert summary["per_type"]["abstract_noun"]["exact_plan"] >= 0.95
+    assert summary["overall"]["exact_plan"] >= 0.85
+
+
+def _try(planner, record):
+    try:
+        return planner.plan(record["query"], record["home"]["objects"], record["home"]["receptacles"])
+    except PlanRefusal as refusal:
+        return refusal.reason
