@@ -7,22 +7,26 @@ thing loading the written ``.usda`` gives. Every random choice comes from
 bit, in any process.
 
 How a home is made:
-1. Floor plan: a rectangle split recursively (largest piece first, across its longer side) into
-   4-8 rooms; room kinds assigned by size (the living room largest, the bathroom smallest).
+1. Floor plan: 4-8 room kinds (always a kitchen and a living room) with target areas; a slicing
+   plan splits the house across its longer side in proportion to the areas of two groups of
+   kinds, recursively, backtracking until every room is at least its kind's minimum width.
 2. Doorways: a random spanning tree over rooms sharing enough wall (so every room is reachable),
    plus a few extra doors between public rooms; walls are cut with manifold3d.
 3. Furniture per room from the catalogue (required, then optional), against walls facing in or
-   free-standing; chairs around tables and at desks; a TV on the TV stand. Each placement is
-   checked on a room-local footprint grid: the doorways stay connected and every receptacle
-   keeps floor where the robot can stand 0.4-0.9 m from it.
+   free-standing; chairs around tables and at desks, nightstands beside beds, the TV stand facing
+   the couch with a TV on it. Each placement is checked on a room-local footprint grid: the
+   doorways stay connected and every receptacle keeps floor where the robot can stand 0.4-0.9 m
+   from it.
 4. People (1-3) at activity spots that fit their room (``catalog.ACTIVITY_POSTURE``): sitting on
-   a seat, standing at a counter, standing; other free spots become alternative human anchors.
+   a seat (facing the TV to watch it), standing at a counter, standing; other standing spots
+   become alternative human anchors.
 5. The free-space grid is built from the triangles (``free_space.build_free_space``); the robot
    start region is the roomiest free spot of the hallway or living room; every receptacle gets
-   viewpoints on free cells reachable from there, in its room, with a clear line to it. An attempt that leaves anything unreachable is
-   thrown away and the next attempt (a fresh Generator) is tried.
+   viewpoints on free cells reachable from there, in its room, with a clear line to it. An
+   attempt that leaves anything unreachable is thrown away and the next attempt (a fresh
+   Generator) is tried.
 6. Pickable objects rest on receptacle surfaces (``found_on`` guides the choice), inside the top,
-   not overlapping, below the board above.
+   not overlapping, below the board above, clear of people.
 """
 
 from __future__ import annotations
@@ -578,7 +582,7 @@ class _Builder:
             self.mesh_cache[spec.name] = meshes.furniture_mesh(spec)
         return self.mesh_cache[spec.name]
 
-    def _try_item(self, spec, room: Room, grid: _RoomGrid, x, y, yaw, extra_ok=None) -> _Item | None:
+    def _try_item(self, spec, room: Room, grid: _RoomGrid, x, y, yaw) -> _Item | None:
         mesh = self._mesh_of(spec)
         lo, hi = mesh.bounds[0, :2], mesh.bounds[1, :2]
         rect = _local_rect_to_world(lo, hi, x, y, yaw)
@@ -589,8 +593,6 @@ class _Builder:
             return None
         here = [it for it in self.items if it.room == room.index]
         if any(_overlap(rect, it.rect, gap=0.04) for it in here):
-            return None
-        if extra_ok is not None and not extra_ok(rect):
             return None
         item = _Item(spec, room.index, float(x), float(y), float(yaw), rect, mesh)
         obstacles = [it.rect for it in here] + [rect] + [p.foot_rect for p in self.people if p.spot.room == room.index]
