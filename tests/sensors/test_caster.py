@@ -110,11 +110,12 @@ def test_matches_brute_force_reference_with_dynamic(backend, rooms):
         assert ((out.rgb.sum(-1) > 0) == (out.class_id > 0)).all()
 
 
-def test_dynamic_person_moves_and_disappears(rooms):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_dynamic_person_moves_and_disappears(rooms, backend):
     scene = rooms[0]
     person = scene.instances_of_class("person")[0]
     intr = CameraIntrinsics(width=40, height=30, hfov_deg=60.0)
-    caster = RayCaster([scene], intr, backend="warp")
+    caster = RayCaster([scene], intr, backend=backend)
     # Look along -x at the person from 2 m in front of them.
     cx, cy = 0.5 * (person.aabb_min[:2] + person.aabb_max[:2])
     pose = poses_of([cx - 2.0, cy, 1.0], [0.0], [0.0])
@@ -199,3 +200,8 @@ def test_backends_agree_on_a_generated_home():
     # two tree walks exactly at a tie (measured up to 2.4e-4 between two BVHs); allow 5e-4.
     assert (a.instance_id != t.instance_id).mean() <= 5e-4
     assert (a.class_id != t.class_id).mean() <= 5e-4
+
+
+def test_too_many_dynamic_slots_is_a_user_error(rooms):
+    with pytest.raises(UserError, match="max_dynamic"):
+        RayCaster(rooms, CameraIntrinsics(width=8, height=6), backend="warp", max_dynamic=17)

@@ -18,6 +18,8 @@ from vilabot_warp.sensors.shading import Shader
 from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses, DynamicInstances, SensorImages
 
 BACKENDS = ("auto", "warp", "taichi")
+#: Most DynamicInstances slots per camera (the Taichi kernel's fixed-size slot mask).
+MAX_DYNAMIC = 16
 
 
 class RayCaster:
@@ -37,8 +39,8 @@ class RayCaster:
                  backend: str = "auto", device: str = "cpu", max_dynamic: int = 4):
         if backend not in BACKENDS:
             raise UserError(f"unknown ray-cast backend {backend!r}; choose one of {', '.join(BACKENDS)}")
-        if not (isinstance(max_dynamic, (int, np.integer)) and max_dynamic >= 0):
-            raise UserError(f"max_dynamic must be a non-negative integer, got {max_dynamic!r}")
+        if not (isinstance(max_dynamic, (int, np.integer)) and 0 <= max_dynamic <= MAX_DYNAMIC):
+            raise UserError(f"max_dynamic must be an integer in 0..{MAX_DYNAMIC}, got {max_dynamic!r}")
         validate_intrinsics(intrinsics)
         if not (device == "cpu" or device.startswith("cuda")):
             raise UserError(f"unknown device {device!r}; use cpu or cuda")

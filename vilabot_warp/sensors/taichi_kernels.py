@@ -16,13 +16,16 @@ closest hit, so the walk starts with a tight range. One task is one packet row o
 tasks spread over every core. Measured single-threaded on the 30k-triangle home: per-ray
 traversal 2.35 Mrays/s; 4x4 packets 5.3; + seeds 5.9; + reciprocal bounds 6.6; + a bound on
 mixed-sign axes 8.4; 8x8 packets 9.6 (CPU time, one thread). Dynamic slots use the per-ray walk
-``closest_hit`` on the instance's own small tree.
+``closest_hit`` on the instance's own small tree, for the packets whose interval test reaches
+the moved instance's box (two slots per camera: -30% without that cull, -3% with it).
 """
 
 import taichi as ti
 
 STACK = 48
 INF = 1.0e30
+#: Dynamic slots per camera the kernel handles (= ``caster.MAX_DYNAMIC``, checked there).
+MAX_SLOTS = 16
 
 
 @ti.func
@@ -125,11 +128,6 @@ def closest_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_i
 
 
 @ti.func
-def rot_z(v, c, s):
-    return ti.math.vec3(c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
-
-
-@ti.func
 def tri_normal(tri: ti.template(), k):
     e1 = ti.math.vec3(tri[k, 3], tri[k, 4], tri[k, 5])
     e2 = ti.math.vec3(tri[k, 6], tri[k, 7], tri[k, 8])
@@ -141,32 +139,34 @@ NP = PACKET * PACKET
 
 
 @ti.func
-def interval_entry(o, rmin, rmax, sign, bx: ti.template(), n, k, t_max):
-    """Conservative entry distance of any ray of a packet into child k's box of node n; INF when
-    no ray of the packet can hit it before t_max. The packet shares origin o; on an axis where
-    all its directions have one sign (sign = +1 or -1), rmin..rmax bound 1 / d (interval
-    arithmetic on the slab test: one test for all rays); sign 0 means directions of both signs."""
-    j = 6 * k
+def rot_z(v, c, s):
+    return ti.math.vec3(c * v[0] - s * v[1], s * v[0] + c * v[1], v[2])
+
+
+@ti.func
+def interval_box(lo, hi, rmin, rmax, sign, t_max):
+    """Conservative entry distance of any ray of a packet into the box [lo, hi] (relative to the
+    packet's shared origin); INF when no ray of the packet can hit it before t_max. On an axis
+    where all the packet's directions have one sign (sign = +1 or -1), rmin..rmax bound 1 / d
+    (interval arithmetic on the slab test: one test for all rays); sign 0 means both signs."""
     tn = 0.0
     tf = t_max
     for a in ti.static(range(3)):
-        lo = bx[n, j + a] - o[a]
-        hi = bx[n, j + 3 + a] - o[a]
         if sign[a] != 0:
-            near = lo
-            far = hi
+            near = lo[a]
+            far = hi[a]
             if sign[a] < 0:
-                near = hi
-                far = lo
+                near = hi[a]
+                far = lo[a]
             tn = ti.max(tn, ti.min(near * rmin[a], near * rmax[a]))
             tf = ti.min(tf, ti.max(far * rmin[a], far * rmax[a]))
         else:
             # Directions of both signs (rmin = 1 / dmin < 0 < rmax = 1 / dmax): a slab the origin
             # is outside of is reached no sooner than by the packet's steepest ray towards it.
-            if lo > 0.0:
-                tn = ti.max(tn, lo * rmax[a])
-            elif hi < 0.0:
-                tn = ti.max(tn, hi * rmin[a])
+            if lo[a] > 0.0:
+                tn = ti.max(tn, lo[a] * rmax[a])
+            elif hi[a] < 0.0:
+                tn = ti.max(tn, hi[a] * rmin[a])
     res = INF
     if tn <= tf:
         res = tn
@@ -174,10 +174,17 @@ def interval_entry(o, rmin, rmax, sign, bx: ti.template(), n, k, t_max):
 
 
 @ti.func
-def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_instance: ti.template(),
-               slot_instance: ti.template(), b, num_slots, mask, root, o, dx, dy, dz, ix, iy, iz,
-               dmin, dmax, t_best_in, tri_best_in, active):
-    # Bounds of 1 / d per axis over the packet, where the packet's directions share a sign.
+def interval_entry(o, rmin, rmax, sign, bx: ti.template(), n, k, t_max):
+    """``interval_box`` for child k's box of node n."""
+    j = 6 * k
+    lo = ti.math.vec3(bx[n, j], bx[n, j + 1], bx[n, j + 2]) - o
+    hi = ti.math.vec3(bx[n, j + 3], bx[n, j + 4], bx[n, j + 5]) - o
+    return interval_box(lo, hi, rmin, rmax, sign, t_max)
+
+
+@ti.func
+def reciprocal_bounds(dmin, dmax):
+    """(sign, rmin, rmax) per axis of a packet with directions within [dmin, dmax]."""
     sign = ti.Vector([0, 0, 0], dt=ti.i32)
     rmin = ti.math.vec3(0.0, 0.0, 0.0)
     rmax = ti.math.vec3(0.0, 0.0, 0.0)
@@ -193,11 +200,29 @@ def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_in
         else:
             rmin[a] = 1.0 / ti.min(dmin[a], -1.0e-30)
             rmax[a] = 1.0 / ti.max(dmax[a], 1.0e-30)
-    """Closest hits of a packet of NP rays from one origin, sharing one walk of the BVH.
+    return sign, rmin, rmax
 
-    Inner nodes are culled for the whole packet by ``interval_entry`` against the packet's
-    farthest current hit; leaves are tested ray by ray (slab first, then triangles).
-    """
+
+@ti.func
+def moved_box_w(bx: ti.template(), root, centre, motion_d, ca, sa):
+    """World AABB (lo, hi) of a movable instance's tree (root row ``root``) after its slot motion."""
+    lo = ti.min(ti.math.vec3(bx[root, 0], bx[root, 1], bx[root, 2]),
+                ti.math.vec3(bx[root, 6], bx[root, 7], bx[root, 8]))
+    hi = ti.max(ti.math.vec3(bx[root, 3], bx[root, 4], bx[root, 5]),
+                ti.math.vec3(bx[root, 9], bx[root, 10], bx[root, 11]))
+    mid = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo)
+    mid_w = rot_z(mid, ca, sa) + centre + motion_d
+    half_w = ti.math.vec3(ti.abs(ca) * half[0] + ti.abs(sa) * half[1],
+                          ti.abs(sa) * half[0] + ti.abs(ca) * half[1], half[2])
+    return mid_w - half_w, mid_w + half_w
+
+
+@ti.func
+def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_instance: ti.template(),
+               slot_instance: ti.template(), b, num_slots, mask, root, o, dx, dy, dz, ix, iy, iz,
+               dmin, dmax, t_best_in, tri_best_in, active):
+    sign, rmin, rmax = reciprocal_bounds(dmin, dmax)
     t_best = t_best_in
     tri_best = tri_best_in
     t_pack = 0.0
@@ -330,6 +355,23 @@ def cast(bx: ti.types.ndarray(), ref: ti.types.ndarray(), tri: ti.types.ndarray(
                             tri_best[i] = k
             t_best, tri_best = packet_hit(bx, ref, tri, tri_instance, slot_instance, b, num_slots, mask, root, o,
                                           dx, dy, dz, ix, iy, iz, dmin, dmax, t_best, tri_best, active)
+            # Which slots' moved instances can any ray of this packet see before its hits?
+            slot_live = ti.Vector([0] * MAX_SLOTS, dt=ti.i32)
+            if mask == 1:
+                t_pack = 0.0
+                for i in range(NP):
+                    if active[i] == 1:
+                        t_pack = ti.max(t_pack, t_best[i])
+                sg, r_lo, r_hi = reciprocal_bounds(dmin, dmax)
+                for j in range(ti.min(num_slots, MAX_SLOTS)):
+                    m = slot_mesh[b, j]
+                    if m >= 0:
+                        ca, sa = ti.cos(slot_motion[b, j, 3]), ti.sin(slot_motion[b, j, 3])
+                        centre = ti.math.vec3(inst_centre[m, 0], inst_centre[m, 1], inst_centre[m, 2])
+                        shift = ti.math.vec3(slot_motion[b, j, 0], slot_motion[b, j, 1], slot_motion[b, j, 2])
+                        lo_w, hi_w = moved_box_w(bx, inst_root[m], centre, shift, ca, sa)
+                        if interval_box(lo_w - o, hi_w - o, r_lo, r_hi, sg, t_pack) < INF:
+                            slot_live[j] = 1
             for i in range(NP):
                 seed[i] = tri_best[i]
             for i in range(NP):
@@ -346,9 +388,9 @@ def cast(bx: ti.types.ndarray(), ref: ti.types.ndarray(), tri: ti.types.ndarray(
                         hit_cls = tri_class[kb_i]
                         hit_inst = tri_instance[kb_i]
                         n = tri_normal(tri, kb_i)
-                    for j in range(num_slots):
+                    for j in range(ti.min(num_slots, MAX_SLOTS)):
                         m = slot_mesh[b, j]
-                        if m >= 0:
+                        if m >= 0 and slot_live[j] == 1:
                             ca, sa = ti.cos(slot_motion[b, j, 3]), ti.sin(slot_motion[b, j, 3])
                             shift = ti.math.vec3(inst_centre[m, 0] + slot_motion[b, j, 0],
                                                  inst_centre[m, 1] + slot_motion[b, j, 1],
