@@ -115,6 +115,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="only the ~30k home at B = 16, short timings")
     parser.add_argument("--backends", default="taichi,warp,warp-1launch")
     args = parser.parse_args(argv)
+    load_start = os.getloadavg()[0]
     home, home_source = bench_home()
     sizes = [("~30k", home)]
     if not args.quick:
@@ -158,8 +159,10 @@ def main(argv=None) -> int:
         target="160x120, B=16, ~30k-triangle home",
         home=home_source,
         image=[INTRINSICS.width, INTRINSICS.height],
-        machine=dict(platform=platform.platform(), processor=platform.processor() or platform.machine(),
-                     cpu_count=os.cpu_count(), python=platform.python_version()),
+        machine=dict(platform=platform.platform(), processor=_cpu_model(), cpu_count=os.cpu_count(),
+                     python=platform.python_version(),
+                     # Other work on the machine during the run (1-minute load average, start and end).
+                     load_average=[round(load_start, 2), round(os.getloadavg()[0], 2)]),
     )
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(report, indent=1))
@@ -167,6 +170,16 @@ def main(argv=None) -> int:
           f"{report['ratio_best_ours_vs_best_peer']:.2f}  -> {args.json}")
     plot(report, args.json.with_suffix(".png"))
     return 0
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
 
 
 def plot(report: dict, path: Path) -> None:
