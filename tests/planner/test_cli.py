@@ -1,6 +1,7 @@
 """``vilabot plan`` / ``plan-eval``: JSON output, homes from flags, bad input -> exit 2, one line."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -42,3 +43,18 @@ def test_plan_eval_json(capsys):
     assert summary["overall"]["count"] == 12 and summary["plans_per_second"] > 0
     assert set(summary["per_type"]) == {"structured"}  # the first records are structured
     assert 0.0 <= summary["non_task_refused"] <= 1.0
+
+
+def test_plan_in_a_usd_home(capsys):
+    from vilabot_warp.scene.catalog import OBJECT_BY_NAME
+    from vilabot_warp.scene.usd_loader import load_stage
+
+    home = Path(__file__).resolve().parents[2] / "scenes_usd" / "homes" / "demo_home.usda"
+    if not home.exists():
+        pytest.skip("no committed demo home")
+    present = {i.class_name for i in load_stage(home).instances}
+    assert main(["plan", "I am feeling hungry, bring me something sweet", "--scene", str(home), "--json"]) == 0
+    steps = json.loads(capsys.readouterr().out)["steps"]
+    goal = steps[0].removeprefix("Find ")
+    assert goal in present and "sweet" in OBJECT_BY_NAME[goal].tags
+    assert main(["plan", "Bring me the cookie", "--scene", str(home), "--objects", "cookie"]) == 2

@@ -127,3 +127,19 @@ def test_reply_reading_and_urls():
 class _NoExamples:
     def retrieve(self, query, k):
         return []
+
+
+def test_cli_llm_backend_and_fallback(server, planner, capsys):
+    from vilabot_warp.cli import main
+
+    base = f"http://127.0.0.1:{server.server_address[1]}"
+    home = ["--objects", "apple,mug", "--receptacles", "counter"]
+    assert main(["plan", "Bring me an apple", *home, "--backend", "llm", "--llm-url", f"{base}/good/v1",
+                 "--llm-model", "m", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"] == ["Find apple", "Pick it", "Bring it to person", "Done"]
+    argv = ["plan", "Put the mug on the counter", *home, "--backend", "llm", "--llm-url", f"{base}/bad/v1",
+            "--llm-model", "m"]
+    assert main(argv) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert main(argv + ["--fallback", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"][2] == "Find counter"
