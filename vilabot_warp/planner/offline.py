@@ -1,21 +1,26 @@
 """The offline planner: retrieval over example queries E plus grounding in the home's O and R.
 
-No language model is needed: the packaged MiniLM sentence model embeds the query once.
+No language model is needed: the packaged MiniLM sentence model embeds a few short texts a query.
 
 1. Find the catalogue things the query names (``lexicon``): objects by name, synonym or plural;
    receptacles by name or by an alias learnt from E's annotations ("sofa" -> couch). An object
    after "this"/"these"/"that" is what the person is holding ("to open this soda"), not the goal;
    a receptacle after "from"/"off"/"out of" is where the object is, not where it goes.
-2. Delexicalise (goal -> "thing", receptacles -> "place") and embed; retrieve the nearest
-   examples of E, delexicalised the same way. Their plans vote relocate vs deliver (so "my keys
-   are on the bench, bring them here" delivers, though it names a receptacle), and for a query
-   that names no object their implicit needs vote which need it is ("I'm parched" -> thirsty).
-3. Ground: the named object must be in O; an implicit need's fitting objects are intersected
-   with O ("something sweet" -> the sweet things this home has), the one closest to the query
-   in embedding space picked; the target must be in R (an unknown phrase after "on the" is
-   matched to R by embedding).
-4. Build the plan and validate it. Anything that fails raises ``PlanRefusal`` with the reason:
-   the planner never makes a plan up.
+2. Delexicalise (goal -> "thing", receptacles -> "place") and embed the query, each clause of it
+   and the words around each receptacle mention, in one batch.
+3. Task check: a query that only asks questions ("what's the weather like?"), or no part of
+   which is nearer the examples than the non-task examples, is refused as not a task.
+4. Target: each receptacle mention is voted target-or-location by the nearest examples (half on
+   the words around it, half on the whole query), so "my keys are on the bench, bring them
+   here" delivers though it names a receptacle. An unknown phrase after "on the" is matched to
+   the catalogue's receptacles by embedding. No target: deliver to the person.
+5. Object: a named object must be in O. A query that names none is an implicit need: every
+   catalogue object scores the best need that lists it (a need scores the mean cosine of its two
+   nearest wordings in E) plus the cosine to the object's tag description; the best object
+   *present in this home* is taken ("something sweet" -> the sweet thing this home has), unless
+   it fits clearly worse than the best overall (the need's things are not here: refused).
+6. Build the plan and validate it against O and R. Anything that fails raises ``PlanRefusal``
+   with the reason: the planner never makes a plan up.
 
 Deterministic: the same query, home and examples give the same plan.
 """
