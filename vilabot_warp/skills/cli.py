@@ -57,6 +57,7 @@ def register(subparsers) -> None:
     p.add_argument("--scenes", default=None, help="a directory of .usda homes instead of generated ones")
     p.add_argument("--max-steps", type=int, default=None, help="episode time-out, steps (default: the env's)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--caster-backend", default="auto", help="ray-cast backend: auto, warp or taichi")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=run_skill_eval_cli)
 
@@ -69,7 +70,8 @@ def run_skill_eval_cli(args) -> int:
     names, home_seed = split_scenes(args.split, args.scenes)
     result = skill_eval(skill=args.skill, policy=args.policy, scenes=names, episodes=args.episodes,
                         num_envs=args.num_envs, segmentation=args.segmentation, scenes_dir=args.scenes,
-                        max_steps=args.max_steps, seed=args.seed, home_seed=home_seed)
+                        max_steps=args.max_steps, seed=args.seed, home_seed=home_seed,
+                        caster_backend=args.caster_backend)
     if args.json:
         print(json.dumps(result))
     else:
@@ -78,7 +80,8 @@ def run_skill_eval_cli(args) -> int:
     return 0
 
 
-def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed, home_seed=None):
+def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed, home_seed=None,
+              caster_backend="auto"):
     try:
         from vilabot_warp.env.batched_env import HomeEnv
         from vilabot_warp.env.config import EnvConfig
@@ -87,7 +90,8 @@ def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed
         raise UserError(f"the batched env is not available ({error})") from error
     if skill not in SKILLS:
         raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(sorted(SKILLS))}")
-    kw = dict(num_envs=num_envs, scenes=tuple(scenes), skill=skill, segmentation=segmentation, seed=seed)
+    kw = dict(num_envs=num_envs, scenes=tuple(scenes), skill=skill, segmentation=segmentation, seed=seed,
+              caster_backend=caster_backend)
     if scenes_dir is not None:
         kw["scenes_dir"] = scenes_dir
     if max_steps is not None:
@@ -129,7 +133,8 @@ def _make_policy(policy: str, env):
 
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
-               scenes_dir=None, max_steps=None, seed=0, home_seed=None, progress=True) -> dict:
+               scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
+               progress=True) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
     ``home_seed`` given: the homes are generated in memory from (name, home_seed); else the env
@@ -138,7 +143,7 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     multiple of the number of homes (the default, K = number of homes).
     """
     k = num_envs or min(len(scenes), episodes) or 1
-    env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed)
+    env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend)
     act, reset = _make_policy(policy, env)
     quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
     finished = np.zeros(k, np.int64)

@@ -67,6 +67,8 @@ class NavConfig:
         counts as looked at.
     inspect_stand_m: where to stand to look at an inspect-channel cell, m from it.
     plan_margin_cells: the planning window is the seen area plus this margin.
+    replan_every: a path is followed for at most this many steps before planning again (a bump
+        or a change of goal kind replans at once).
     """
 
     map: MapConfig = MapConfig()
@@ -79,6 +81,7 @@ class NavConfig:
     face_tol_rad: float = float(np.deg2rad(12.0))
     initial_spin_steps: int = 36
     plan_margin_cells: int = 20
+    replan_every: int = 4
     arrive_m: float = 0.2
     visit_radius_m: float = 0.8
     inspect_range_m: float = 1.3
@@ -122,10 +125,16 @@ class NavController:
         self.steps = np.zeros(num_envs, np.int64)
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
+        self.bumped = np.zeros(num_envs, bool)
         self.inflate_cells = int(round(config.inflate_m / config.map.cell_m))
         self._inflate_disk = pp.disk(self.inflate_cells)
         self._visit_disk = pp.disk(int(round(config.visit_radius_m / config.map.cell_m)))
         self.no_frontier = np.zeros(num_envs, np.int64)
+        # The last planned path per env (global cells, robot first) and when it was planned:
+        # followed for a few steps between plans (planning is the controller's main cost).
+        self.path: list[np.ndarray | None] = [None] * num_envs
+        self.path_step = np.zeros(num_envs, np.int64)
+        self.path_mode = np.zeros(num_envs, np.int64)
 
     def reset(self, env_ids) -> None:
         ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
@@ -136,6 +145,8 @@ class NavController:
         self.steps[ids] = 0
         self.no_frontier[ids] = 0
         self.last_action[ids] = -1
+        for i in ids:
+            self.path[int(i)] = None
 
     # -- what subclasses decide -------------------------------------------------------------
 
@@ -161,9 +172,15 @@ class NavController:
         explored = self.map.explored.numpy().astype(bool)
         semantic = self.map.semantic.numpy().astype(bool)
         actions = np.zeros(n, np.int64)
+        g = self.config.map.size_cells
         for e in range(n):
-            a = self._decide(e, obstacle[e] | self.bumps[e], explored[e], semantic[e], prop["xy"][e], cam_yaw[e],
-                             prop["yaw"][e])
+            robot_rc = tuple(int(v) for v in self.map.world_to_cell(prop["xy"][e]))
+            # Everything below works in a window: the seen area plus a margin (a 480^2 map is
+            # mostly unseen; the window keeps planning at a few ms).
+            rows, cols = crop_box([explored[e]], [robot_rc], self.config.plan_margin_cells, (g, g))
+            win = _Window(rows, cols, self.map)
+            a = self._decide(e, win, (obstacle[e] | self.bumps[e])[rows, cols], explored[e][rows, cols],
+                             semantic[e][:, rows, cols], prop["xy"][e], cam_yaw[e], prop["yaw"][e])
             actions[e] = a
             self.last_action[e] = a
             self.last_xy[e] = prop["xy"][e]
@@ -174,6 +191,7 @@ class NavController:
         """A forward step that barely moved hit something the map missed: mark it in front."""
         moved = np.linalg.norm(prop["xy"] - self.last_xy, axis=1)
         hit = (self.last_action == pp.MOVE_FORWARD) & (moved < 0.5 * FORWARD_STEP_M)
+        self.bumped = hit
         cell = self.config.map.cell_m
         for e in np.flatnonzero(hit):
             yaw = prop["yaw"][e]
@@ -186,62 +204,46 @@ class NavController:
             ok = (rc >= 0).all(1) & (rc < g).all(1)
             self.bumps[e, rc[ok, 0], rc[ok, 1]] = True
 
-    def _decide(self, e, obstacle, explored, semantic, xy, cam_yaw, base_yaw) -> int:
+    def _decide(self, e, win, obstacle, explored, semantic, xy, cam_yaw, base_yaw) -> int:
+        """One action for env ``e``; the maps are the window ``win``'s crops."""
         cfg = self.config
         cell = cfg.map.cell_m
-        robot_rc = tuple(int(v) for v in self.map.world_to_cell(xy))
+        visited = self.visited[e][win.rows, win.cols]  # views: writes go to the env's layers
+        robot_rc = win.cell_of(xy)
         target = self.target_cells(e, semantic)
-        frontier = None
+        mode = 1 if target.any() else 2
+        if mode == 2 or self._target_far(win, target, xy):
+            act = self._follow_cached(e, mode, xy, base_yaw)
+            if act is not None:
+                return act
+        plan = None
+        if mode == 1:
+            plan = self._plan(obstacle, robot_rc)
+            act = self._approach(e, win, plan, target, xy, cam_yaw, base_yaw)
+            if act is not None:
+                return act
+        # Explore: the target is not seen yet (or no spot near it can be reached).
+        if self.steps[e] < cfg.initial_spin_steps:
+            return pp.TURN_LEFT
+        frontier = frontier_mask(explored, obstacle) & ~visited
         pending = None
-        if not target.any():
-            if self.steps[e] < cfg.initial_spin_steps:
-                return pp.TURN_LEFT
-            frontier = frontier_mask(explored, obstacle) & ~self.visited[e]
-            if self.inspect_channel is not None:
-                pending = self._mark_inspected(e, semantic, xy, cam_yaw)
-                if pending.any():
-                    stand = ndimage.distance_transform_edt(~pending) * cell <= cfg.inspect_stand_m
-                    frontier = frontier | (stand & ~obstacle & ~self.visited[e])
-        plan = self._plan(obstacle, explored, [target] if frontier is None else [frontier], robot_rc)
-        rows, cols, free, dist, nxt = plan
-        if frontier is None:
-            rc = np.argwhere(target)
-            pts = self.map.cell_to_world(rc)
-            d = np.linalg.norm(pts - xy, axis=1)
-            near = d.min()
-            # The target is the cluster of cells around its nearest one (a long counter: its near
-            # end); face the cluster's centroid.
-            centre = pts[d <= near + cfg.cluster_m].mean(axis=0)
-            bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
-            if cfg.approach_centre:
-                # Success is measured to the target's centre: approach and stop by the centroid.
-                near = float(np.linalg.norm(centre - xy))
-                cc = self.map.cell_to_world(np.stack(np.indices(dist.shape), -1) + [rows.start, cols.start])
-                goal_dist = np.linalg.norm(cc - centre, axis=-1)
-            else:
-                goal_dist = ndimage.distance_transform_edt(~target[rows, cols]) * cell
-            reach = np.isfinite(dist)
-            if near <= cfg.stop_m or not reach.any():
-                return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
-            # Stand-off spots: reachable cells within approach_m of the target, else the reachable
-            # cells nearest to it (a deep counter keeps the base farther away).
-            best = goal_dist[reach].min()
-            spots = reach & (goal_dist <= max(cfg.approach_m, best + 0.1))
-            goal = np.unravel_index(np.argmin(np.where(spots, dist, np.inf)), dist.shape)
-            if dist[goal] * cell <= cfg.arrive_m:
-                return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
-            return self._step_to(goal, plan, xy, base_yaw)
-        cand = frontier[rows, cols] & np.isfinite(dist)
+        if self.inspect_channel is not None:
+            pending = self._mark_inspected(e, win, semantic, xy, cam_yaw)
+            if pending.any():
+                stand = ndimage.distance_transform_edt(~pending) * cell <= cfg.inspect_stand_m
+                frontier = frontier | (stand & ~obstacle & ~visited)
+        plan = plan or self._plan(obstacle, robot_rc)
+        free, dist, nxt = plan
+        cand = frontier & np.isfinite(dist)
         if not cand.any():
-            self.visited[e] |= frontier
+            visited |= frontier
             self.no_frontier[e] += 1
             # Nothing left to explore: look around once more, then give up.
             return pp.TURN_LEFT if self.no_frontier[e] < 36 else pp.STOP
         goal = np.unravel_index(np.argmin(np.where(cand, dist, np.inf)), dist.shape)
         if pending is not None and pending.any() and dist[goal] * cell < cfg.arrive_m:
             # At a stand-off spot of a receptacle not yet looked at: face its nearest part.
-            rc = np.argwhere(pending)
-            pts = self.map.cell_to_world(rc)
+            pts = win.xy_of(np.argwhere(pending))
             d = np.linalg.norm(pts - xy, axis=1)
             if d.min() <= cfg.inspect_stand_m + 0.3:
                 c = pts[d <= d.min() + 0.3].mean(axis=0)
@@ -252,57 +254,125 @@ class NavController:
             # Arrived at a frontier: strike off the frontier around here and move on.
             mark = np.zeros(dist.shape, bool)
             mark[goal] = True
-            self.visited[e][rows, cols] |= ndimage.binary_dilation(mark, structure=self._visit_disk)
+            visited |= ndimage.binary_dilation(mark, structure=self._visit_disk)
             return pp.TURN_LEFT
-        return self._step_to(goal, plan, xy, base_yaw)
+        return self._step_to(goal, plan, win, xy, base_yaw, e, 2)
 
-    def _mark_inspected(self, e, semantic, xy, cam_yaw) -> np.ndarray:
+    def _approach(self, e, win, plan, target, xy, cam_yaw, base_yaw):
+        """Walk to a stand-off spot of the seen target, face it, stop; None when none is reachable."""
+        cfg = self.config
+        free, dist, nxt = plan
+        pts = win.xy_of(np.argwhere(target))
+        d = np.linalg.norm(pts - xy, axis=1)
+        near = d.min()
+        # The target is the cluster of cells around its nearest one (a long counter: its near
+        # end); face the cluster's centroid.
+        centre = pts[d <= near + cfg.cluster_m].mean(axis=0)
+        bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
+        if cfg.approach_centre:
+            # Success is measured to the target's centre: approach and stop by the centroid.
+            near = float(np.linalg.norm(centre - xy))
+            goal_dist = np.linalg.norm(win.xy_of(np.stack(np.indices(dist.shape), -1)) - centre, axis=-1)
+        else:
+            goal_dist = ndimage.distance_transform_edt(~target) * cfg.map.cell_m
+        if near <= cfg.stop_m:
+            return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+        # Stand-off spots: reachable cells within approach_m of the target, else the reachable
+        # cells nearest to it (a deep counter keeps the base farther away).
+        reach = np.isfinite(dist)
+        best = goal_dist[reach].min()
+        if best > cfg.approach_m + 0.4:
+            return None
+        spots = reach & (goal_dist <= max(cfg.approach_m, best + 0.1))
+        goal = np.unravel_index(np.argmin(np.where(spots, dist, np.inf)), dist.shape)
+        if dist[goal] * cfg.map.cell_m <= cfg.arrive_m:
+            return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+        return self._step_to(goal, plan, win, xy, base_yaw, e, 1)
+
+    def _mark_inspected(self, e, win, semantic, xy, cam_yaw) -> np.ndarray:
         """Strike off the inspect-channel cells in view and close; return those still pending."""
         cfg = self.config
-        cells = semantic[self.channel_index[self.inspect_channel]]
-        pending = cells & ~self.inspected[e]
+        inspected = self.inspected[e][win.rows, win.cols]
+        pending = semantic[self.channel_index[self.inspect_channel]] & ~inspected
         rc = np.argwhere(pending)
         if len(rc):
-            pts = self.map.cell_to_world(rc)
-            rel = pts - xy
+            rel = win.xy_of(rc) - xy
             d = np.linalg.norm(rel, axis=1)
             bearing = pp.wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw)
             half_fov = 0.5 * np.deg2rad(self.intrinsics.hfov_deg)
             seen = (d <= cfg.inspect_range_m) & (np.abs(bearing) <= 0.8 * half_fov)
-            self.inspected[e, rc[seen, 0], rc[seen, 1]] = True
+            inspected[rc[seen, 0], rc[seen, 1]] = True
             pending[rc[seen, 0], rc[seen, 1]] = False
         return pending
 
-    def _plan(self, obstacle, explored, extent, robot_rc):
-        """Geodesic distance from the robot over the inflated map, in a window around what matters.
+    def _plan(self, obstacle, robot_rc):
+        """Geodesic distance from the robot over the inflated map of the window.
 
-        Returns (rows, cols) slices of the window, its free mask, distances (cells, inf where
-        unreachable) and each cell's next step back toward the robot.
+        Returns its free mask, distances (cells, inf where unreachable) and each cell's next step
+        back toward the robot.
         """
-        cfg = self.config
-        g = cfg.map.size_cells
-        rows, cols = crop_box([explored] + extent, [robot_rc], cfg.plan_margin_cells, (g, g))
-        obs = obstacle[rows, cols]
-        free = ~ndimage.binary_dilation(obs, structure=self._inflate_disk)
-        rr, cc = robot_rc[0] - rows.start, robot_rc[1] - cols.start
-        # The robot stands where it is: keep a small disc around it enterable so it can leave.
-        r0, r1 = max(0, rr - 2), min(free.shape[0], rr + 3)
-        c0, c1 = max(0, cc - 2), min(free.shape[1], cc + 3)
-        free[r0:r1, c0:c1] |= ~obs[r0:r1, c0:c1]
+        free = ~ndimage.binary_dilation(obstacle, structure=self._inflate_disk)
+        rr, cc = robot_rc
+        # The robot stands where it is: keep the cells around it enterable so it can leave.
+        k = self.inflate_cells
+        r0, r1 = max(0, rr - k), min(free.shape[0], rr + k + 1)
+        c0, c1 = max(0, cc - k), min(free.shape[1], cc + k + 1)
+        free[r0:r1, c0:c1] |= ~obstacle[r0:r1, c0:c1]
         src = np.zeros_like(free)
         src[rr, cc] = free[rr, cc] = True
         dist, nxt = pp.grid_dijkstra(free, src)
-        return rows, cols, free, dist, nxt
+        return free, dist, nxt
 
-    def _step_to(self, goal, plan, xy, base_yaw) -> int:
+    def _target_far(self, win, target, xy) -> bool:
+        """Whether the target is far enough that following a cached path cannot overshoot it."""
+        pts = win.xy_of(np.argwhere(target))
+        return float(np.linalg.norm(pts - xy, axis=1).min()) > self.config.stop_m + 1.0
+
+    def _follow_cached(self, e, mode, xy, base_yaw):
+        """The next action along env ``e``'s cached path, or None when it is time to plan."""
+        path = self.path[e]
+        cfg = self.config
+        if (path is None or self.path_mode[e] != mode or self.steps[e] - self.path_step[e] >= cfg.replan_every
+                or self.bumped[e]):
+            return None
+        pts = self.map.cell_to_world(path)
+        d = np.linalg.norm(pts - xy, axis=1)
+        i = int(np.argmin(d))
+        if d[i] > 0.15:
+            return None
+        la = int(cfg.lookahead_m / cfg.map.cell_m)
+        j = min(i + la, len(path) - 1)
+        if np.linalg.norm(pts[-1] - xy) < cfg.arrive_m + 0.1:
+            return None
+        return pp.heading_action(base_yaw, xy, pts[j], 0.6 * TURN_STEP_RAD)
+
+    def _step_to(self, goal, plan, win, xy, base_yaw, e=None, mode=0) -> int:
         """One action along the shortest path from the robot to window cell ``goal``."""
-        rows, cols, free, dist, nxt = plan
+        free, dist, nxt = plan
         path = pp.trace_path(nxt, goal)[::-1]  # robot first
+        if e is not None:
+            self.path[e] = path + win.offset
+            self.path_step[e] = self.steps[e]
+            self.path_mode[e] = mode
         if len(path) < 2:
             return pp.TURN_LEFT
         way = pp.waypoint_on_path(path, free, int(self.config.lookahead_m / self.config.map.cell_m))
-        way_xy = self.map.cell_to_world(np.array([way[0] + rows.start, way[1] + cols.start]))
-        return pp.heading_action(base_yaw, xy, way_xy, 0.6 * TURN_STEP_RAD)
+        return pp.heading_action(base_yaw, xy, win.xy_of(way), 0.6 * TURN_STEP_RAD)
+
+
+class _Window:
+    """A crop (rows, cols slices) of a map and its cell <-> map-frame conversions."""
+
+    def __init__(self, rows: slice, cols: slice, smap: SemanticMap):
+        self.rows, self.cols, self.map = rows, cols, smap
+        self.offset = np.array([rows.start, cols.start])
+
+    def cell_of(self, xy) -> tuple[int, int]:
+        rc = self.map.world_to_cell(xy) - self.offset
+        return int(rc[0]), int(rc[1])
+
+    def xy_of(self, rc) -> np.ndarray:
+        return self.map.cell_to_world(np.asarray(rc) + self.offset)
 
 
 class FindPersonController(NavController):
