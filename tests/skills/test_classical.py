@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import torch
 
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
@@ -168,3 +169,31 @@ def test_heading_action():
     assert pp.heading_action(0.0, (0, 0), (0, -1)) == pp.TURN_RIGHT
     assert pp.heading_action(np.pi - 0.01, (0, 0), (-1, -0.05)) == pp.MOVE_FORWARD
     assert pp.turn_toward(0.0, 0.05) == pp.STOP
+
+
+def test_find_per_controller_reaches_the_person_in_box_home():
+    """The heuristic FindPer controller, on the real env (box_home: one room, one person), stops
+    within the success test in every episode, from the same observations a policy gets."""
+    from vilabot_warp.env.batched_env import HomeEnv
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.env.world import intrinsics_of
+    from vilabot_warp.skills.classical.controllers import make_controller
+
+    env = HomeEnv(EnvConfig(num_envs=3, scenes=("box_home",), skill="find_per", max_episode_steps=200,
+                            caster_backend="warp"))
+    ctrl = make_controller("find_per", env.num_envs, env.channel_names, env.action_names, intrinsics_of(env.cfg))
+    ctrl.reset(torch.arange(env.num_envs))
+    obs = env.get_observations()
+    outcomes = [None] * env.num_envs
+    for _ in range(200):
+        obs, _, dones, extras = env.step(ctrl.act(obs))
+        for i in torch.nonzero(dones).flatten().tolist():
+            if outcomes[i] is None:
+                outcomes[i] = (bool(extras["success"][i]), int(extras["episode_steps"][i]))
+        if all(o is not None for o in outcomes):
+            break
+        ctrl.reset(torch.nonzero(dones).flatten())
+    assert all(o is not None for o in outcomes), outcomes
+    assert all(ok for ok, _ in outcomes), outcomes
+    # It stopped on purpose, well before the time-out.
+    assert all(steps < 150 for _, steps in outcomes), outcomes
