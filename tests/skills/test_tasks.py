@@ -145,3 +145,30 @@ def test_place_obj_hand_over_to_the_person(world):
     assert run(env, spec, (px - 0.9, py), 0.0, ["extend"] * 3 + ["release"])
     assert not run(env, spec, (px - 0.9, py), 0.0, ["release"])  # arm not held out
     assert not run(env, spec, (px - 0.9, py), math.pi / 2, ["extend"] * 3 + ["release"])  # held out sideways
+
+
+def test_the_held_object_is_rendered_at_the_gripper_not_where_it_was(world):
+    env = env_for(world, "find_tar")
+    spec = env.draw_episode(0, 0)
+    apple = int(env.scenes[0].instances_of_class("apple")[0])
+    xy = (0.64, 0.95)
+    look_at_spot = tilt_at(xy, APPLE)
+
+    spec.held = 0
+    env.set_episode(0, spec)
+    run(env, spec, xy, -math.pi / 2, ["turn_left", "turn_right"], tilt=look_at_spot)
+    assert apple in env.instance_image[0].unique().tolist()  # on the counter, in view
+
+    spec.held = apple
+    run(env, spec, xy, -math.pi / 2, ["turn_left", "turn_right"], tilt=look_at_spot)
+    assert apple not in env.instance_image[0].unique().tolist()  # gone from the counter
+
+    # hold it out in front of the camera: arm fully out at 1.1 m, head tilted to the gripper
+    s = env.state
+    s.base_xy[0] = torch.tensor([3.0, 2.5])
+    s.base_yaw[0] = 0.0
+    s.lift[0], s.extension[0] = arm.LIFT_MAX_M, arm.ARM_EXTENSION_MAX_M
+    s.head_tilt[0] = math.atan2(arm.LIFT_MAX_M - 1.31, arm.ARM_REACH_M)
+    env.refresh()
+    h, w = env.instance_image.shape[1:]
+    assert int(env.instance_image[0, h // 2, w // 2]) == apple
