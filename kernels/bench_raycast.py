@@ -6,7 +6,8 @@ The same generated home (``generate_home("bench", 2)``, 29,834 triangles; tiled 
 (B = 1, 4, 16, 64), through each of our backends (Taichi BVH, Warp ``mesh_query_ray`` with the
 batch over one thread per core, Warp in one launch) and the peers that import: Embree through
 ``embreex`` (one thread) and Open3D's ``RaycastingScene`` (Embree, all threads; it needs
-Debian's ``libusb-1.0-0``). Ours produce depth, class, instance and normal images from poses;
+Debian's ``libusb-1.0-0``). Every call is timed round robin with the others (best of 7 rounds),
+so load from other work on a shared machine falls on all of them alike. Ours produce depth, class, instance and normal images from poses;
 the peers are given the world rays ready-made (not timed) and return hit distance and triangle
 id only, so the comparison favours them slightly. Writes JSON and a PNG plot to kernels/results/.
 """
@@ -71,15 +72,20 @@ def bench_poses(scene, b: int, seed: int = 0) -> CameraPoses:
                        pitch=rng.uniform(-0.5, 0.0, b).astype(np.float32), scene_index=np.zeros(b, np.int32))
 
 
-def timed(fn, min_time: float, max_reps: int = 50) -> float:
-    """Best seconds per call of ``fn`` after one warm-up, over at least ``min_time`` seconds."""
-    fn()
-    best, spent, reps = np.inf, 0.0, 0
-    while (spent < min_time or reps < 2) and reps < max_reps:
-        t0 = time.perf_counter()
+def timed_round_robin(fns: dict, rounds: int) -> dict:
+    """Best seconds per call of each callable, after one warm-up each.
+
+    The callables take turns, round after round, so that other work on a shared machine slows
+    them alike instead of whichever happened to run at a bad moment; each keeps its best round.
+    """
+    for fn in fns.values():
         fn()
-        dt = time.perf_counter() - t0
-        best, spent, reps = min(best, dt), spent + dt, reps + 1
+    best = {name: np.inf for name in fns}
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            best[name] = min(best[name], time.perf_counter() - t0)
     return best
 
 
@@ -121,7 +127,7 @@ def main(argv=None) -> int:
     if not args.quick:
         sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 7, 2))]
     batches = [16] if args.quick else [1, 4, 16, 64]
-    min_time = 0.3 if args.quick else 1.0
+    rounds = 3 if args.quick else 7
     results = []
     spots_scene = home
     for label, scene in sizes:
@@ -141,12 +147,12 @@ def main(argv=None) -> int:
             rays = b * INTRINSICS.width * INTRINSICS.height
             o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
             d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
-            runs = [(n, (lambda c=c: c.render(poses)), "ours") for n, c in ours.items()]
-            runs += [(n, (lambda f=f: f(o, d)), "peer") for n, f in peer.items()]
-            for name, fn, kind in runs:
-                sec = timed(fn, min_time)
-                row = dict(backend=name, kind=kind, triangles=scene.num_triangles, batch=b,
-                           mrays_per_s=rays / sec / 1e6, fps=b / sec)
+            fns = {n: (lambda c=c: c.render(poses)) for n, c in ours.items()}
+            fns.update({n: (lambda f=f: f(o, d)) for n, f in peer.items()})
+            best = timed_round_robin(fns, rounds)
+            for name, sec in best.items():
+                row = dict(backend=name, kind="ours" if name in ours else "peer", triangles=scene.num_triangles,
+                           batch=b, mrays_per_s=rays / sec / 1e6, fps=b / sec)
                 results.append(row)
                 print(f"{label:6s} T={scene.num_triangles:7d} B={b:3d} {name:24s} "
                       f"{row['mrays_per_s']:6.2f} Mrays/s {row['fps']:8.1f} frames/s", flush=True)
