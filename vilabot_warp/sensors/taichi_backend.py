@@ -136,10 +136,11 @@ class TaichiBackend:
         """Numpy in, numpy out: depth (B,H,W), class (B,H,W), instance (B,H,W), normal (B,H,W,3)."""
         b = eye.shape[0]
         h, w = self.height, self.width
-        depth = np.zeros((b, h, w), np.float32)
-        cls = np.zeros((b, h, w), np.int32)
-        inst = np.zeros((b, h, w), np.int32)
-        normal = np.zeros((b, h, w, 3), np.float32)
+        # Fresh arrays each call (the caller may keep them); the kernel writes every pixel.
+        depth = np.empty((b, h, w), np.float32)
+        cls = np.empty((b, h, w), np.int32)
+        inst = np.empty((b, h, w), np.int32)
+        normal = np.empty((b, h, w, 3), np.float32)
         g = self.geometry
         _KERNELS.cast(
             g["node_box"], g["node_ref"], g["tri"], g["tri_class"], g["tri_instance"], self.scene_root, self.inst_root, self.inst_centre,
