@@ -9,7 +9,7 @@ Description:
     start, joints, and the goal category's embedding.
 
 Randomizations:
-    The goal object; the start (where a successful GazeAtObj leaves the robot): a free cell 0.45,
+    The goal object (uniform over objects the lift can reach); the start (where a successful GazeAtObj leaves the robot): a free cell 0.45,
     0.6 or 0.75 m from the object's centre, heading towards it plus up to 15 deg of error, head
     tilted at it plus up to 10 deg of error.
 
@@ -44,6 +44,8 @@ class PickObj(SkillTask):
         if len(scene.objects) == 0:
             raise NoEpisode(f"home {scene.scene.name!r} has no object on a receptacle with viewpoints")
         oid = int(rng.choice(scene.objects))
+        if scene.center[oid, 2] > LIFT_MAX_M + 0.1:
+            raise NoEpisode("the drawn object is above the lift's reach")  # the env draws again
         category = scene.class_name(oid)
         xy, yaw = start_facing_object(scene, rng, oid, (0.45, 0.6, 0.75), np.deg2rad(15.0))
         c = scene.center[oid]
