@@ -48,7 +48,8 @@ MAX_VIEWPOINTS = 64
 MAX_INSTANCES = 16
 PROPRIO_DIM = 10
 
-#: A segmenter maps rgb (N, H, W, 3) uint8 and depth (N, H, W) m to class ids (N, H, W) int.
+#: A segmenter maps rgb (N, H, W, 3) uint8 and depth (N, H, W) m to class ids (N, H, W) int, indices
+#: into the caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes).
 Segmenter = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
