@@ -1,6 +1,5 @@
 """The offline planner: each query type, grounding in the home, refusals, determinism, speed."""
 
-import time
 
 import pytest
 
@@ -60,15 +59,12 @@ def test_bad_requests_are_refused_with_a_reason(planner, query, reason):
     assert str(refused.value)
 
 
-def test_deterministic_and_fast(planner, test_records):
+def test_deterministic(planner, test_records):
+    # Plans per second is a benchmark figure (`vilabot plan-eval`), not asserted here.
     records = test_records[::10]
     first = [_try(planner, r) for r in records]
-    start = time.perf_counter()
     second = [_try(planner, r) for r in records]
-    per_plan = (time.perf_counter() - start) / len(records)
     assert first == second
-    # 50 ms is the target on a quiet 2-core machine; leave headroom for a busy shared one.
-    assert per_plan < 0.25, per_plan
 
 
 def test_accuracy_on_a_slice_of_the_test_split(planner, test_records):

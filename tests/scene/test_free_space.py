@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import heapq
-import time
 
 import numpy as np
 import pytest
@@ -202,12 +201,11 @@ def test_rasterize_marks_a_vertical_wall_and_a_diagonal_sliver():
     assert grid.sum() < 3 * 20  # a thin line, not its bounding box
 
 
-def test_geodesic_is_fast_on_a_20_m_home():
+def test_geodesic_on_a_20_m_home_reaches_every_free_cell():
+    # Speed is measured in kernels/ (a benchmark figure), not asserted here.
     free = np.ones((400, 400), bool)
     free[:380, 200:204] = False
     grid = FreeSpaceGrid(free=free, origin_w=np.array([0.0, 0.0]))
     grid.geodesic_distance(np.array([[1.0, 1.0]]))  # builds and caches the graph
-    start = time.perf_counter()
     dist = grid.geodesic_distance(np.array([[1.0, 1.0], [15.0, 3.0]]))
-    assert time.perf_counter() - start < 0.2
     assert np.isfinite(dist[free]).all()

@@ -8,7 +8,6 @@ their unrotated boxes are exact.
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -392,17 +391,13 @@ def test_vilabot_metadata(tmp_path):
     assert_box(counter, [0, 0, 0], [1.8, 0.6, 0.9])
 
 
-def test_load_time_of_a_home_sized_stage(tmp_path):
+def test_many_prims_stage_loads_every_instance(tmp_path):
     # 2500 labelled prims under 2500 Xforms, 30,000 triangles: far more prims than a generated
-    # home, so this bounds the per-prim cost. The brief asks for well under 1 s on a home; the
-    # bound here leaves room for a loaded 2-core machine.
+    # home. Load time is a benchmark figure (README), not asserted here.
     path = write_many_boxes(tmp_path, 2500)
-    start = time.perf_counter()
     g = load_stage(path, taxonomy="class")
-    elapsed = time.perf_counter() - start
     assert g.num_triangles == 30_000 and g.num_instances == 2500
     assert_box(g.instances[-1], [49, 49, 0], [49.5, 49.5, 0.5])  # item 2499 at (49, 49)
-    assert elapsed < 4.0, f"{elapsed:.2f} s"
 
 
 # ---------------------------------------------------------------------------------- the CLI

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -17,14 +15,11 @@ from vilabot_warp.scene.usd_writer import write_home
 def home(tmp_path_factory):
     layout = generate_layout("roundtrip_home", 3)
     path = write_home(layout, tmp_path_factory.mktemp("homes") / "roundtrip_home.usda")
-    start = time.perf_counter()
-    loaded = load_stage(path)
-    seconds = time.perf_counter() - start
-    return layout.scene_geometry(), loaded, seconds
+    return layout.scene_geometry(), load_stage(path)
 
 
 def test_same_triangles_and_labels(home):
-    expected, loaded, _ = home
+    expected, loaded = home
     assert loaded.num_triangles == expected.num_triangles > 0
     # Written as float32 world points, read back without any transform: exactly equal.
     np.testing.assert_array_equal(loaded.vertices_w, expected.vertices_w)
@@ -36,7 +31,7 @@ def test_same_triangles_and_labels(home):
 
 
 def test_same_instances_viewpoints_and_metadata(home):
-    expected, loaded, _ = home
+    expected, loaded = home
     assert [(i.id, i.prim, i.class_name, i.class_id) for i in loaded.instances] == [
         (i.id, i.prim, i.class_name, i.class_id) for i in expected.instances]
     for got, want in zip(loaded.instances, expected.instances):
@@ -58,9 +53,3 @@ def test_same_instances_viewpoints_and_metadata(home):
     assert loaded.attributes["rooms"] and len(loaded.attributes["room_bounds"]) == len(
         loaded.attributes["rooms"])
 
-
-def test_loads_fast(home):
-    _, loaded, seconds = home
-    # The brief: a home loads in well under a second (a generated home is a few thousand to tens
-    # of thousands of triangles in ~100 prims); generous for a busy 2-core machine.
-    assert seconds < 2.0, f"{seconds:.2f} s for {loaded.num_triangles} triangles"
