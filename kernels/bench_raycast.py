@@ -72,7 +72,7 @@ def bench_poses(scene, b: int, seed: int = 0) -> CameraPoses:
                        pitch=rng.uniform(-0.5, 0.0, b).astype(np.float32), scene_index=np.zeros(b, np.int32))
 
 
-def timed_round_robin(fns: dict, rounds: int) -> dict:
+def timed_round_robin(fns: dict, rounds: int, clock=time.perf_counter) -> dict:
     """Best seconds per call of each callable, after one warm-up each.
 
     The callables take turns, round after round, so that other work on a shared machine slows
@@ -83,9 +83,9 @@ def timed_round_robin(fns: dict, rounds: int) -> dict:
     best = {name: np.inf for name in fns}
     for _ in range(rounds):
         for name, fn in fns.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             fn()
-            best[name] = min(best[name], time.perf_counter() - t0)
+            best[name] = min(best[name], clock() - t0)
     return best
 
 
@@ -120,7 +120,18 @@ def main(argv=None) -> int:
     parser.add_argument("--json", type=Path, default=RESULTS / "bench_raycast.json")
     parser.add_argument("--quick", action="store_true", help="only the ~30k home at B = 16, short timings")
     parser.add_argument("--backends", default="taichi,warp,warp-1launch")
+    parser.add_argument("--single-thread", action="store_true",
+                        help="one thread each (Taichi's pool capped at 1; Warp in one launch; embreex), "
+                             "timed in process CPU seconds: a per-core figure that other load on a "
+                             "shared machine disturbs less")
     args = parser.parse_args(argv)
+    clock = time.perf_counter
+    if args.single_thread:
+        from vilabot_warp.sensors.taichi_backend import init_taichi  # noqa: PLC0415
+
+        init_taichi("cpu", cpu_threads=1)
+        args.backends = ",".join(b for b in args.backends.split(",") if b != "warp")
+        clock = time.process_time
     load_start = os.getloadavg()[0]
     home, home_source = bench_home()
     sizes = [("~30k", home)]
@@ -142,6 +153,8 @@ def main(argv=None) -> int:
             print(f"{label}: {name} built in {time.perf_counter() - t0:.1f} s", flush=True)
             ours[name] = caster
         peer = peers(scene)
+        if args.single_thread:
+            peer = {n: f for n, f in peer.items() if "1 thread" in n}
         for b in batches:
             poses = bench_poses(spots_scene, b)  # in the first copy of the home
             rays = b * INTRINSICS.width * INTRINSICS.height
@@ -149,7 +162,7 @@ def main(argv=None) -> int:
             d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
             fns = {n: (lambda c=c: c.render(poses)) for n, c in ours.items()}
             fns.update({n: (lambda f=f: f(o, d)) for n, f in peer.items()})
-            best = timed_round_robin(fns, rounds)
+            best = timed_round_robin(fns, rounds, clock)
             for name, sec in best.items():
                 row = dict(backend=name, kind="ours" if name in ours else "peer", triangles=scene.num_triangles,
                            batch=b, mrays_per_s=rays / sec / 1e6, fps=b / sec)
@@ -163,6 +176,7 @@ def main(argv=None) -> int:
         results=results,
         ratio_best_ours_vs_best_peer=best_ours / best_peer,
         target="160x120, B=16, ~30k-triangle home",
+        timing="process CPU seconds, one thread each" if args.single_thread else "wall clock",
         home=home_source,
         image=[INTRINSICS.width, INTRINSICS.height],
         machine=dict(platform=platform.platform(), processor=_cpu_model(), cpu_count=os.cpu_count(),

@@ -22,8 +22,11 @@ _TI_ARCH: str | None = None
 _KERNELS = None
 
 
-def init_taichi(device: str) -> None:
-    """``ti.init`` once per process for this device ("cpu" or "cuda"); UserError on a second arch."""
+def init_taichi(device: str, cpu_threads: int | None = None) -> None:
+    """``ti.init`` once per process for this device ("cpu" or "cuda"); UserError on a second arch.
+
+    ``cpu_threads`` caps Taichi's CPU thread pool (default: every core); only the first call counts.
+    """
     global _TI_ARCH, _KERNELS
     arch = "cpu" if device == "cpu" else "cuda"
     if _TI_ARCH is not None:
@@ -33,8 +36,9 @@ def init_taichi(device: str) -> None:
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     import taichi as ti
 
+    extra = {"cpu_max_num_threads": int(cpu_threads)} if (arch == "cpu" and cpu_threads) else {}
     ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda, default_fp=ti.f32, log_level=ti.WARN,
-            offline_cache=True)
+            offline_cache=True, **extra)
     _TI_ARCH = arch
     from vilabot_warp.sensors import taichi_kernels
 
