@@ -42,7 +42,7 @@ def test_wall_marks_the_right_cells():
     cfg = MapConfig(size_cells=160)
     eye = np.array([0.0, 0.0, 1.31])
     wall_x = 2.02
-    depth, rays = render_wall_and_floor(eye, 0.0, 0.0, wall_x)
+    depth, _ = render_wall_and_floor(eye, 0.0, 0.0, wall_x)
     smap = SemanticMap(1, 1, INTR, cfg)
     masks = np.zeros((1, 1, INTR.height, INTR.width), np.uint8)
     masks[0, 0, :, : INTR.width // 2] = 1  # the left half of the image is "class of interest"

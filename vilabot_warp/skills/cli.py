@@ -20,6 +20,7 @@ from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
 
+
 def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
     """The home names of ``split`` and the seed they are generated from.
 
@@ -90,8 +91,8 @@ def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed
         raise UserError(f"the batched env is not available ({error})") from error
     if skill not in SKILLS:
         raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(sorted(SKILLS))}")
-    kw = dict(num_envs=num_envs, scenes=tuple(scenes), skill=skill, segmentation=segmentation, seed=seed,
-              caster_backend=caster_backend)
+    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": segmentation,
+          "seed": seed, "caster_backend": caster_backend}
     if scenes_dir is not None:
         kw["scenes_dir"] = scenes_dir
     if max_steps is not None:

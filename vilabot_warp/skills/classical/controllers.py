@@ -16,7 +16,7 @@ long action indices into the skill's ``action_names``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -27,7 +27,7 @@ from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.frontier import crop_box, frontier_mask
-from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, focal_px, unproject
 
 #: Names of the controller's own navigation actions, in ``path_planning``'s code order.
 _NAV_NAMES = ("stop", "move_forward", "turn_left", "turn_right")
@@ -71,7 +71,7 @@ class NavConfig:
         or a change of goal kind replans at once).
     """
 
-    map: MapConfig = MapConfig()
+    map: MapConfig = field(default_factory=MapConfig)
     cluster_m: float = 0.5
     approach_centre: bool = False
     inflate_m: float = 0.22
@@ -126,9 +126,9 @@ class NavController:
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.bumped = np.zeros(num_envs, bool)
-        self.inflate_cells = int(round(config.inflate_m / config.map.cell_m))
+        self.inflate_cells = round(config.inflate_m / config.map.cell_m)
         self._inflate_disk = pp.disk(self.inflate_cells)
-        self._visit_disk = pp.disk(int(round(config.visit_radius_m / config.map.cell_m)))
+        self._visit_disk = pp.disk(round(config.visit_radius_m / config.map.cell_m))
         self.no_frontier = np.zeros(num_envs, np.int64)
         # The last planned path per env (global cells, robot first) and when it was planned:
         # followed for a few steps between plans (planning is the controller's main cost).
@@ -233,7 +233,7 @@ class NavController:
                 stand = ndimage.distance_transform_edt(~pending) * cell <= cfg.inspect_stand_m
                 frontier = frontier | (stand & ~obstacle & ~visited)
         plan = plan or self._plan(obstacle, robot_rc)
-        free, dist, nxt = plan
+        dist = plan[1]
         cand = frontier & np.isfinite(dist)
         if not cand.any():
             visited |= frontier
@@ -261,7 +261,7 @@ class NavController:
     def _approach(self, e, win, plan, target, xy, cam_yaw, base_yaw):
         """Walk to a stand-off spot of the seen target, face it, stop; None when none is reachable."""
         cfg = self.config
-        free, dist, nxt = plan
+        dist = plan[1]
         pts = win.xy_of(np.argwhere(target))
         d = np.linalg.norm(pts - xy, axis=1)
         near = d.min()
@@ -348,7 +348,7 @@ class NavController:
 
     def _step_to(self, goal, plan, win, xy, base_yaw, e=None, mode=0) -> int:
         """One action along the shortest path from the robot to window cell ``goal``."""
-        free, dist, nxt = plan
+        free, _, nxt = plan
         path = pp.trace_path(nxt, goal)[::-1]  # robot first
         if e is not None:
             self.path[e] = path + win.offset
@@ -428,7 +428,7 @@ class ScriptedImageController:
 
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
                  intrinsics: CameraIntrinsics, target_channel: str, terminal: str, reach_m: float,
-                 centre_px: float = 0.05):
+                 centre_px: float = 0.05, need_centre_pixel: bool = False):
         if target_channel not in channels:
             raise UserError(f"the skill has no {target_channel!r} channel (it has {channels})")
         self.num_envs = num_envs
@@ -440,11 +440,17 @@ class ScriptedImageController:
         self.reach_m = reach_m
         self.intrinsics = intrinsics
         self.centre_frac = centre_px
+        self.need_centre_pixel = need_centre_pixel
         self.steps = np.zeros(num_envs, np.int64)
+        self.last_xy = np.zeros((num_envs, 2))
+        self.last_action = np.full(num_envs, -1, np.int64)
+        self.blocked = np.zeros(num_envs, bool)
 
     def reset(self, env_ids) -> None:
         ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
         self.steps[ids] = 0
+        self.last_action[ids] = -1
+        self.blocked[ids] = False
 
     def _code(self, name: str, fallback: str) -> int:
         return self.actions.get(name, self.actions.get(fallback, self.actions[self.terminal]))
@@ -459,30 +465,141 @@ class ScriptedImageController:
                          prop["yaw"] + prop["pan"], prop["tilt"]], axis=1).astype(np.float32)
         points = unproject(depth.astype(np.float32), cams, self.intrinsics)
         out = np.zeros(n, np.int64)
+        fwd = self.actions.get("move_forward", -2)
+        moved = np.linalg.norm(prop["xy"] - self.last_xy, axis=1)
+        # A forward step that did not move: the furniture is in the way, this is as close as it gets.
+        self.blocked |= (self.last_action == fwd) & (moved < 0.05)
         for e in range(n):
             out[e] = self._decide(e, mask[e], depth[e], points[e], prop, h, w)
             self.steps[e] += 1
+        self.last_action[:] = out
+        self.last_xy[:] = prop["xy"]
         return torch.as_tensor(out, dtype=torch.long)
 
     def _decide(self, e, mask, depth, points, prop, h, w) -> int:
+        A = self.actions
         sel = mask & (depth > 0)
         if not sel.any():
-            if prop["tilt"][e] > np.deg2rad(-45.0) and "tilt_down" in self.actions:
-                return self.actions["tilt_down"]
-            return self._code("turn_left", "turn_left")
+            if prop["tilt"][e] > np.deg2rad(-45.0) and "tilt_down" in A:
+                return A["tilt_down"]
+            return A["turn_left"]
         vv, uu = np.nonzero(sel)
-        cu, cv = uu.mean() + 0.5, vv.mean() + 0.5
-        du, dv = (cu - 0.5 * w) / w, (cv - 0.5 * h) / h
-        if abs(du) > self.centre_frac:
-            return self._code("turn_left" if du < 0 else "turn_right", "turn_left")
-        if abs(dv) > 2 * self.centre_frac and {"tilt_up", "tilt_down"} <= set(self.actions):
-            return self.actions["tilt_down" if dv > 0 else "tilt_up"]
+        du = (uu.mean() + 0.5 - 0.5 * w) / w
         pts = points[sel]
         pts = pts[np.isfinite(pts[:, 0])]
         horiz = np.linalg.norm(pts[:, :2] - prop["xy"][e], axis=1).min() if len(pts) else np.inf
-        if horiz > self.reach_m and "move_forward" in self.actions:
-            return self.actions["move_forward"]
-        return self.actions[self.terminal]
+        # A 10-degree step moves the image by about a quarter of its width: centre to within half a step.
+        half_step = 0.5 * np.rad2deg(TURN_STEP_RAD) / self.intrinsics.hfov_deg
+        if horiz > self.reach_m and "move_forward" in A and not self.blocked[e]:
+            if abs(du) > half_step:
+                return A["turn_left" if du < 0 else "turn_right"]
+            return A["move_forward"]
+        if not self.need_centre_pixel:
+            if abs(du) > half_step:
+                return A["turn_left" if du < 0 else "turn_right"]
+            return A[self.terminal]
+        if mask[h // 2, w // 2]:
+            return A[self.terminal]
+        # GazeAtObj tests the centre pixel itself: take the turn or tilt that brings the object
+        # nearest to it (predicting the image shift of one step); walk closer when none helps.
+        shift = focal_px(self.intrinsics) * np.tan(TURN_STEP_RAD)
+        moves = {"turn_left": (shift, 0.0), "turn_right": (-shift, 0.0), "tilt_up": (0.0, shift),
+                 "tilt_down": (0.0, -shift)}
+        cu, cv = 0.5 * w - 0.5, 0.5 * h - 0.5
+
+        def gap(su, sv):
+            return float(np.min(np.hypot(uu + su - cu, vv + sv - cv)))
+
+        now = gap(0.0, 0.0)
+        best, best_gap = None, now - 1.0
+        for name, (su, sv) in moves.items():
+            if name in A and gap(su, sv) < best_gap:
+                best, best_gap = name, gap(su, sv)
+        if best is not None:
+            return A[best]
+        if horiz > 0.5 and "move_forward" in A and not self.blocked[e]:
+            return A["move_forward"]
+        return A[self.terminal]
+
+
+class PlaceController:
+    """PlaceObj: face the target (receptacle or person, whichever channel shows), raise the lift
+    above the target's observed top, extend until the gripper is over it, release.
+
+    Heights and distances come from the unprojected depth of the target's pixels; the gripper
+    geometry is the robot's (``vilabot_warp.robot.arm``).
+    """
+
+    def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
+                 intrinsics: CameraIntrinsics):
+        for c in ("target_receptacle", "person"):
+            if c not in channels:
+                raise UserError(f"PlaceController needs the {c!r} channel (the skill has {channels})")
+        need = ("release", "turn_left", "turn_right", "lift_up", "extend")
+        missing = [a for a in need if a not in action_names]
+        if missing:
+            raise UserError(f"PlaceController needs actions {missing}; the skill has {action_names}")
+        self.rec_ch = channels.index("target_receptacle")
+        self.person_ch = channels.index("person")
+        self.actions = {a: i for i, a in enumerate(action_names)}
+        self.intrinsics = intrinsics
+        self.num_envs = num_envs
+
+    def reset(self, env_ids) -> None:
+        return None
+
+    def act(self, obs) -> torch.Tensor:
+        from vilabot_warp.robot import arm
+
+        image = obs["image"].detach().cpu().numpy()
+        prop = read_proprio(obs["proprio"])
+        n, _, _, w = image.shape
+        cams = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M),
+                         prop["yaw"] + prop["pan"], prop["tilt"]], axis=1).astype(np.float32)
+        points = unproject(image[:, 0].astype(np.float32), cams, self.intrinsics)
+        out = np.zeros(n, np.int64)
+        A = self.actions
+        for e in range(n):
+            rec = image[e, 1 + self.rec_ch] > 0.5
+            person = image[e, 1 + self.person_ch] > 0.5
+            to_person = person.sum() > rec.sum()
+            mask = (person if to_person else rec) & (image[e, 0] > 0)
+            if not mask.any():
+                out[e] = A["tilt_down"] if "tilt_down" in A and prop["tilt"][e] > np.deg2rad(-50) else A["turn_left"]
+                continue
+            uu = np.nonzero(mask)[1]
+            du = (uu.mean() + 0.5 - 0.5 * w) / w
+            if abs(du) > 0.12:
+                out[e] = A["turn_left" if du < 0 else "turn_right"]
+                continue
+            pts = points[e][mask]
+            yaw = prop["yaw"][e]
+            fwd = np.array([np.cos(yaw), np.sin(yaw)])
+            along = (pts[:, :2] - prop["xy"][e]) @ fwd
+            # Only the part of the target straight ahead (within a gripper's width of the arm's line).
+            side = np.abs((pts[:, :2] - prop["xy"][e]) @ np.array([-fwd[1], fwd[0]]))
+            ahead = side < 0.1
+            if not ahead.any():
+                ahead = side <= side.min() + 0.05
+            near = float(along[ahead].min())
+            reach_now = arm.ARM_ROOT_FORWARD_M + prop["extension"][e] + arm.GRIPPER_LENGTH_M
+            if to_person:
+                want_lift, want_reach = 0.9, near + 0.05
+                want_reach = min(want_reach, near + 0.1)
+            else:
+                top = float(np.max(pts[ahead, 2]))
+                want_lift, want_reach = top + 0.12, near + 0.12
+            if prop["lift"][e] < want_lift - 0.05:
+                out[e] = A["lift_up"]
+            elif prop["lift"][e] > want_lift + 0.15 and "lift_down" in A:
+                out[e] = A["lift_down"]
+            elif reach_now < want_reach - 0.05 and prop["extension"][e] < arm.ARM_EXTENSION_MAX_M - 1e-3:
+                out[e] = A["extend"]
+            elif reach_now < want_reach - 0.05 and "move_forward" in A and near > 0.45:
+                out[e] = A["move_forward"]
+            else:
+                out[e] = A["release"]
+        return torch.as_tensor(out, dtype=torch.long)
 
 
 #: Skill name -> (controller class, extra keyword arguments).
@@ -492,9 +609,8 @@ NAV_CONTROLLERS = {
     "find_tar": FindTargetController,
 }
 SCRIPTED = {
-    "gaze_at_obj": dict(target_channel="goal_object", terminal="stop", reach_m=0.7),
-    "pick_obj": dict(target_channel="goal_object", terminal="grasp", reach_m=0.65),
-    "place_obj": dict(target_channel="target_receptacle", terminal="release", reach_m=0.6),
+    "gaze_at_obj": {"target_channel": "goal_object", "terminal": "stop", "reach_m": 0.7, "need_centre_pixel": True},
+    "pick_obj": {"target_channel": "goal_object", "terminal": "grasp", "reach_m": 0.7},
 }
 
 
@@ -503,12 +619,12 @@ def make_controller(skill: str, num_envs: int, channels, action_names, intrinsic
     """The heuristic controller of ``skill`` for a batch of ``num_envs``."""
     if skill in NAV_CONTROLLERS:
         return NAV_CONTROLLERS[skill](num_envs, tuple(channels), tuple(action_names), intrinsics)
+    if skill == "place_obj":
+        return PlaceController(num_envs, tuple(channels), tuple(action_names), intrinsics)
     if skill in SCRIPTED:
         kw = dict(SCRIPTED[skill])
         if terminal_action is not None:
             kw["terminal"] = terminal_action
-        if kw["target_channel"] not in channels and "person" in channels:
-            kw["target_channel"] = "person"
         return ScriptedImageController(num_envs, tuple(channels), tuple(action_names), intrinsics, **kw)
     raise UserError(f"no heuristic controller for skill {skill!r}; known: "
                     f"{sorted(NAV_CONTROLLERS) + sorted(SCRIPTED)}")

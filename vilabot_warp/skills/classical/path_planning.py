@@ -72,7 +72,7 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np
 
 def trace_path(next_cell: np.ndarray, start_rc: tuple[int, int], max_cells: int = 100000) -> np.ndarray:
     """(n, 2) cells from ``start_rc`` to its source following ``next_cell`` (start included)."""
-    h, w = next_cell.shape
+    w = next_cell.shape[1]
     flat = next_cell.reshape(-1)
     cur = int(start_rc[0]) * w + int(start_rc[1])
     path = [cur]

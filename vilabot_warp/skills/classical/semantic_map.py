@@ -170,8 +170,9 @@ def mark_free_rays_kernel(
     ex = camera[b, 0]
     ey = camera[b, 1]
     ez = camera[b, 2]
-    nearest_block = float(1.0e9)
-    farthest_floor = float(0.0)
+    # float(...) makes these Warp dynamic variables (mutable inside the loop).
+    nearest_block = float(1.0e9)  # noqa: UP018
+    farthest_floor = float(0.0)  # noqa: UP018
     for v in range(depth.shape[1]):
         d = depth[b, v, u]
         if d > 0.0 and d <= max_depth:
