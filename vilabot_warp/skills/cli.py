@@ -9,6 +9,7 @@ controller (``vilabot_warp.skills.classical.controllers``); a PATH runs an rsl-r
 
 from __future__ import annotations
 
+import inspect
 import json
 import sys
 import time
@@ -151,11 +152,13 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     successes, spls, lengths = [], [], []
     reset(torch.arange(k))
     obs = env.get_observations()
+    # The heuristic controllers can skip the envs that have run their share of episodes.
+    takes_active = "active" in inspect.signature(act).parameters
     t0 = time.time()
     bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
     with torch.inference_mode():
         while (finished < quota).any():
-            actions = act(obs)
+            actions = act(obs, finished < quota) if takes_active else act(obs)
             obs, _, dones, extras = env.step(actions)
             stats = extras["episode_stats"]
             ids = torch.nonzero(dones).flatten().tolist()

@@ -156,10 +156,13 @@ class NavController:
 
     # -- the loop ---------------------------------------------------------------------------
 
-    def act(self, obs) -> torch.Tensor:
+    def act(self, obs, active=None) -> torch.Tensor:
+        """(N,) actions; envs where ``active`` (N,) bool is False get turn_left without any planning
+        (an evaluator's envs that have run their share of episodes)."""
         image = obs["image"].detach().cpu().numpy()
         prop = read_proprio(obs["proprio"])
         n = image.shape[0]
+        active = np.ones(n, bool) if active is None else np.asarray(active, bool)
         depth = image[:, 0].astype(np.float32)
         masks = np.stack([image[:, 1 + self.channels.index(c)] for c in self.mapped_channels], axis=1) \
             if self.mapped_channels else np.zeros((n, 0) + depth.shape[1:], np.uint8)
@@ -167,13 +170,16 @@ class NavController:
         camera = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M), cam_yaw, prop["tilt"]],
                           axis=1).astype(np.float32)
         self._note_bumps(prop)
-        self.map.update(depth, masks > 0.5, camera)
+        self.map.update(depth, masks > 0.5, camera, active)
         obstacle = self.map.obstacle.numpy().astype(bool)
         explored = self.map.explored.numpy().astype(bool)
         semantic = self.map.semantic.numpy().astype(bool)
         actions = np.zeros(n, np.int64)
         g = self.config.map.size_cells
         for e in range(n):
+            if not active[e]:
+                actions[e] = pp.TURN_LEFT
+                continue
             robot_rc = tuple(int(v) for v in self.map.world_to_cell(prop["xy"][e]))
             # Everything below works in a window: the seen area plus a margin (a 480^2 map is
             # mostly unseen; the window keeps planning at a few ms).
