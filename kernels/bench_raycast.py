@@ -25,14 +25,14 @@ from pathlib import Path
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 os.environ.setdefault("WARP_CACHE_PATH", str(Path(__file__).resolve().parents[1] / ".warp_cache"))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from vilabot_warp.sensors.box_scene import synthetic_home, tile_scene  # noqa: E402
-from vilabot_warp.sensors.camera import world_rays  # noqa: E402
-from vilabot_warp.sensors.caster import RayCaster  # noqa: E402
-from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses  # noqa: E402
+from vilabot_warp.sensors.box_scene import synthetic_home, tile_scene
+from vilabot_warp.sensors.camera import world_rays
+from vilabot_warp.sensors.caster import RayCaster
+from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
 
 RESULTS = Path(__file__).resolve().parent / "results"
 INTRINSICS = CameraIntrinsics(width=160, height=120)
@@ -41,7 +41,7 @@ INTRINSICS = CameraIntrinsics(width=160, height=120)
 def bench_home():
     """The ~30k-triangle home: a generated one when the generator is there, else the stand-in."""
     try:
-        from vilabot_warp.scene.generator import generate_home  # noqa: PLC0415
+        from vilabot_warp.scene.generator import generate_home
     except ImportError:
         return synthetic_home(0), "synthetic_home(0) (box stand-in)"
     return generate_home("bench", 2), 'generate_home("bench", 2)'
@@ -52,7 +52,7 @@ def free_spots(scene, n: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     lo, hi = scene.bounds_w()
     try:
-        from vilabot_warp.scene.free_space import build_free_space  # noqa: PLC0415
+        from vilabot_warp.scene.free_space import build_free_space
 
         grid = build_free_space(scene)
         spots = np.zeros((0, 2))
@@ -94,8 +94,8 @@ def peers(scene):
     out = {}
     corners = scene.vertices_w[scene.triangles].astype(np.float32)
     try:
-        from embreex import rtcore_scene  # noqa: PLC0415
-        from embreex.mesh_construction import TriangleMesh  # noqa: PLC0415
+        from embreex import rtcore_scene
+        from embreex.mesh_construction import TriangleMesh
 
         es = rtcore_scene.EmbreeScene()
         TriangleMesh(es, corners)
@@ -103,7 +103,7 @@ def peers(scene):
     except ImportError:
         pass
     try:
-        import open3d as o3d  # noqa: PLC0415
+        import open3d as o3d
 
         rs = o3d.t.geometry.RaycastingScene()
         rs.add_triangles(o3d.core.Tensor(scene.vertices_w.astype(np.float32)),
@@ -127,7 +127,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     clock = time.perf_counter
     if args.single_thread:
-        from vilabot_warp.sensors.taichi_backend import init_taichi  # noqa: PLC0415
+        from vilabot_warp.sensors.taichi_backend import init_taichi
 
         init_taichi("cpu", cpu_threads=1)
         args.backends = ",".join(b for b in args.backends.split(",") if b != "warp")
@@ -160,30 +160,30 @@ def main(argv=None) -> int:
             rays = b * INTRINSICS.width * INTRINSICS.height
             o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
             d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
-            fns = {n: (lambda c=c: c.render(poses)) for n, c in ours.items()}
-            fns.update({n: (lambda f=f: f(o, d)) for n, f in peer.items()})
+            fns = {n: (lambda c=c, p=poses: c.render(p)) for n, c in ours.items()}
+            fns.update({n: (lambda f=f, o=o, d=d: f(o, d)) for n, f in peer.items()})
             best = timed_round_robin(fns, rounds, clock)
             for name, sec in best.items():
-                row = dict(backend=name, kind="ours" if name in ours else "peer", triangles=scene.num_triangles,
-                           batch=b, mrays_per_s=rays / sec / 1e6, fps=b / sec)
+                row = {"backend": name, "kind": "ours" if name in ours else "peer", "triangles": scene.num_triangles,
+                           "batch": b, "mrays_per_s": rays / sec / 1e6, "fps": b / sec}
                 results.append(row)
                 print(f"{label:6s} T={scene.num_triangles:7d} B={b:3d} {name:24s} "
                       f"{row['mrays_per_s']:6.2f} Mrays/s {row['fps']:8.1f} frames/s", flush=True)
     target = [r for r in results if r["triangles"] == home.num_triangles and r["batch"] == 16]
     best_ours = max((r["mrays_per_s"] for r in target if r["kind"] == "ours"), default=float("nan"))
     best_peer = max((r["mrays_per_s"] for r in target if r["kind"] == "peer"), default=float("nan"))
-    report = dict(
-        results=results,
-        ratio_best_ours_vs_best_peer=best_ours / best_peer,
-        target="160x120, B=16, ~30k-triangle home",
-        timing="process CPU seconds, one thread each" if args.single_thread else "wall clock",
-        home=home_source,
-        image=[INTRINSICS.width, INTRINSICS.height],
-        machine=dict(platform=platform.platform(), processor=_cpu_model(), cpu_count=os.cpu_count(),
-                     python=platform.python_version(),
+    report = {
+        "results": results,
+        "ratio_best_ours_vs_best_peer": best_ours / best_peer,
+        "target": "160x120, B=16, ~30k-triangle home",
+        "timing": "process CPU seconds, one thread each" if args.single_thread else "wall clock",
+        "home": home_source,
+        "image": [INTRINSICS.width, INTRINSICS.height],
+        "machine": {"platform": platform.platform(), "processor": _cpu_model(), "cpu_count": os.cpu_count(),
+                     "python": platform.python_version(),
                      # Other work on the machine during the run (1-minute load average, start and end).
-                     load_average=[round(load_start, 2), round(os.getloadavg()[0], 2)]),
-    )
+                     "load_average": [round(load_start, 2), round(os.getloadavg()[0], 2)]},
+    }
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(report, indent=1))
     print(f"ratio best ours / best peer at B=16 on {home.num_triangles} triangles: "
@@ -203,10 +203,10 @@ def _cpu_model() -> str:
 
 
 def plot(report: dict, path: Path) -> None:
-    import matplotlib  # noqa: PLC0415
+    import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt  # noqa: PLC0415
+    import matplotlib.pyplot as plt
 
     rows = report["results"]
     sizes = sorted({r["triangles"] for r in rows})

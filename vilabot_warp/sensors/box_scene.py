@@ -6,8 +6,8 @@ with exact answers, to test and benchmark the sensors on.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 

@@ -6,7 +6,7 @@ each call (copies: they stay valid after the next call).
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

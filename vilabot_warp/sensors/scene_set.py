@@ -8,8 +8,8 @@ centre ``c = (cx, cy, 0)``, so a slot can draw it anywhere with ``p' = Rz(dyaw) 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 

@@ -101,12 +101,12 @@ class _Packed:
         return root
 
     def arrays(self) -> dict[str, np.ndarray]:
-        f32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.float32))  # noqa: E731
-        i32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.int32))  # noqa: E731
+        f32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.float32))
+        i32 = lambda xs: np.ascontiguousarray(np.concatenate(xs).astype(np.int32))
         # One row of 9 floats per triangle: v0, e1, e2 (one cache line's worth of fetch).
         tri = np.concatenate([f32(self.v0), f32(self.e1), f32(self.e2)], axis=1)
-        return dict(node_box=f32(self.boxes), node_ref=i32(self.refs), tri=np.ascontiguousarray(tri),
-                    tri_class=i32(self.cls), tri_instance=i32(self.inst))
+        return {"node_box": f32(self.boxes), "node_ref": i32(self.refs), "tri": np.ascontiguousarray(tri),
+                    "tri_class": i32(self.cls), "tri_instance": i32(self.inst)}
 
 
 class TaichiBackend:

@@ -113,7 +113,7 @@ def closest_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_i
                     first = ref[n, 2 * kk]
                     for k in range(first, first + cnt):
                         t = ray_triangle(o, d, tri, k)
-                        if t < t_best:
+                        if t < t_best:  # noqa: SIM102 - Taichi's `and` does not short-circuit: test the mask only on a closer hit
                             if mask == 0 or is_masked(tri_instance, slot_instance, b, num_slots, k) == 0:
                                 t_best = t
                                 tri_best = k
@@ -269,7 +269,7 @@ def packet_hit(bx: ti.template(), ref: ti.template(), tri: ti.template(), tri_in
                                 d = ti.math.vec3(dx[i], dy[i], dz[i])
                                 for k in range(first, first + cnt):
                                     t = ray_triangle(o, d, tri, k)
-                                    if t < t_best[i]:
+                                    if t < t_best[i]:  # noqa: SIM102 - Taichi's `and` does not short-circuit: test the mask only on a closer hit
                                         if mask == 0 or is_masked(tri_instance, slot_instance, b, num_slots, k) == 0:
                                             t_best[i] = t
                                             tri_best[i] = k
@@ -349,7 +349,7 @@ def cast(bx: ti.types.ndarray(), ref: ti.types.ndarray(), tri: ti.types.ndarray(
                 k = seed[i]
                 if active[i] == 1 and k >= 0:
                     t = ray_triangle(o, ti.math.vec3(dx[i], dy[i], dz[i]), tri, k)
-                    if t < t_best[i]:
+                    if t < t_best[i]:  # noqa: SIM102 - Taichi's `and` does not short-circuit: test the mask only on a closer hit
                         if mask == 0 or is_masked(tri_instance, slot_instance, b, num_slots, k) == 0:
                             t_best[i] = t
                             tri_best[i] = k

@@ -75,9 +75,9 @@ def cast_kernel(
     s = scene_index[b]
     # max_range is a z-depth; along this ray that is a length of max_range / cos.
     best_t = max_range / dc[0]
-    hit = int(0)
-    best_cls = int(0)
-    best_inst = int(0)
+    hit = int(0)  # noqa: UP018, RUF046 - Warp types a loop-mutated variable by its constructor
+    best_cls = int(0)  # noqa: UP018, RUF046 - Warp types a loop-mutated variable by its constructor
+    best_inst = int(0)  # noqa: UP018, RUF046 - Warp types a loop-mutated variable by its constructor
     best_n = wp.vec3(0.0, 0.0, 0.0)
 
     sid = static_ids[s]
@@ -94,8 +94,8 @@ def cast_kernel(
     mid = movable_ids[s]
     if mid != wp.uint64(0):
         start = o
-        travelled = float(0.0)
-        it = int(0)
+        travelled = float(0.0)  # noqa: UP018 - Warp types a loop-mutated variable by its constructor
+        it = int(0)  # noqa: UP018, RUF046 - Warp types a loop-mutated variable by its constructor
         while it < MAX_RECAST:
             it += 1
             q = wp.mesh_query_ray(mid, start, d, best_t - travelled)
@@ -103,7 +103,7 @@ def cast_kernel(
                 break
             f = q.face + movable_face_offset[s]
             iid = movable_face_instance[f]
-            moved = int(0)
+            moved = int(0)  # noqa: UP018, RUF046 - Warp types a loop-mutated variable by its constructor
             for k in range(num_slots):
                 if slot_instance[b, k] == iid:
                     moved = 1
@@ -185,27 +185,27 @@ class WarpBackend:
             mesh = _mesh(mm.mesh, device)
             self._meshes.append(mesh)
             inst_ids.append(mesh.id)
-        arr = lambda a, dt: wp.array(np.asarray(a), dtype=dt, device=device)  # noqa: E731
+        arr = lambda a, dt: wp.array(np.asarray(a), dtype=dt, device=device)
         so, sc, si = _concat_faces(scene_set.static)
         mo, mc, mi = _concat_faces(scene_set.movable)
         n_inst = max(1, len(inst_ids))
-        self._const = dict(
-            static_ids=arr(np.array(static_ids, np.uint64), wp.uint64),
-            movable_ids=arr(np.array(movable_ids, np.uint64), wp.uint64),
-            static_face_offset=arr(so, wp.int32),
-            movable_face_offset=arr(mo, wp.int32),
-            static_face_class=arr(sc, wp.int32),
-            static_face_instance=arr(si, wp.int32),
-            movable_face_class=arr(mc, wp.int32),
-            movable_face_instance=arr(mi, wp.int32),
-            inst_mesh_ids=arr(np.array(inst_ids + [0] * (n_inst - len(inst_ids)), np.uint64), wp.uint64),
-            inst_centre=arr(np.array([m.centre_w for m in scene_set.movable_meshes] or [[0, 0, 0]],
+        self._const = {
+            "static_ids": arr(np.array(static_ids, np.uint64), wp.uint64),
+            "movable_ids": arr(np.array(movable_ids, np.uint64), wp.uint64),
+            "static_face_offset": arr(so, wp.int32),
+            "movable_face_offset": arr(mo, wp.int32),
+            "static_face_class": arr(sc, wp.int32),
+            "static_face_instance": arr(si, wp.int32),
+            "movable_face_class": arr(mc, wp.int32),
+            "movable_face_instance": arr(mi, wp.int32),
+            "inst_mesh_ids": arr(np.array(inst_ids + [0] * (n_inst - len(inst_ids)), np.uint64), wp.uint64),
+            "inst_centre": arr(np.array([m.centre_w for m in scene_set.movable_meshes] or [[0, 0, 0]],
                                      np.float32), wp.vec3),
-            inst_class=arr(np.array([m.class_id for m in scene_set.movable_meshes] or [0], np.int32),
+            "inst_class": arr(np.array([m.class_id for m in scene_set.movable_meshes] or [0], np.int32),
                            wp.int32),
-            inst_instance=arr(np.array([m.instance_id for m in scene_set.movable_meshes] or [0],
+            "inst_instance": arr(np.array([m.instance_id for m in scene_set.movable_meshes] or [0],
                                        np.int32), wp.int32),
-        )
+        }
         self.rays_c = wp.array(rays_c, dtype=wp.vec3, device=device)
         self.height, self.width = rays_c.shape[:2]
         is_cpu = wp.get_device(device).is_cpu
