@@ -26,7 +26,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q -n 2 tests
 
 bench: $(STAMP)
-	$(PY) kernels/bench_raycast.py --json kernels/results/raycast.json
+	$(PY) kernels/bench_raycast.py
 	$(PY) kernels/bench_env.py --json kernels/results/env.json
 
 clean:

@@ -66,7 +66,8 @@ def main(argv=None) -> int:
     parser.add_argument("--num-envs", type=int, nargs="+", default=[1, 16, 64])
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--scenes", nargs="+", default=["box_home"])
+    parser.add_argument("--scenes", nargs="+", default=["train_000", "train_001"],
+                        help="generated homes (default train_000 train_001) or box_home")
     parser.add_argument("--skill", default="find_per")
     parser.add_argument("--torch-threads", type=int, default=1,
                         help="torch intra-op threads (1: leave the cores to the ray caster; the env's torch "
