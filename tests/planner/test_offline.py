@@ -81,3 +81,39 @@ def _try(planner, record):
         return planner.plan(record["query"], record["home"]["objects"], record["home"]["receptacles"])
     except PlanRefusal as refusal:
         return refusal.reason
+
+
+def test_a_receptacle_word_naming_a_time_is_not_a_target(planner):
+    teeth = planner.analyse("I want to brush my teeth before bed")
+    assert not teeth.places and [m.name for m in teeth.times] == ["bed"]
+    assert [m.name for m in planner.analyse("I'd like to read in bed tonight").places] == ["bed"]
+    assert [m.name for m in planner.analyse("Get my book, it's almost bed time").times] == ["bed"]
+    # A home without a bed: the toothbrush is brought, not refused for want of a bed.
+    home_o = ("toothbrush", "apple", "mug", "book")
+    assert planner.plan("I want to brush my teeth before bed", home_o, HOME_R) == Plan(DELIVER, "toothbrush")
+    # A place preposition still makes the bed the target, beside a time word naming bed time.
+    with_bed = HOME_R + ("bed",)
+    assert planner.plan("Put the book on the bed before bed time", home_o, with_bed) == Plan(RELOCATE, "book", "bed")
+
+
+def test_object_uses_cover_the_whole_catalogue():
+    from vilabot_warp.planner.object_uses import OBJECT_USES, use_phrases
+    from vilabot_warp.scene.catalog import OBJECTS
+
+    assert set(OBJECT_USES) == {o.name for o in OBJECTS}
+    assert all(OBJECT_USES[o.name] and all(p.strip() for p in OBJECT_USES[o.name]) for o in OBJECTS)
+    assert {name for name, _ in use_phrases()} == set(OBJECT_USES)
+
+
+@pytest.mark.parametrize("query", ["Hi there!", "Bye bye, robot.", "Thank you so much.", "Good morning to you too."])
+def test_greetings_farewells_and_thanks_are_not_tasks(planner, query):
+    from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
+
+    with pytest.raises(PlanRefusal) as refused:
+        planner.plan(query, [o.name for o in OBJECTS], [r.name for r in RECEPTACLES])
+    assert refused.value.reason == "not_a_task"
+
+
+def test_a_need_without_request_words_is_still_a_task(planner):
+    # No object, receptacle or request word: the need wording alone makes it a task.
+    assert planner.plan("I'm freezing", HOME_O, HOME_R) == Plan(DELIVER, "blanket")

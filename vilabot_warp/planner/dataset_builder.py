@@ -343,6 +343,16 @@ NON_TASKS: dict[str, tuple[str, ...]] = {
         "Which room is the kitchen?", "Stop talking.", "Hello there.", "Explain quantum physics.",
         "What should I name my cat?", "Who is the president?", "Say something funny.",
         "What did you have for breakfast?",
+        # Greetings, farewells, thanks and other pleasantries (a class of their own: they name
+        # no object and no need, yet are short and friendly like many requests).
+        "Hello!", "Hey robot.", "Good evening.", "Good afternoon, robot.", "Welcome back.",
+        "Lovely to see you again.", "Goodbye.", "Bye for now.", "Take care.", "Have a nice day.",
+        "Talk to you tomorrow.", "Thanks a lot.", "Cheers.", "You're welcome.", "Sorry about that.",
+        "Good job, robot.", "Congratulations!",
+        # Other talk that is no fetch-or-move task: replies, statements, commands of other kinds.
+        "Okay, sounds good.", "Let me think for a moment.", "I'm fine, thank you.", "That's interesting.",
+        "We had a lovely day at the beach.", "My sister is visiting next week.", "Wake me up at seven.",
+        "Dance for me.", "Count to ten.", "Be quiet.",
     ),
     "test": (
         "What's the weather like?", "Hi, how's it going?", "Can you tell me a story?",

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
+from vilabot_warp.planner.object_uses import use_phrases
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
 from vilabot_warp.planner.text_embedding import EMBEDDING_DIM, embed_texts
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
@@ -47,7 +48,15 @@ _DEMONSTRATIVES = {"this", "these", "that", "those"}
 _QUESTION_OPENERS = {"what", "what's", "whats", "who", "who's", "whom", "whose", "when", "where", "where's",
                      "why", "how", "how's", "which", "is", "are", "was", "were", "do", "does", "did", "am"}
 _SOURCE_WORDS = {"from", "off", "out"}
+#: A receptacle word governed by these ("before bed", "until bed time") names a time, not a place.
+_TIME_WORDS = {"before", "after", "until", "till", "during"}
+_TIME_NOUNS = {"time", "times"}
 _PLACE_WORDS = ("onto", "on", "into", "in", "to", "at", "inside", "beside", "near")
+#: Words that ask for an action on an object (the skills' verbs and their everyday forms) or say
+#: a want: a query with none of them, naming no object or receptacle, must fit a need wording.
+_REQUEST_WORDS = {"bring", "get", "fetch", "give", "hand", "pass", "put", "move", "take", "carry", "place",
+                  "set", "leave", "grab", "find", "deliver", "drop", "stick", "transfer", "relocate", "pick",
+                  "need", "want", "like", "use"}
 _STOP_PHRASE = {"please", "for", "and", "thanks", "thank", "so", "if", "when", "now", "then", "because"}
 _DETERMINERS = {"the", "a", "an", "my", "our", "your", "his", "her", "their", "that", "this", "top", "of"}
 OBJECT_SLOT = "thing"
@@ -84,8 +93,11 @@ class OfflineConfig:
     unknown_margin: float = 0.1
     absent_margin: float = 0.2
     receptacle_similarity: float = 0.6
-    description_weight: float = 1.0
+    description_weight: float = 0.0
     absent_target_vote: float = 0.8
+    use_weight: float = 1.0
+    need_similarity: float = 0.35
+    need_chat_margin: float = 0.05
     num_threads: int | None = 1
 
 
@@ -99,6 +111,8 @@ class QueryAnalysis:
         goals: object mentions that may be the goal; contexts: "this <object>" mentions.
         places: receptacle mentions that are not a source; sources: "from/off the <receptacle>".
         delexicalised: the query with goal -> "thing" and receptacles -> "place".
+        times: receptacle words that name a time ("before bed"): neither target nor source, and
+            left as they are in ``delexicalised``.
     """
 
     tokens: tuple[str, ...]
@@ -108,6 +122,7 @@ class QueryAnalysis:
     places: tuple[Mention, ...]
     sources: tuple[Mention, ...]
     delexicalised: tuple[str, ...]
+    times: tuple[Mention, ...] = ()
 
     def window(self, mention: Mention, before: int = 5, after: int = 3) -> str:
         """The delexicalised words around ``mention`` within its clause."""
@@ -200,22 +215,37 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
         tokens += ws
         clause_of += [c] * len(ws)
     mentions = find_mentions(tokens, object_table, receptacle_table)
-    goals, contexts, places, sources = [], [], [], []
+    goals, contexts, places, sources, times = [], [], [], [], []
     for m in mentions:
         before = tokens[max(0, m.start - 3):m.start]
         if m.kind == "object":
             (contexts if before and before[-1] in _DEMONSTRATIVES else goals).append(m)
+        elif _names_a_time(tokens, clause_of, m):
+            times.append(m)
         else:
             (sources if _SOURCE_WORDS & set(before[-2:]) else places).append(m)
     delex = list(tokens)
     for m in mentions:
-        if m in contexts:
+        if m in contexts or m in times:
             continue
         delex[m.start] = OBJECT_SLOT if m.kind == "object" else RECEPTACLE_SLOT
         for i in range(m.start + 1, m.end):
             delex[i] = ""
     return QueryAnalysis(tuple(tokens), tuple(clause_of), tuple(goals), tuple(contexts), tuple(places),
-                         tuple(sources), tuple(delex))
+                         tuple(sources), tuple(delex), tuple(times))
+
+
+def _names_a_time(tokens: list[str], clause_of: list[int], m: Mention) -> bool:
+    """A receptacle word used for a time of day, not a place: governed by a time preposition
+    ("before bed", "after the bath"... "until bed") or heading a time noun ("bed time"). Such a
+    word is never a placement target; a query that wants something put on the bed says so with
+    a place preposition ("put it on the bed")."""
+    i = m.start - 1
+    while i >= 0 and clause_of[i] == clause_of[m.start] and tokens[i] in _DETERMINERS:
+        i -= 1
+    governed = i >= 0 and clause_of[i] == clause_of[m.start] and tokens[i] in _TIME_WORDS
+    heads_time = m.end < len(tokens) and clause_of[m.end] == clause_of[m.start] and tokens[m.end] in _TIME_NOUNS
+    return governed or heads_time
 
 
 class OfflinePlanner:
@@ -239,11 +269,13 @@ class OfflinePlanner:
         self.receptacle_table = receptacle_surfaces(learn_receptacle_aliases(self.examples))
         analyses = [self.analyse(ex["query"]) for ex in self.examples]
         # Receptacle-mention windows labelled "target" or not, for the role vote.
-        windows, is_target = [], []
-        for ex, a in zip(self.examples, analyses):
+        windows, is_target, self.window_example = [], [], []
+        for j, (ex, a) in enumerate(zip(self.examples, analyses)):
             for m in a.places:
                 windows.append(a.window(m))
                 is_target.append(ex["variant"] == RELOCATE and m.name == ex["receptacle"])
+                self.window_example.append(j)
+        self.window_example = np.array(self.window_example, dtype=int)
         # Implicit needs: each distinct wording once, with the objects fitting its need.
         phrases: dict[str, tuple[str, tuple[str, ...]]] = {}
         for ex in self.examples:
@@ -256,9 +288,14 @@ class OfflinePlanner:
         self.object_names = tuple(o.name for o in OBJECTS)
         descriptions = [f"{o.name.replace('_', ' ')}: {', '.join(t.replace('_', ' ') for t in o.tags)}"
                         for o in OBJECTS]
+        uses = use_phrases()
+        # (num_objects, num_use_phrases) one-hot: which object each use phrase describes.
+        self.use_owner = np.array([[name == o for name, _ in uses] for o in self.object_names])
         texts = ([a.text for a in analyses] + windows + self.need_phrases
-                 + [n.replace("_", " ") for n in self.receptacle_names] + descriptions)
+                 + [n.replace("_", " ") for n in self.receptacle_names] + descriptions + [u for _, u in uses])
         vectors = embed_cached(texts)
+        self.use_vectors = vectors[len(vectors) - len(uses):]
+        vectors = vectors[:len(vectors) - len(uses)]
         self.non_task_vectors = embed_cached([self.analyse(q).text for q in self.non_tasks]) if self.non_tasks \
             else np.zeros((0, EMBEDDING_DIM), np.float32)
         n, w, p = len(analyses), len(windows), len(self.need_phrases)
@@ -273,6 +310,12 @@ class OfflinePlanner:
             embed_texts(["load the model now, not in the first plan"])
         self.example_relocate = np.array([ex["variant"] == RELOCATE for ex in self.examples])
         self.example_has_place = np.array([bool(a.places) for a in analyses])
+        self._all_kept: _Kept | None = None
+
+    def embed(self, texts: list[str]) -> np.ndarray:
+        """The query-time embedding (validation swaps in a memo so a grid over settings embeds
+        each text once)."""
+        return embed_texts(texts)
 
     def analyse(self, query: str) -> QueryAnalysis:
         return analyse(query, self.object_table, self.receptacle_table)
@@ -301,40 +344,73 @@ class OfflinePlanner:
         """A validated plan for ``query`` in the home with ``objects`` O and ``receptacles`` R,
         or ``PlanRefusal`` saying why there is none."""
         with torch_threads(self.config.num_threads):
-            return self._plan(query, objects, receptacles)
+            return self._plan(query, objects, receptacles, self._keep(frozenset()))
 
-    def _plan(self, query: str, objects, receptacles) -> Plan:
+    def plan_held_out(self, query: str, objects, receptacles, hidden) -> Plan:
+        """``plan`` as if E lacked every example whose need wording, template or query is in
+        ``hidden`` (and the need wordings and non-task examples in it): validation on the train
+        split itself (``planner.validation``), without re-embedding E for each fold."""
+        with torch_threads(self.config.num_threads):
+            return self._plan(query, objects, receptacles, self._keep(frozenset(hidden)))
+
+    def _keep(self, hidden: frozenset) -> _Kept:
+        if not hidden:
+            if self._all_kept is None:
+                self._all_kept = _Kept(np.ones(len(self.examples), bool), np.ones(len(self.need_phrases), bool),
+                                       np.ones(len(self.window_example), bool), np.ones(len(self.non_tasks), bool))
+            return self._all_kept
+        examples = np.array([not ({ex.get("need_phrase"), ex.get("template"), ex["query"]} & hidden)
+                             for ex in self.examples], bool)
+        return _Kept(examples, np.array([p not in hidden for p in self.need_phrases], bool),
+                     examples[self.window_example] if len(self.window_example) else np.zeros(0, bool),
+                     np.array([q not in hidden for q in self.non_tasks], bool))
+
+    def _plan(self, query: str, objects, receptacles, kept: _Kept) -> Plan:
         objects, receptacles = tuple(objects), tuple(receptacles)
         if not query or not query.strip() or not words(query):
             raise PlanRefusal("empty", "the request is empty: say what to bring or where to put it")
         a = self.analyse(query)
         clauses = a.clauses() if not a.goals else []
         texts = [a.text] + [a.window(m) for m in a.places] + clauses
-        vectors = embed_texts(texts)
+        vectors = self.embed(texts)
         query_vector = vectors[0]
         window_vectors = vectors[1:1 + len(a.places)]
         # The whole query and each clause of it ("Robot, | I'm parched"), for the need vote.
         clause_vectors = np.concatenate([vectors[:1], vectors[1 + len(a.places):]])
 
-        example_sims = self.example_vectors @ query_vector
-        need_sims = (self.need_vectors @ clause_vectors.T).max(axis=1) \
-            if clauses else np.zeros(len(self.need_phrases))
-        # A task when some part of it (the whole, or a clause: "Robot, | I'm parched") is more
-        # like the examples and need wordings than like the non-task examples.
-        task_like = np.maximum((self.example_vectors @ clause_vectors.T).max(axis=0),
-                               (self.need_vectors @ clause_vectors.T).max(axis=0, initial=-1.0))
-        chat_like = (self.non_task_vectors @ clause_vectors.T).max(axis=0, initial=-1.0)
-        if a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like)):
-            raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
-                              "an object")
-        obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, objects)
-        placed = self.example_has_place
+        example_sims = np.where(kept.examples, self.example_vectors @ query_vector, -2.0)
+        need_sims = np.where(kept.needs, (self.need_vectors @ clause_vectors.T).max(axis=1), -2.0) \
+            if clauses else np.full(len(self.need_phrases), -2.0)
+        self._check_task(query, a, clause_vectors, kept)
+        obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, objects, kept)
+        placed = self.example_has_place & kept.examples
         query_vote = self._vote(np.where(placed, example_sims, -2.0), self.example_relocate) if placed.any() else 0.0
-        target = self._ground_target(query, a, window_vectors, query_vote, receptacles)
+        target = self._ground_target(query, a, window_vectors, query_vote, receptacles, kept)
         plan = Plan(RELOCATE, obj, target) if target else Plan(DELIVER, obj)
         return validate_plan(plan, objects, receptacles)
 
-    def _ground_object(self, query, a, example_sims, need_sims, clause_vectors, objects) -> str:
+    def _check_task(self, query, a, clause_vectors, kept) -> None:
+        """Refuse what is not a task: a query that only asks questions; one no part of which
+        (the whole, or a clause: "Robot, | I'm parched") is nearer the examples and need
+        wordings than the non-task examples; and one with no intent at all (names no object or
+        receptacle, uses no request word, and fits no need wording clearly better than it fits
+        the non-task examples: "Nice to meet you", "See you later")."""
+        examples = self.example_vectors[kept.examples]
+        needs = self.need_vectors[kept.needs]
+        chat = self.non_task_vectors[kept.non_tasks]
+        task_like = np.maximum((examples @ clause_vectors.T).max(axis=0, initial=-1.0),
+                               (needs @ clause_vectors.T).max(axis=0, initial=-1.0))
+        chat_like = (chat @ clause_vectors.T).max(axis=0, initial=-1.0)
+        refused = a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like))
+        if not refused and not (a.goals or a.contexts or a.places or a.sources or _REQUEST_WORDS & set(a.tokens)):
+            need_like = (needs @ clause_vectors.T).max(axis=0, initial=-1.0)
+            refused = not np.any((need_like >= self.config.need_similarity)
+                                 & (need_like >= chat_like + self.config.need_chat_margin))
+        if refused:
+            raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
+                              "an object")
+
+    def _ground_object(self, query, a, example_sims, need_sims, clause_vectors, objects, kept) -> str:
         if a.goals:
             name = a.goals[0].name
             if name not in objects:
@@ -344,10 +420,10 @@ class OfflinePlanner:
         best_explicit = float(example_sims[~self.example_implicit].max(initial=-1.0))
         best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
                             float(need_sims.max(initial=-1.0)))
-        if best_explicit > best_implicit + self.config.unknown_margin or not len(self.need_phrases):
+        if best_explicit > best_implicit + self.config.unknown_margin or not kept.needs.any():
             raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
                               f"objects ({_listing(objects)})")
-        scores = self.object_scores(need_sims, clause_vectors)
+        scores = self.object_scores(need_sims, clause_vectors, kept.needs)
         present = [o for o in self.object_names if o in set(objects)]
         best_any = int(np.argmax(scores))
         if not present:
@@ -360,30 +436,40 @@ class OfflinePlanner:
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return present[j]
 
-    def object_scores(self, need_sims: np.ndarray, query_vectors: np.ndarray) -> np.ndarray:
+    def object_scores(self, need_sims: np.ndarray, query_vectors: np.ndarray,
+                      kept_needs: np.ndarray | None = None) -> np.ndarray:
         """(num_objects,) how well each catalogue object fits an implicit request: the best need
-        that lists it (a need scores the mean of its two best-matching wordings) plus
-        ``description_weight`` x the cosine of the query to the object's tag description."""
+        that lists it (a need scores the mean of its two best-matching wordings), plus
+        ``description_weight`` x the cosine of the query to the object's tag description, plus
+        ``use_weight`` x its cosine to the best of the object's functional descriptions
+        (``object_uses``: what the object is used for)."""
+        kept_needs = np.ones(len(self.need_phrases), bool) if kept_needs is None else kept_needs
         need_score: dict[str, float] = {}
         for need in sorted(set(self.need_of)):
-            sims = np.sort(need_sims[[i for i, n in enumerate(self.need_of) if n == need]])[::-1]
-            need_score[need] = float(sims[:2].mean())
+            rows = [i for i, n in enumerate(self.need_of) if n == need and kept_needs[i]]
+            if rows:
+                need_score[need] = float(np.sort(need_sims[rows])[::-1][:2].mean())
         fit = np.zeros(len(self.object_names))
         for need, score in need_score.items():
             for o in self.fitting_of[need]:
                 k = self.object_names.index(o)
                 fit[k] = max(fit[k], score)
         described = (self.description_vectors @ query_vectors.T).max(axis=1)
-        return fit + self.config.description_weight * described
+        use_sims = (self.use_vectors @ query_vectors.T).max(axis=1)  # (num_use_phrases,)
+        used_for = np.where(self.use_owner, use_sims[None, :], -1.0).max(axis=1)
+        return fit + self.config.description_weight * described + self.config.use_weight * used_for
 
-    def _ground_target(self, query, a, window_vectors, query_vote, receptacles) -> str | None:
+    def _ground_target(self, query, a, window_vectors, query_vote, receptacles, kept) -> str | None:
         """The target receptacle, or None when the object goes to the person. A place mention is
         the target when the examples vote so, half on the words around it and half on the whole
-        query (among examples that name a place)."""
-        votes = [0.5 * (self._vote(self.window_vectors @ v, self.window_is_target) + query_vote)
+        query (among examples that name a place). A receptacle word naming a time ("before
+        bed") is no place mention (``analyse``)."""
+        window_vectors_e = self.window_vectors[kept.windows]
+        window_is_target = self.window_is_target[kept.windows]
+        votes = [0.5 * (self._vote(window_vectors_e @ v, window_is_target) + query_vote)
                  for v in window_vectors]
         # A receptacle this home lacks is refused as the target only on clear evidence; on weak
-        # evidence it is taken as where the person is or means ("... before bed").
+        # evidence it is taken as where the person is or means.
         targets = [m for m, vote in zip(a.places, votes)
                    if vote >= 0.5 and (m.name in receptacles or vote >= self.config.absent_target_vote)]
         if targets:
@@ -392,14 +478,14 @@ class OfflinePlanner:
                 raise PlanRefusal("no_target", f"this home has no {name.replace('_', ' ')} to put it on "
                                   f"(receptacles here: {_listing(receptacles)})")
             return name
-        if a.places:
+        if a.places or a.times:
             return None
         phrase = _target_phrase(list(a.tokens))
         if phrase is None or query_vote < 0.5:
             return None
         # An unknown phrase ("the settee"): the catalogue receptacle nearest in meaning. One that
         # is like no furniture at all ("off to the shops") is not a place to put things.
-        sims = self.receptacle_vectors @ embed_texts([phrase])[0]
+        sims = self.receptacle_vectors @ self.embed([phrase])[0]
         j = int(np.argmax(sims))
         if sims[j] < self.config.receptacle_similarity:
             return None
@@ -409,6 +495,18 @@ class OfflinePlanner:
                               f"({name.replace('_', ' ')}), which this home does not have "
                               f"(receptacles here: {_listing(receptacles)})")
         return name
+
+
+@dataclass(frozen=True)
+class _Kept:
+    """Which parts of E a plan may use (all of them, except in held-out validation): boolean
+    masks over the examples, the need wordings, the receptacle-mention windows and the
+    non-task examples."""
+
+    examples: np.ndarray
+    needs: np.ndarray
+    windows: np.ndarray
+    non_tasks: np.ndarray
 
 
 def _listing(names, limit: int = 12) -> str:

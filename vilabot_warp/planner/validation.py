@@ -1,0 +1,152 @@
+"""Held-out validation carved from the TRAIN split: how the offline planner's settings are chosen
+without looking at the test split.
+
+    python -m vilabot_warp.planner.validation            # the figures at the default settings
+    python -m vilabot_warp.planner.validation --grid     # the weight/threshold grid behind them
+
+Each train record is planned as if E lacked the phrasing it was made from, like a test query:
+
+- implicit records: leave-one-wording-and-template-out (every train example with the same need
+  wording or the same template is hidden, and the wording itself), as a test query is new in
+  both its need wording and the words around it ("Robot, ...", "..., if you don't mind");
+- explicit records (every 3rd): leave-one-template-out (every example of its template hidden);
+- non-task train requests: leave-one-out (the request hidden from the non-task examples).
+
+Only train data is read (``validation_records`` takes the train split and the train non-tasks);
+the test split stays untouched until the final figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import itertools
+import json
+import time
+
+import numpy as np
+
+from vilabot_warp.planner.evaluate import judge
+from vilabot_warp.planner.offline import OfflineConfig, OfflinePlanner
+from vilabot_warp.planner.plan import PlanRefusal
+
+#: Every how-many-th explicit train record is validated (all implicit ones are).
+EXPLICIT_STRIDE = 3
+
+
+@dataclasses.dataclass(frozen=True)
+class ValidationItem:
+    """One held-out plan: the record (a train record, or a non-task ``{"query": ...}``) and
+    the texts hidden from E while it is planned."""
+
+    record: dict
+    hidden: frozenset
+    non_task: bool = False
+
+
+def validation_records(train: list[dict], train_non_tasks: list[dict]) -> list[ValidationItem]:
+    """The held-out items of the train split (see the module docstring)."""
+    items = []
+    explicit_index = 0
+    for r in train:
+        if r["type"] == "implicit":
+            items.append(ValidationItem(r, frozenset({r["need_phrase"], r["template"]})))
+        else:
+            if explicit_index % EXPLICIT_STRIDE == 0:
+                items.append(ValidationItem(r, frozenset({r["template"]})))
+            explicit_index += 1
+    items += [ValidationItem(n, frozenset({n["query"]}), non_task=True) for n in train_non_tasks]
+    return items
+
+
+def validate(planner: OfflinePlanner, items: list[ValidationItem]) -> dict:
+    """Exact-plan share per query type, non-task refusal share, and ms per plan."""
+    from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
+
+    everything = ([o.name for o in OBJECTS], [r.name for r in RECEPTACLES])
+    exact: dict[str, list[bool]] = {}
+    refused_chat, seconds = [], 0.0
+    for item in items:
+        r = item.record
+        home = everything if item.non_task else (r["home"]["objects"], r["home"]["receptacles"])
+        start = time.perf_counter()
+        try:
+            plan = planner.plan_held_out(r["query"], *home, item.hidden)
+            reason = None
+        except PlanRefusal as refusal:
+            plan, reason = None, refusal.reason
+        seconds += time.perf_counter() - start
+        if item.non_task:
+            refused_chat.append(reason == "not_a_task")
+        else:
+            exact.setdefault(r["type"], []).append(plan is not None and judge(r, plan)[0])
+    per_type = {t: float(np.mean(v)) for t, v in exact.items()}
+    return {"exact_plan": per_type, "counts": {t: len(v) for t, v in exact.items()},
+            "non_task_refused": float(np.mean(refused_chat)) if refused_chat else None,
+            "non_task_count": len(refused_chat), "ms_per_plan": 1000.0 * seconds / max(1, len(items))}
+
+
+def memoise_embeddings(planner: OfflinePlanner) -> OfflinePlanner:
+    """The planner with query embeddings memoised (a grid plans the same texts many times)."""
+    memo: dict[str, np.ndarray] = {}
+    plain = planner.embed
+
+    def embed(texts: list[str]) -> np.ndarray:
+        missing = [t for t in dict.fromkeys(texts) if t not in memo]
+        if missing:
+            memo.update(zip(missing, plain(missing)))
+        return np.stack([memo[t] for t in texts])
+
+    planner.embed = embed
+    return planner
+
+
+def with_config(planner: OfflinePlanner, **changes) -> OfflinePlanner:
+    """The same planner (same embedded E) with some settings changed."""
+    planner.config = dataclasses.replace(planner.config, **changes)
+    return planner
+
+
+#: The settings the grid tries (the defaults of ``OfflineConfig`` were picked from it).
+GRID: dict[str, tuple[float, ...]] = {
+    "use_weight": (0.0, 0.5, 1.0, 1.5, 2.0),
+    "description_weight": (0.0, 0.5, 1.0),
+    "need_chat_margin": (0.0, 0.05, 0.1),
+}
+
+
+def grid_search(planner: OfflinePlanner, items: list[ValidationItem], grid=GRID) -> list[dict]:
+    """Validation figures for every combination of ``grid``; the planner is left at its
+    starting settings."""
+    start_config = planner.config
+    memoise_embeddings(planner)
+    rows = []
+    keys = list(grid)
+    try:
+        for values in itertools.product(*(grid[k] for k in keys)):
+            with_config(planner, **dict(zip(keys, values)))
+            rows.append({**dict(zip(keys, values)), **validate(planner, items)})
+    finally:
+        planner.config = start_config
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    from vilabot_warp.planner.dataset_builder import load_non_tasks, load_split
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grid", action="store_true", help="try the settings grid, one JSON line each")
+    args = parser.parse_args(argv)
+    train, non_tasks = load_split("train"), load_non_tasks("train")
+    planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
+    items = validation_records(train, non_tasks)
+    if args.grid:
+        for row in grid_search(planner, items):
+            print(json.dumps(row))
+    else:
+        print(json.dumps(validate(planner, items), indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
