@@ -110,6 +110,24 @@ def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed
     return HomeEnv(cfg, world=world)
 
 
+def _checkpoint_config(policy: str, skill: str) -> dict:
+    """The rsl-rl train config of checkpoint ``policy`` (``config.json`` beside it), checked."""
+    path = Path(policy)
+    if not path.is_file():
+        raise UserError(f"no such checkpoint: {policy} (or say --policy heuristic)")
+    conf_path = path.parent / "config.json"
+    if not conf_path.is_file():
+        raise UserError(f"{policy}: no config.json beside the checkpoint (train/rsl_train.py writes one)")
+    try:
+        conf = json.loads(conf_path.read_text())
+        train_cfg, trained_skill = conf["train"], conf["env"]["skill"]
+    except (ValueError, KeyError, TypeError) as error:
+        raise UserError(f"{conf_path}: not a train/rsl_train.py config ({error})") from error
+    if trained_skill != skill:
+        raise UserError(f"{policy} was trained for skill {trained_skill!r}, not {skill!r}")
+    return train_cfg
+
+
 def _make_policy(policy: str, env):
     """(act(obs) -> actions, reset(env_ids)) for 'heuristic' or a checkpoint path."""
     if policy == "heuristic":
@@ -119,14 +137,20 @@ def _make_policy(policy: str, env):
         ctrl = make_controller(env.cfg.skill, env.num_envs, env.channel_names, env.action_names,
                                intrinsics_of(env.cfg), terminal_action=env.task.terminal_action)
         return ctrl.act, ctrl.reset
-    path = Path(policy)
-    if not path.is_file():
-        raise UserError(f"no such checkpoint: {policy} (or say --policy heuristic)")
+    train_cfg = _checkpoint_config(policy, env.cfg.skill)
+    from rsl_rl.runners import OnPolicyRunner
+
+    from vilabot_warp.env.vec_env import HomeVecEnv
+
+    runner = OnPolicyRunner(HomeVecEnv(env), train_cfg, log_dir=None, device="cpu")
     try:
-        from vilabot_warp.skills.policy import load_policy
-    except ImportError as error:
-        raise UserError(f"cannot load checkpoints yet: {error}") from error
-    act = load_policy(str(path), env)
+        runner.load(policy)
+    except Exception as error:  # a torch/pickle error: say which file, in one line
+        raise UserError(f"cannot load checkpoint {policy}: {type(error).__name__}: {error}") from error
+    policy_fn = runner.get_inference_policy(device="cpu")
+
+    def act(obs):
+        return policy_fn(obs)
 
     def reset(env_ids):
         return None
@@ -144,6 +168,8 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     the episodes k = i, i + K, ...), so home h runs episodes h, h + H, ... whatever K is when K is a
     multiple of the number of homes (the default, K = number of homes).
     """
+    if policy != "heuristic":
+        _checkpoint_config(policy, skill)  # fail fast, before the homes are built
     k = num_envs or min(len(scenes), episodes) or 1
     env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend)
     act, reset = _make_policy(policy, env)
