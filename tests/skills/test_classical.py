@@ -197,3 +197,16 @@ def test_find_per_controller_reaches_the_person_in_box_home():
     assert all(ok for ok, _ in outcomes), outcomes
     # It stopped on purpose, well before the time-out.
     assert all(steps < 150 for _, steps in outcomes), outcomes
+
+
+def test_skill_eval_cli_bad_input(capsys, tmp_path):
+    from vilabot_warp.cli import main
+    from vilabot_warp.skills.cli import split_scenes
+
+    names, seed = split_scenes("test")
+    assert len(names) == 11 and seed is not None
+    assert main(["skill-eval", "--skill", "find_per", "--policy", str(tmp_path / "none.pt")]) == 2
+    assert "no such checkpoint" in capsys.readouterr().err
+    assert main(["skill-eval", "--skill", "find_per", "--episodes", "0"]) == 2
+    assert main(["skill-eval", "--skill", "find_per", "--scenes", str(tmp_path)]) == 2
+    assert "no .usda homes" in capsys.readouterr().err
