@@ -5,18 +5,25 @@ No language model is needed: the packaged MiniLM sentence model embeds a few sho
 1. Find the catalogue things the query names (``lexicon``): objects by name, synonym or plural;
    receptacles by name or by an alias learnt from E's annotations ("sofa" -> couch). An object
    after "this"/"these"/"that" is what the person is holding ("to open this soda"), not the goal;
-   a receptacle after "from"/"off"/"out of" is where the object is, not where it goes.
+   a receptacle after "from"/"off"/"out of" is where the object is, not where it goes; a
+   receptacle word governed by a time preposition ("before bed", "until bed time") names a
+   time and is no place at all.
 2. Delexicalise (goal -> "thing", receptacles -> "place") and embed the query, each clause of it
    and the words around each receptacle mention, in one batch.
 3. Task check: a query that only asks questions ("what's the weather like?"), or no part of
-   which is nearer the examples than the non-task examples, is refused as not a task.
+   which is nearer the examples than the non-task examples (greetings, farewells, thanks and
+   chat among them), is refused as not a task; so is one with no intent at all (no object, no
+   receptacle, no request word) whose best need wording fits it by less than
+   ``need_chat_margin`` better than the non-task examples ("See you later").
 4. Target: each receptacle mention is voted target-or-location by the nearest examples (half on
    the words around it, half on the whole query), so "my keys are on the bench, bring them
    here" delivers though it names a receptacle. An unknown phrase after "on the" is matched to
    the catalogue's receptacles by embedding. No target: deliver to the person.
 5. Object: a named object must be in O. A query that names none is an implicit need: every
    catalogue object scores the best need that lists it (a need scores the mean cosine of its two
-   nearest wordings in E) plus the cosine to the object's tag description; the best object
+   nearest wordings in E) plus ``use_weight`` x the cosine to the best of the object's
+   functional descriptions (``object_uses``: "remote: turn the volume up or down") plus
+   ``description_weight`` x the cosine to its tag description; the best object
    *present in this home* is taken ("something sweet" -> the sweet thing this home has), unless
    it fits clearly worse than the best overall (the need's things are not here: refused).
 6. Build the plan and validate it against O and R. Anything that fails raises ``PlanRefusal``
@@ -83,8 +90,14 @@ class OfflineConfig:
             refused as the target (below it, the mention is taken as a location).
         num_threads: CPU threads for embedding a query (None: leave torch's setting).
         description_weight: weight of the query's cosine to an object's tag description
-            ("cookie: food, sweet, snack") beside the need wordings of E (chosen by leave-one-
-            wording-out cross-validation on the train split: 0.77 -> 0.87 object accuracy).
+            ("cookie: food, sweet, snack") beside the need wordings of E.
+        use_weight: weight of the query's cosine to the best of an object's functional
+            descriptions (``object_uses``).
+        need_similarity, need_chat_margin: a query with no intent words (no object, receptacle
+            or request word) is a task only if some part of it fits a need wording by at least
+            ``need_similarity`` and by ``need_chat_margin`` more than any non-task example.
+        The weights and the margin were chosen on held-out validation from the train split
+        (``planner.validation``: leave-one-wording-and-template-out; ``--grid``).
     """
 
     num_neighbours: int = 8
@@ -95,7 +108,7 @@ class OfflineConfig:
     receptacle_similarity: float = 0.6
     description_weight: float = 0.0
     absent_target_vote: float = 0.8
-    use_weight: float = 1.0
+    use_weight: float = 0.5
     need_similarity: float = 0.35
     need_chat_margin: float = 0.05
     num_threads: int | None = 1

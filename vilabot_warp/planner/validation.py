@@ -131,6 +131,13 @@ def grid_search(planner: OfflinePlanner, items: list[ValidationItem], grid=GRID)
     return rows
 
 
+def best_setting(rows: list[dict]) -> dict:
+    """The grid row chosen: the best implicit exact plan (the one target the other settings do
+    not move), then the most non-tasks refused, then the smaller weights."""
+    return max(rows, key=lambda r: (round(r["exact_plan"]["implicit"], 6), round(r["non_task_refused"] or 0.0, 6),
+                                    -sum(r.get(k, 0.0) for k in GRID)))
+
+
 def main(argv: list[str] | None = None) -> int:
     from vilabot_warp.planner.dataset_builder import load_non_tasks, load_split
 
@@ -141,8 +148,10 @@ def main(argv: list[str] | None = None) -> int:
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
     if args.grid:
-        for row in grid_search(planner, items):
+        rows = grid_search(planner, items)
+        for row in rows:
             print(json.dumps(row))
+        print(json.dumps({"best": {k: best_setting(rows)[k] for k in GRID}}))
     else:
         print(json.dumps(validate(planner, items), indent=2))
     return 0
