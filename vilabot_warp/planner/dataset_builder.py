@@ -27,6 +27,7 @@ import numpy as np
 
 from vilabot_warp.conventions import rng_for
 from vilabot_warp.planner.lexicon import find_mentions, object_surfaces, plural, receptacle_surfaces, words
+from vilabot_warp.planner.need_wordings_extra import EXTRA_TRAIN_NON_TASKS, EXTRA_TRAIN_WORDINGS
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan
 from vilabot_warp.scene.catalog import OBJECT_BY_NAME, OBJECTS, RECEPTACLES
 
@@ -34,6 +35,10 @@ QUERY_TYPES = ("structured", "abstract_noun", "unstructured", "implicit")
 SPLITS = ("train", "test")
 #: Records per (split, query type).
 COUNTS = {"train": 180, "test": 70}
+#: Implicit train records: every train need wording (the blind extra ones of
+#: ``need_wordings_extra`` too) this many times, in different templates and homes, so E holds
+#: each wording.
+IMPLICIT_TRAIN_REPEATS = 1
 
 #: Objects only test queries name (about a quarter of the catalogue, spread over its groups).
 TEST_OBJECTS: tuple[str, ...] = tuple(o.name for i, o in enumerate(OBJECTS) if i % 4 == 2)
@@ -453,11 +458,35 @@ def _explicit_record(split: str, type_: str, variant: str, template: str, index:
     }
 
 
-def _implicit_record(split: str, variant: str, template: str, index: int) -> dict:
+def train_wordings(need: Need) -> tuple[str, ...]:
+    """The train wordings of ``need``: its own and the blind extra ones."""
+    return need.train + EXTRA_TRAIN_WORDINGS.get(need.name, ())
+
+
+def train_non_tasks() -> tuple[str, ...]:
+    return NON_TASKS["train"] + EXTRA_TRAIN_NON_TASKS
+
+
+def _train_pairs() -> list[tuple[Need, str]]:
+    """Every (need, train wording), in a fixed shuffled order (so both variants see all needs)."""
+    pairs = [(need, phrase) for need in NEEDS for phrase in train_wordings(need)]
+    order = rng_for("queries", "train", "implicit", "order").permutation(len(pairs))
+    return [pairs[i] for i in order]
+
+
+def _implicit_count(split: str) -> int:
+    return IMPLICIT_TRAIN_REPEATS * len(_train_pairs()) if split == "train" else COUNTS[split]
+
+
+def _implicit_record(split: str, variant: str, template: str, index: int, slot: int = 0) -> dict:
+    """``slot``: the record's place among the split's implicit records (train: which wording)."""
     rng = rng_for("queries", split, "implicit", variant, index)
-    need = NEEDS[int(rng.integers(len(NEEDS)))]
-    phrases = need.test if split == "test" else need.train
-    phrase = phrases[int(rng.integers(len(phrases)))]
+    if split == "test":
+        need = NEEDS[int(rng.integers(len(NEEDS)))]
+        phrase = need.test[int(rng.integers(len(need.test)))]
+    else:
+        pairs = _train_pairs()
+        need, phrase = pairs[slot % len(pairs)]
     fitting = list(need.fitting())
     present = [fitting[i] for i in sorted(rng.choice(len(fitting), size=min(len(fitting), int(rng.integers(1, 3))),
                                                      replace=False))]
@@ -483,14 +512,15 @@ def build_split(split: str) -> list[dict]:
     """All records of ``split``, in a fixed order."""
     records = []
     for type_ in QUERY_TYPES:
-        count = COUNTS[split]
+        count = _implicit_count(split) if type_ == "implicit" else COUNTS[split]
         num_relocate = round(count * RELOCATE_SHARE[type_])
         for variant, num in ((RELOCATE, num_relocate), (DELIVER, count - num_relocate)):
             templates = TEMPLATES[(split, type_, variant)]
+            offset = 0 if variant == RELOCATE else num_relocate
             for i in range(num):
                 template = templates[i % len(templates)]
                 if type_ == "implicit":
-                    record = _implicit_record(split, variant, template, i)
+                    record = _implicit_record(split, variant, template, i, slot=offset + i)
                 else:
                     record = _explicit_record(split, type_, variant, template, i)
                 record["template"] = template
@@ -498,7 +528,27 @@ def build_split(split: str) -> list[dict]:
     for i, record in enumerate(records):
         record["id"] = f"{split}-{i:04d}"
     _check(records)
+    _check_split_disjoint()
     return records
+
+
+def _normalised(text: str) -> str:
+    return " ".join(words(text))
+
+
+def _check_split_disjoint() -> None:
+    """No need wording and no non-task utterance in both splits (compared as lower-case words,
+    so punctuation or case alone does not make a test wording new). Only the train side is
+    named on failure."""
+    test_needs = {_normalised(p) for need in NEEDS for p in need.test}
+    shared = [p for need in NEEDS for p in train_wordings(need) if _normalised(p) in test_needs]
+    assert not shared, f"train need wordings also in the test split: {shared}"
+    test_chat = {_normalised(q) for q in NON_TASKS["test"]}
+    shared = [q for q in train_non_tasks() if _normalised(q) in test_chat]
+    assert not shared, f"train non-tasks also in the test split: {shared}"
+    for need in NEEDS:
+        wordings = train_wordings(need)
+        assert len(set(map(_normalised, wordings))) == len(wordings), f"repeated train wording of {need.name}"
 
 
 def _check(records: list[dict]) -> None:
@@ -527,7 +577,7 @@ def write_dataset(out: Path) -> dict[str, int]:
         counts[split] = len(records)
         with open(out / f"non_tasks_{split}.jsonl", "w", encoding="utf-8") as f:
             f.writelines(json.dumps({"id": f"{split}-non-task-{i:03d}", "query": query, "type": "non_task"},
-                                   sort_keys=True) + "\n" for i, query in enumerate(NON_TASKS[split]))
+                                   sort_keys=True) + "\n" for i, query in enumerate(train_non_tasks() if split == "train" else NON_TASKS[split]))
     return counts
 
 
