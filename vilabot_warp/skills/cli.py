@@ -137,20 +137,13 @@ def _make_policy(policy: str, env):
         ctrl = make_controller(env.cfg.skill, env.num_envs, env.channel_names, env.action_names,
                                intrinsics_of(env.cfg), terminal_action=env.task.terminal_action)
         return ctrl.act, ctrl.reset
-    train_cfg = _checkpoint_config(policy, env.cfg.skill)
-    from rsl_rl.runners import OnPolicyRunner
+    _checkpoint_config(policy, env.cfg.skill)
+    from vilabot_warp.skills.policy import load_policy
 
-    from vilabot_warp.env.vec_env import HomeVecEnv
-
-    runner = OnPolicyRunner(HomeVecEnv(env), train_cfg, log_dir=None, device="cpu")
     try:
-        runner.load(policy)
-    except Exception as error:  # a torch/pickle error: say which file, in one line
+        act = load_policy(policy, env)
+    except (RuntimeError, KeyError, OSError) as error:  # torch/pickle trouble: one line, which file
         raise UserError(f"cannot load checkpoint {policy}: {type(error).__name__}: {error}") from error
-    policy_fn = runner.get_inference_policy(device="cpu")
-
-    def act(obs):
-        return policy_fn(obs)
 
     def reset(env_ids):
         return None
