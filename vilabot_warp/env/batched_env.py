@@ -44,7 +44,7 @@ from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
 from vilabot_warp.skills.base import ACTION_CODE, CHANNELS, EpisodeSpec, NoEpisode, ring_points
 
 #: Padding of the per-episode success tables.
-MAX_VIEWPOINTS = 64
+MAX_VIEWPOINTS = 256
 MAX_INSTANCES = 16
 PROPRIO_DIM = 10
 
@@ -82,6 +82,7 @@ class HomeEnv:
         self.action_names = self.skill.action_names
         self.num_actions = len(self.action_names)
         self.channel_names = self.skill.channels
+        self._person_channel = self.channel_names.index("person") if "person" in self.channel_names else None
         self.max_episode_length = int(cfg.max_episode_steps)
         self.half_fov = math.radians(cfg.hfov_deg) / 2.0
         self.scenes = tuple(SceneIndex(s, g, k) for k, (s, g) in enumerate(zip(world.scenes, world.grids)))
@@ -532,6 +533,11 @@ class HomeEnv:
         image[:, 0] = self.depth
         for k in range(len(self.channel_names)):
             image[:, 1 + k] = self.class_image == self.channel_class[:, k, None, None]
+        if self._person_channel is not None and self.cfg.segmentation == "gt":
+            # "The person" is the episode's person (the one who asks), not anyone in view: a home
+            # has up to three people and nothing else in the observation says which one to find.
+            k = self._person_channel
+            image[:, 1 + k] *= self.instance_image == s.human_id[:, None, None]
         d = s.base_xy - s.start_xy
         c, sn = torch.cos(s.start_yaw), torch.sin(s.start_yaw)
         dyaw = wrap_angle(s.base_yaw - s.start_yaw)

@@ -83,7 +83,10 @@ class HomeConfig:
     min_people: int = 1
     max_people: int = 3
     num_alternative_anchors: int = 6
-    max_viewpoints: int = 6
+    #: Viewpoints per receptacle: every ``viewpoint_stride_cells``-th free-space cell of the band,
+    #: at most ``max_viewpoints`` of them.
+    max_viewpoints: int = 256
+    viewpoint_stride_cells: int = 2
     viewpoint_distance_m: tuple[float, float] = (0.4, 0.9)
     #: A person counts as reachable when a reachable free cell lies this close to them.
     person_reach_m: float = 0.9
@@ -992,20 +995,27 @@ class _Builder:
             ilo, ihi = self.rooms[it.room].interior()
             in_room = ((sub[..., 0] > ilo[0]) & (sub[..., 0] < ihi[0])
                        & (sub[..., 1] > ilo[1]) & (sub[..., 1] < ihi[1]))
-            cand = sub[ok & in_room & (d >= lo) & (d <= hi)]
+            rows, cols = np.indices(ok.shape)
+            # Viewpoints on a lattice of every other cell (0.1 m at 5 cm cells), fixed to the
+            # world grid, so that every free pose in the band lies within ~0.07 m of one: the
+            # skills' 0.1 m success test then means "a good pose to see and reach it" (HomeRobot's
+            # viewpoints are dense for the same reason), not "find one of a few hidden points".
+            on_lattice = (((rows + r0) % cfg.viewpoint_stride_cells) == 0) & (((cols + c0) % cfg.viewpoint_stride_cells) == 0)
+            keep = ok & in_room & (d >= lo) & (d <= hi) & on_lattice
+            cand = sub[keep]
             cand = cand[_line_of_sight(grid, cand, it.rect)]
             if len(cand) == 0:
                 return False
-            dist = _rect_distance(cand[:, 0], cand[:, 1], it.rect)
-            # Farthest-point sampling from the candidate nearest the middle distance.
-            chosen = [int(np.argmin(np.abs(dist - 0.6) + 1e-6 * np.arange(len(cand))))]
-            gap = np.linalg.norm(cand - cand[chosen[0]], axis=1)
-            while len(chosen) < min(cfg.max_viewpoints, len(cand)):
-                nxt = int(np.argmax(gap))
-                if gap[nxt] < 0.3:
-                    break
-                chosen.append(nxt)
-                gap = np.minimum(gap, np.linalg.norm(cand - cand[nxt], axis=1))
+            chosen = list(range(len(cand)))
+            if len(cand) > cfg.max_viewpoints:
+                # Farthest-point sampling keeps the cap spread evenly round the receptacle.
+                dist = _rect_distance(cand[:, 0], cand[:, 1], it.rect)
+                chosen = [int(np.argmin(np.abs(dist - 0.6) + 1e-6 * np.arange(len(cand))))]
+                gap = np.linalg.norm(cand - cand[chosen[0]], axis=1)
+                while len(chosen) < cfg.max_viewpoints:
+                    nxt = int(np.argmax(gap))
+                    chosen.append(nxt)
+                    gap = np.minimum(gap, np.linalg.norm(cand - cand[nxt], axis=1))
             vps = []
             for i in chosen:
                 px, py = cand[i]
