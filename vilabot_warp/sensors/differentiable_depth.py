@@ -25,6 +25,7 @@ from vilabot_warp.errors import UserError
 from vilabot_warp.scene.geometry import SceneGeometry
 from vilabot_warp.sensors.camera import pixel_rays_c, validate_intrinsics
 from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.sensors.warp_backend import init_warp
 
 
 @wp.func
@@ -98,7 +99,7 @@ class DepthRenderer:
         validate_intrinsics(intrinsics)
         if scene.num_triangles == 0:
             raise UserError(f"scene {scene.name!r} has no triangles")
-        wp.init()
+        init_warp()
         self.device = device
         self.intrinsics = intrinsics
         self.points = wp.array(scene.vertices_w.astype(np.float32), dtype=wp.vec3, device=device)

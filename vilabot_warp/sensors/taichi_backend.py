@@ -10,7 +10,9 @@ packets, seeded with the previous packet's hits); on the CPU the packets spread 
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 
 import numpy as np
 
@@ -34,11 +36,13 @@ def init_taichi(device: str, cpu_threads: int | None = None) -> None:
             raise UserError(f"Taichi was started for {_TI_ARCH} in this process; it cannot also run on {arch}")
         return
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-    import taichi as ti
+    # Taichi prints its banner on stdout at import and init; stdout carries results (--json).
+    with contextlib.redirect_stdout(sys.stderr):
+        import taichi as ti
 
-    extra = {"cpu_max_num_threads": int(cpu_threads)} if (arch == "cpu" and cpu_threads) else {}
-    ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda, default_fp=ti.f32, log_level=ti.WARN,
-            offline_cache=True, **extra)
+        extra = {"cpu_max_num_threads": int(cpu_threads)} if (arch == "cpu" and cpu_threads) else {}
+        ti.init(arch=ti.cpu if arch == "cpu" else ti.cuda, default_fp=ti.f32, log_level=ti.WARN,
+                offline_cache=True, **extra)
     _TI_ARCH = arch
     from vilabot_warp.sensors import taichi_kernels
 

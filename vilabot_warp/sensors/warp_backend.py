@@ -11,6 +11,7 @@ batch is split over one Python thread per core.
 
 from __future__ import annotations
 
+import logging
 import os
 from concurrent.futures import ThreadPoolExecutor
 
@@ -163,12 +164,18 @@ def _concat_faces(parts: tuple[TriangleSet, ...]) -> tuple[np.ndarray, np.ndarra
     return offsets, cls.astype(np.int32), inst.astype(np.int32)
 
 
+def init_warp() -> None:
+    """``wp.init`` with Warp's banner and module-load lines off: stdout carries results (--json)."""
+    wp.config.log_level = logging.WARNING
+    wp.init()
+
+
 class WarpBackend:
     """Holds the device meshes and launches ``cast_kernel``; see ``RayCaster``."""
 
     def __init__(self, scene_set: SceneSet, rays_c: np.ndarray, max_range: float, device: str,
                  num_threads: int | None = None):
-        wp.init()
+        init_warp()
         # Compile (or load from the cache) once here, not in two launch threads at once.
         wp.load_module(__name__, device=device)
         self.device = device

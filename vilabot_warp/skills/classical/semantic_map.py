@@ -28,6 +28,7 @@ import warp as wp
 from vilabot_warp.conventions import GRID_CELL_M
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.sensors.warp_backend import init_warp
 
 
 @dataclass(frozen=True)
@@ -264,6 +265,7 @@ class SemanticMap:
     ):
         if num_envs < 1 or num_channels < 0:
             raise UserError(f"SemanticMap needs num_envs >= 1 and num_channels >= 0, got {num_envs}, {num_channels}")
+        init_warp()
         self.num_envs = num_envs
         self.num_channels = num_channels
         self.intrinsics = intrinsics
