@@ -191,7 +191,7 @@ def test_viewpoints_and_people_are_reachable_from_the_start_region(homes):
         assert start_room[0].kind in ("hallway", "living_room")
         receptacles = [i for i in scene.instances if i.class_name in RECEPTACLE_BY_NAME]
         assert len(receptacles) >= 8
-        lo_d, hi_d = HomeConfig().viewpoint_distance_m
+        lo_d, hi_d = HomeConfig().viewpoint_near_m, HomeConfig().viewpoint_distance_m[1]
         rooms = {r.name: r for r in layout.rooms}
         for rec in receptacles:
             assert len(rec.viewpoints_w) >= 1, rec.prim

@@ -87,7 +87,10 @@ class HomeConfig:
     #: at most ``max_viewpoints`` of them.
     max_viewpoints: int = 256
     viewpoint_stride_cells: int = 2
+    #: Standing room a receptacle must keep when furniture is placed, m from its footprint.
     viewpoint_distance_m: tuple[float, float] = (0.4, 0.9)
+    #: Viewpoints run from here (any free pose this close sees and reaches it) to the band's far end.
+    viewpoint_near_m: float = 0.2
     #: A person counts as reachable when a reachable free cell lies this close to them.
     person_reach_m: float = 0.9
     #: Mean objects per m^2 of receptacle surface (Poisson), and the cap per receptacle.
@@ -981,7 +984,7 @@ class _Builder:
     def _viewpoints(self, grid: FreeSpaceGrid, reachable: np.ndarray) -> bool:
         cfg = self.cfg
         centers = grid.cell_to_world(np.stack(np.indices(grid.free.shape), -1))
-        lo, hi = cfg.viewpoint_distance_m
+        lo, hi = cfg.viewpoint_near_m, cfg.viewpoint_distance_m[1]
         for it in self.items:
             if not it.is_receptacle:
                 continue
