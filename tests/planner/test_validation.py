@@ -40,8 +40,9 @@ def test_holding_a_wording_out_equals_planning_without_its_examples(train_record
     assert queries
     for r in queries:
         home = r["home"]["objects"], r["home"]["receptacles"]
-        assert _outcome(lambda: full.plan_held_out(r["query"], *home, {wording})) == \
-            _outcome(lambda: reduced.plan(r["query"], *home))
+        # The lambdas run at once; the defaults bind this iteration's record explicitly.
+        assert _outcome(lambda r=r, home=home: full.plan_held_out(r["query"], *home, {wording})) == \
+            _outcome(lambda r=r, home=home: reduced.plan(r["query"], *home))
     # Hiding nothing is plain planning.
     r = queries[0]
     assert _outcome(lambda: full.plan_held_out(r["query"], r["home"]["objects"], r["home"]["receptacles"], ())) == \
