@@ -141,6 +141,21 @@ def test_backends_agree_on_larger_batch(rooms):
     assert np.abs(a.rgb.astype(int) - b.rgb.astype(int)).max() <= 1
 
 
+def test_taichi_batch_split_over_threads_renders_every_row_once(rooms):
+    # The Taichi kernel spreads packet rows over its loop (row_stride) so the CPU runtime's
+    # 512-iteration blocks reach every core; each camera must still get exactly its own image.
+    rng = np.random.default_rng(11)
+    intr = CameraIntrinsics(width=40, height=24)
+    caster = RayCaster(rooms, intr, backend="taichi")
+    poses = random_poses(rng, 70, scenes=2)
+    assert caster._impl.row_stride(1) > caster._impl.row_stride(70) > 1 == caster._impl.row_stride(4000)
+    batch = caster.render(poses)
+    for i in range(70):
+        one = caster.render(poses_of(poses.eye_w[i], poses.yaw[i], poses.pitch[i], poses.scene_index[i:i + 1]))
+        np.testing.assert_array_equal(batch.depth[i], one.depth[0])
+        np.testing.assert_array_equal(batch.instance_id[i], one.instance_id[0])
+
+
 def test_rgb_uses_catalogue_albedo_with_instance_variation():
     scene = box_scene([Box("wall", (3, -50, -50), (3.1, 0.0, 50)), Box("wall", (3, 0.0, -50), (3.1, 50, 50))])
     out = RayCaster([scene], CameraIntrinsics(width=20, height=10), backend="warp").render(

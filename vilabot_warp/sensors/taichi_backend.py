@@ -22,6 +22,9 @@ from vilabot_warp.sensors.scene_set import SceneSet, TriangleSet
 
 _TI_ARCH: str | None = None
 _KERNELS = None
+# Iterations per block that Taichi's CPU runtime gives a thread for a kernel's outermost loop
+# (fixed at 512 in taichi 1.7's codegen; measured: 513 rows keep one core busy, 1024 two).
+TAICHI_CPU_BLOCK = 512
 
 
 def init_taichi(device: str, cpu_threads: int | None = None) -> None:
@@ -118,6 +121,7 @@ class TaichiBackend:
 
     def __init__(self, scene_set: SceneSet, rays_c: np.ndarray, max_range: float, device: str):
         init_taichi(device)
+        self.device = device
         packed = _Packed()
         scene_roots = [packed.add(full) for full in scene_set.full]
         inst_roots = [packed.add(mm.mesh) for mm in scene_set.movable_meshes]
@@ -140,6 +144,19 @@ class TaichiBackend:
         self.max_range = float(max_range)
         self.height, self.width = rays_c.shape[:2]
 
+    def row_stride(self, batch: int) -> int:
+        """Loop iterations per packet row so the CPU runtime's 512-iteration blocks reach every core.
+
+        Aim for about 16 blocks (enough for the threads to balance uneven rows); on a GPU every
+        iteration is a thread of its own, so 1.
+        """
+        if self.device != "cpu":
+            return 1
+        packet = _KERNELS.PACKET
+        rows = batch * ((self.height + packet - 1) // packet)
+        rows_per_block = max(1, -(-rows // 16))
+        return max(1, TAICHI_CPU_BLOCK // rows_per_block)
+
     def cast(self, eye, yaw, pitch, scene_index, slot_instance, slot_mesh, slot_motion):
         """Numpy in, numpy out: depth (B,H,W), class (B,H,W), instance (B,H,W), normal (B,H,W,3)."""
         b = eye.shape[0]
@@ -156,6 +173,6 @@ class TaichiBackend:
             np.ascontiguousarray(eye, np.float32), np.ascontiguousarray(yaw, np.float32),
             np.ascontiguousarray(pitch, np.float32), np.ascontiguousarray(scene_index, np.int32),
             np.ascontiguousarray(slot_instance, np.int32), np.ascontiguousarray(slot_mesh, np.int32),
-            np.ascontiguousarray(slot_motion, np.float32), self.max_range,
+            np.ascontiguousarray(slot_motion, np.float32), self.max_range, self.row_stride(b),
             depth, cls, inst, normal)
         return depth, cls, inst, normal

@@ -296,14 +296,22 @@ def cast(bx: ti.types.ndarray(), ref: ti.types.ndarray(), tri: ti.types.ndarray(
          inst_instance: ti.types.ndarray(), rays_c: ti.types.ndarray(), eye: ti.types.ndarray(),
          yaw: ti.types.ndarray(), pitch: ti.types.ndarray(), scene_index: ti.types.ndarray(),
          slot_instance: ti.types.ndarray(), slot_mesh: ti.types.ndarray(), slot_motion: ti.types.ndarray(),
-         max_range: float, depth: ti.types.ndarray(), class_id: ti.types.ndarray(),
+         max_range: float, row_stride: int, depth: ti.types.ndarray(), class_id: ti.types.ndarray(),
          instance_id: ti.types.ndarray(), normal_w: ti.types.ndarray()):
     num_slots = slot_instance.shape[1]
     height = depth.shape[1]
     width = depth.shape[2]
     tiles_x = (width + PACKET - 1) // PACKET
     tiles_y = (height + PACKET - 1) // PACKET
-    for b, ty in ti.ndrange(depth.shape[0], tiles_y):
+    # One unit of work is a row of packets of one camera. Taichi's CPU runtime hands the
+    # outermost loop to its threads in fixed blocks of 512 iterations (loop_config's block_dim
+    # is not honoured there), so a batch of fewer than 512 rows would run on one core. Spreading
+    # the rows `row_stride` iterations apart (the others skip at once) gives every core blocks.
+    for job in range(depth.shape[0] * tiles_y * row_stride):
+        if job % row_stride != 0:
+            continue
+        b = job // row_stride // tiles_y
+        ty = job // row_stride % tiles_y
         seed = ti.Vector([-1] * NP, dt=ti.i32)
         for tx in range(tiles_x):
             cy, sy = ti.cos(yaw[b]), ti.sin(yaw[b])
