@@ -125,6 +125,7 @@ def test_objects_rest_on_receptacle_surfaces_without_overlap(homes):
             assert rec.class_name in OBJECT_BY_NAME[obj.class_name].found_on
             bottom = obj.aabb_min[2]
             assert min(abs(bottom - h) for h in RECEPTACLE_BY_NAME[rec.class_name].surface_heights) <= 1e-3
+            assert bottom <= HomeConfig().max_object_surface_m + 1e-3  # within the lift's reach, below the camera
             assert np.all(obj.aabb_min[:2] >= rec.aabb_min[:2] - 1e-6)
             assert np.all(obj.aabb_max[:2] <= rec.aabb_max[:2] + 1e-6)
             # Not floating: the receptacle has a surface right under the object, at its bottom.

@@ -1,5 +1,6 @@
 """Each skill's success test on scripted cases in box_home that must pass and must fail."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -76,6 +77,19 @@ def test_find_obj(world):
     assert not run(env, spec, (0.64, 1.10), -math.pi / 2, ["stop"])  # 0.15 m from the viewpoint
     assert not run(env, spec, (0.64, 0.95), math.pi / 2, ["stop"])  # facing away from the apple
     assert not run(env, spec, (1.55, 1.7), math.pi / 2, ["stop"])  # a viewpoint of another receptacle
+
+
+def test_find_obj_counts_every_viewpoint_of_a_many_receptacle_episode(world):
+    # A category on several receptacles brings all their viewpoints (up to 1024 each): the
+    # env's tables grow rather than drop the ones past their initial width.
+    env = env_for(world, "find_obj")
+    spec = spec_where(env, lambda s: s.classes["goal_object"] == "apple")
+    far = np.tile(np.array([[9.0, 9.0]], np.float32), (600, 1))
+    padded = dataclasses.replace(spec, viewpoints=np.concatenate([far, np.asarray(spec.viewpoints, np.float32)]),
+                                 face=np.concatenate([far, np.asarray(spec.face, np.float32)]))
+    assert run(env, padded, (0.64, 0.95), -math.pi / 2, ["stop"])
+    assert env.vp_xy.shape[1] >= 600 + len(spec.viewpoints)
+    assert not run(env, padded, (0.64, 1.10), -math.pi / 2, ["stop"])
 
 
 # ---- GazeAtObj --------------------------------------------------------------------------------------

@@ -43,7 +43,8 @@ from vilabot_warp.scene.catalog import CLASS_NAMES
 from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
 from vilabot_warp.skills.base import ACTION_CODE, CHANNELS, EpisodeSpec, NoEpisode, ring_points
 
-#: Padding of the per-episode success tables.
+#: Initial width of the per-episode viewpoint tables (they grow when an episode has more: a
+#: category on several receptacles brings every one's viewpoints, up to 256 each).
 MAX_VIEWPOINTS = 256
 MAX_INSTANCES = 16
 PROPRIO_DIM = 10
@@ -409,8 +410,10 @@ class HomeEnv:
         self.state.path_length[i] = 0.0
         self._set_walk(i, spec.walk_path, 0)
         # Success tables.
-        vp = np.asarray(spec.viewpoints, np.float32).reshape(-1, 2)[:MAX_VIEWPOINTS]
-        face = np.asarray(spec.face, np.float32).reshape(-1, 2)[:MAX_VIEWPOINTS]
+        vp = np.asarray(spec.viewpoints, np.float32).reshape(-1, 2)
+        face = np.asarray(spec.face, np.float32).reshape(-1, 2)[: len(vp)]
+        if len(vp) > self.vp_xy.shape[1]:
+            self._grow_viewpoint_tables(len(vp))
         if len(face) < len(vp):
             face = np.concatenate([face, np.full((len(vp) - len(face), 2), np.nan, np.float32)])
         self.vp_valid[i] = False
@@ -464,6 +467,16 @@ class HomeEnv:
             self._set_walk(i, path, int(self.state.step[i]))
             started[k] = path is not None and len(path) > 1
         return started
+
+    def _grow_viewpoint_tables(self, width: int) -> None:
+        """Widen ``vp_xy``, ``vp_face`` and ``vp_valid`` to ``width`` columns (new ones invalid)."""
+        n, old = self.num_envs, self.vp_xy.shape[1]
+        dev = self.device
+        xy = torch.zeros(n, width, 2, device=dev)
+        face = torch.zeros(n, width, 2, device=dev)
+        valid = torch.zeros(n, width, dtype=torch.bool, device=dev)
+        xy[:, :old], face[:, :old], valid[:, :old] = self.vp_xy, self.vp_face, self.vp_valid
+        self.vp_xy, self.vp_face, self.vp_valid = xy, face, valid
 
     def _set_walk(self, i: int, path, t0: int) -> None:
         """Env ``i``'s person follows ``path`` (L, 3) rows (x, y, yaw), one per step from step ``t0``."""

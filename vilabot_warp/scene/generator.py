@@ -85,17 +85,23 @@ class HomeConfig:
     num_alternative_anchors: int = 6
     #: Viewpoints per receptacle: every ``viewpoint_stride_cells``-th free-space cell of the band,
     #: at most ``max_viewpoints`` of them.
-    max_viewpoints: int = 256
+    max_viewpoints: int = 1024
     viewpoint_stride_cells: int = 2
     #: Standing room a receptacle must keep when furniture is placed, m from its footprint.
     viewpoint_distance_m: tuple[float, float] = (0.4, 0.9)
-    #: Viewpoints run from here (any free pose this close sees and reaches it) to the band's far end.
-    viewpoint_near_m: float = 0.2
+    #: Viewpoints run from here to the band's far end, m from the footprint. 0: every reachable
+    #: pose that close (the free-space grid already keeps the base clear of the furniture) sees
+    #: and reaches it; a gap here made the robot's closest stops fail the 0.1 m test.
+    viewpoint_near_m: float = 0.0
     #: A person counts as reachable when a reachable free cell lies this close to them.
     person_reach_m: float = 0.9
     #: Mean objects per m^2 of receptacle surface (Poisson), and the cap per receptacle.
     objects_per_m2: float = 5.0
     max_objects_per_receptacle: int = 8
+    #: Objects rest only on surfaces at most this high, m: the robot's lift reaches 1.1 m and its
+    #: head camera is at 1.31 m, so an object on a fridge top (1.8 m) or a high shelf could be
+    #: neither seen nor picked, and every skill episode on it would be impossible.
+    max_object_surface_m: float = 1.1
     max_attempts: int = 40
 
 
@@ -1041,7 +1047,9 @@ class _Builder:
         for it in self.items:
             if not it.is_receptacle or it.occupied or it.spec.name not in by_receptacle:
                 continue
-            surfs = meshes.surfaces(it.spec)
+            surfs = [s for s in meshes.surfaces(it.spec) if s.z <= cfg.max_object_surface_m]
+            if not surfs:
+                continue
             areas = np.array([(s.hi[0] - s.lo[0]) * (s.hi[1] - s.lo[1]) for s in surfs])
             n = min(cfg.max_objects_per_receptacle, int(rng.poisson(cfg.objects_per_m2 * areas.sum())))
             options = by_receptacle[it.spec.name]

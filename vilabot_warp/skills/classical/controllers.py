@@ -32,6 +32,10 @@ from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, f
 #: Names of the controller's own navigation actions, in ``path_planning``'s code order.
 _NAV_NAMES = ("stop", "move_forward", "turn_left", "turn_right")
 
+#: ``NavController.stop_reason`` codes: why the last ``stop`` was chosen (0 while none was).
+STOP_AT_TARGET = 1  # the seen target is close and faced
+STOP_EXHAUSTED = 2  # nothing reachable is left to explore: the search gave up
+
 
 def read_proprio(proprio: torch.Tensor) -> dict[str, np.ndarray]:
     """Split the (N, 10) ``proprio`` group into named numpy arrays (see ``skills.base``)."""
@@ -130,6 +134,7 @@ class NavController:
         self._inflate_disk = pp.disk(self.inflate_cells)
         self._visit_disk = pp.disk(round(config.visit_radius_m / config.map.cell_m))
         self.no_frontier = np.zeros(num_envs, np.int64)
+        self.stop_reason = np.zeros(num_envs, np.int8)
         # The last planned path per env (global cells, robot first) and when it was planned:
         # followed for a few steps between plans (planning is the controller's main cost).
         self.path: list[np.ndarray | None] = [None] * num_envs
@@ -144,6 +149,7 @@ class NavController:
         self.inspected[ids] = False
         self.steps[ids] = 0
         self.no_frontier[ids] = 0
+        self.stop_reason[ids] = 0
         self.last_action[ids] = -1
         for i in ids:
             self.path[int(i)] = None
@@ -245,7 +251,10 @@ class NavController:
             visited |= frontier
             self.no_frontier[e] += 1
             # Nothing left to explore: look around once more, then give up.
-            return pp.TURN_LEFT if self.no_frontier[e] < 36 else pp.STOP
+            if self.no_frontier[e] < 36:
+                return pp.TURN_LEFT
+            self.stop_reason[e] = STOP_EXHAUSTED
+            return pp.STOP
         goal = np.unravel_index(np.argmin(np.where(cand, dist, np.inf)), dist.shape)
         if pending is not None and pending.any() and dist[goal] * cell < cfg.arrive_m:
             # At a stand-off spot of a receptacle not yet looked at: face its nearest part.
@@ -282,7 +291,10 @@ class NavController:
         else:
             goal_dist = ndimage.distance_transform_edt(~target) * cfg.map.cell_m
         if near <= cfg.stop_m:
-            return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            act = pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            if act == pp.STOP:
+                self.stop_reason[e] = STOP_AT_TARGET
+            return act
         # Stand-off spots: reachable cells within approach_m of the target, else the reachable
         # cells nearest to it (a deep counter keeps the base farther away).
         reach = np.isfinite(dist)
@@ -292,7 +304,10 @@ class NavController:
         spots = reach & (goal_dist <= max(cfg.approach_m, best + 0.1))
         goal = np.unravel_index(np.argmin(np.where(spots, dist, np.inf)), dist.shape)
         if dist[goal] * cfg.map.cell_m <= cfg.arrive_m:
-            return pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            act = pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
+            if act == pp.STOP:
+                self.stop_reason[e] = STOP_AT_TARGET
+            return act
         return self._step_to(goal, plan, win, xy, base_yaw, e, 1)
 
     def _mark_inspected(self, e, win, semantic, xy, cam_yaw) -> np.ndarray:
