@@ -210,10 +210,17 @@ def test_viewpoints_and_people_are_reachable_from_the_start_region(homes):
                 hit = ((px >= rec.aabb_min[0] - 1e-3) & (px <= rec.aabb_max[0] + 1e-3)
                        & (py >= rec.aabb_min[1] - 1e-3) & (py <= rec.aabb_max[1] + 1e-3))
                 assert hit.any(), rec.prim
-        # People: a reachable cell within reach of each person's spot.
-        cells = grid.cell_to_world(np.argwhere(reach))
+        # People: a cell within reach of each person's spot, reachable along a roomy route
+        # (route_clearance_m from every obstacle), and a roomy-reachable viewpoint per receptacle.
+        roomy = build_free_space(scene, robot_radius_m=HomeConfig().route_clearance_m)
+        roomy_reach = roomy.reachable_from(scene.robot_start_region_w.mean(axis=0, keepdims=True))
+        assert not np.any(roomy_reach & ~reach)
+        cells = grid.cell_to_world(np.argwhere(roomy_reach))
         for a in scene.human_anchors_w[: layout.num_people]:
             assert np.hypot(cells[:, 0] - a[0], cells[:, 1] - a[1]).min() <= HomeConfig().person_reach_m
+        for rec in receptacles:
+            vp_cells = roomy.world_to_cell(np.asarray(rec.viewpoints_w)[:, :2])
+            assert roomy_reach[vp_cells[:, 0], vp_cells[:, 1]].any(), rec.prim
         # Every room can be entered.
         for room in layout.rooms:
             (ix0, iy0), (ix1, iy1) = room.interior()

@@ -171,6 +171,33 @@ def test_heading_action():
     assert pp.turn_toward(0.0, 0.05) == pp.STOP
 
 
+def test_fractional_disk_is_the_cells_within_the_radius():
+    d = pp.disk(3.5)
+    assert d.shape == (9, 9)
+    yy, xx = np.mgrid[-4:5, -4:5]
+    np.testing.assert_array_equal(d, xx * xx + yy * yy <= 12.25)
+    assert not d[4, 0] and d[4, 1] and d[1, 3]  # (0, 4) is 4 cells out, (3, 1) is 3.16
+    np.testing.assert_array_equal(pp.disk(4), np.hypot(*np.mgrid[-4:5, -4:5]) <= 4)
+
+
+def test_tight_plan_passes_a_gap_the_normal_inflation_closes():
+    """A gap of 8 free 5 cm cells in a wall: shut at inflate_m (0.22 m, 4 cells), open at
+    tight_inflate_m (0.175 m: the cells 4 out stay free)."""
+    from vilabot_warp.skills.base import NAV_ACTIONS
+    from vilabot_warp.skills.classical.controllers import FindPersonController
+
+    ctrl = FindPersonController(1, ("person",), NAV_ACTIONS, CameraIntrinsics(width=16, height=12))
+    obstacle = np.zeros((60, 60), bool)
+    obstacle[30, :] = True
+    obstacle[30, 25:33] = False
+    robot = (10, 30)
+    _, normal, _ = ctrl._plan(obstacle, robot)
+    _, tight, _ = ctrl._plan(obstacle, robot, tight=True)
+    assert not np.isfinite(normal[50, 30])
+    assert np.isfinite(tight[50, 30])
+    assert tight[50, 30] == pytest.approx(40, abs=1)  # straight through, in cells
+
+
 def test_find_per_controller_reaches_the_person_in_box_home():
     """The heuristic FindPer controller, on the real env (box_home: one room, one person), stops
     within the success test in every episode, from the same observations a policy gets."""

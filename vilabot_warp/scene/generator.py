@@ -95,6 +95,11 @@ class HomeConfig:
     viewpoint_near_m: float = 0.0
     #: A person counts as reachable when a reachable free cell lies this close to them.
     person_reach_m: float = 0.9
+    #: Every person, room and receptacle must be reachable along a route with this much
+    #: clearance (m from any obstacle to the base centre; the base radius is 0.17): a robot
+    #: fits a 0.44 m gap between two pieces of furniture, but a home whose only way to a person
+    #: is such a gap tests threading a needle, not finding them. Doorways are 1.0 m.
+    route_clearance_m: float = 0.25
     #: Mean objects per m^2 of receptacle surface (Poisson), and the cap per receptacle.
     objects_per_m2: float = 5.0
     max_objects_per_receptacle: int = 8
@@ -1113,8 +1118,16 @@ class _Builder:
         reachable = grid.reachable_from(start.mean(axis=0, keepdims=True))
         if not self._viewpoints(grid, reachable):
             return None
+        roomy = build_free_space(self._geometry(structure + furniture + people), self.cfg.route_clearance_m,
+                                 self.cfg.robot_height_m)
+        assert roomy.free.shape == grid.free.shape  # same bounds and cells, another radius
+        roomy_reach = roomy.reachable_from(start.mean(axis=0, keepdims=True))
+        for it in self.items:
+            if it.is_receptacle and not any(roomy_reach[tuple(roomy.world_to_cell(np.array(v[:2])))]
+                                            for v in it.viewpoints):
+                return None
         centers = grid.cell_to_world(np.stack(np.indices(grid.free.shape), -1))
-        reach_pts = centers[reachable]
+        reach_pts = centers[reachable & roomy_reach]
 
         def served(a: HumanAnchor) -> bool:
             return bool(np.any(np.hypot(reach_pts[:, 0] - a.x, reach_pts[:, 1] - a.y) <= self.cfg.person_reach_m))

@@ -60,6 +60,9 @@ class NavConfig:
     approach_centre: measure approach and stop distances to the target cluster's centroid
         (FindPer: success is to the person's centre) instead of to its nearest cell.
     inflate_m: obstacles grown by this for planning (base radius plus a margin), m.
+    tight_inflate_m: when no spot near the target, or no frontier, can be reached at
+        ``inflate_m``, plan again with obstacles grown by only this (the base radius and a few
+        mm): the narrow passages between furniture that the base still fits through.
     lookahead_m: how far along the path the next waypoint lies, m.
     approach_m: stand-off from the target's nearest observed cell the robot walks to, m.
     stop_m: stop once the nearest target cell is this close (and the target is faced), m.
@@ -79,6 +82,7 @@ class NavConfig:
     cluster_m: float = 0.5
     approach_centre: bool = False
     inflate_m: float = 0.22
+    tight_inflate_m: float = 0.175
     lookahead_m: float = 0.75
     approach_m: float = 0.6
     stop_m: float = 0.75
@@ -132,6 +136,7 @@ class NavController:
         self.bumped = np.zeros(num_envs, bool)
         self.inflate_cells = round(config.inflate_m / config.map.cell_m)
         self._inflate_disk = pp.disk(self.inflate_cells)
+        self._tight_disk = pp.disk(config.tight_inflate_m / config.map.cell_m)
         self._visit_disk = pp.disk(round(config.visit_radius_m / config.map.cell_m))
         self.no_frontier = np.zeros(num_envs, np.int64)
         self.stop_reason = np.zeros(num_envs, np.int8)
@@ -232,6 +237,9 @@ class NavController:
         if mode == 1:
             plan = self._plan(obstacle, robot_rc)
             act = self._approach(e, win, plan, target, xy, cam_yaw, base_yaw)
+            if act is None:
+                act = self._approach(e, win, self._plan(obstacle, robot_rc, tight=True), target, xy, cam_yaw,
+                                     base_yaw)
             if act is not None:
                 return act
         # Explore: the target is not seen yet (or no spot near it can be reached).
@@ -247,6 +255,10 @@ class NavController:
         plan = plan or self._plan(obstacle, robot_rc)
         dist = plan[1]
         cand = frontier & np.isfinite(dist)
+        if not cand.any():
+            plan = self._plan(obstacle, robot_rc, tight=True)
+            dist = plan[1]
+            cand = frontier & np.isfinite(dist)
         if not cand.any():
             visited |= frontier
             self.no_frontier[e] += 1
@@ -326,16 +338,18 @@ class NavController:
             pending[rc[seen, 0], rc[seen, 1]] = False
         return pending
 
-    def _plan(self, obstacle, robot_rc):
-        """Geodesic distance from the robot over the inflated map of the window.
+    def _plan(self, obstacle, robot_rc, tight: bool = False):
+        """Geodesic distance from the robot over the inflated map of the window (grown by
+        ``tight_inflate_m`` instead of ``inflate_m`` when ``tight``).
 
         Returns its free mask, distances (cells, inf where unreachable) and each cell's next step
         back toward the robot.
         """
-        free = ~ndimage.binary_dilation(obstacle, structure=self._inflate_disk)
+        structure = self._tight_disk if tight else self._inflate_disk
+        free = ~ndimage.binary_dilation(obstacle, structure=structure)
         rr, cc = robot_rc
         # The robot stands where it is: keep the cells around it enterable so it can leave.
-        k = self.inflate_cells
+        k = structure.shape[0] // 2
         r0, r1 = max(0, rr - k), min(free.shape[0], rr + k + 1)
         c0, c1 = max(0, cc - k), min(free.shape[1], cc + k + 1)
         free[r0:r1, c0:c1] |= ~obstacle[r0:r1, c0:c1]

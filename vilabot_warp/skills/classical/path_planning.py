@@ -20,11 +20,12 @@ STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
 _NEIGHBOURS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, float(np.sqrt(2.0))), (1, -1, float(np.sqrt(2.0))))
 
 
-def disk(radius_cells: int) -> np.ndarray:
-    """A (2r+1, 2r+1) bool disk structuring element."""
-    r = int(radius_cells)
+def disk(radius_cells: float) -> np.ndarray:
+    """A (2r+1, 2r+1) bool disk structuring element, r = ceil(radius_cells): the cells whose
+    centres lie within ``radius_cells`` (which may be fractional) of the middle one."""
+    r = int(np.ceil(radius_cells))
     yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
-    return xx * xx + yy * yy <= r * r
+    return xx * xx + yy * yy <= radius_cells * radius_cells
 
 
 def inflate(obstacle: np.ndarray, radius_cells: int) -> np.ndarray:
