@@ -44,7 +44,7 @@ from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
 from vilabot_warp.skills.base import ACTION_CODE, CHANNELS, EpisodeSpec, NoEpisode, ring_points
 
 #: Initial width of the per-episode viewpoint tables (they grow when an episode has more: a
-#: category on several receptacles brings every one's viewpoints, up to 256 each).
+#: category on several receptacles brings every one's viewpoints, up to 1024 each).
 MAX_VIEWPOINTS = 256
 MAX_INSTANCES = 16
 PROPRIO_DIM = 10

@@ -1110,16 +1110,15 @@ class _Builder:
         structure = self._structure_instances()
         people = self._people_instances()
         furniture = self._furniture_instances()
-        grid = build_free_space(self._geometry(structure + furniture + people), self.cfg.robot_radius_m,
-                                self.cfg.robot_height_m)
+        obstacles = self._geometry(structure + furniture + people)
+        grid = build_free_space(obstacles, self.cfg.robot_radius_m, self.cfg.robot_height_m)
         start = self._start_region(grid)
         if start is None:
             return None
         reachable = grid.reachable_from(start.mean(axis=0, keepdims=True))
         if not self._viewpoints(grid, reachable):
             return None
-        roomy = build_free_space(self._geometry(structure + furniture + people), self.cfg.route_clearance_m,
-                                 self.cfg.robot_height_m)
+        roomy = build_free_space(obstacles, self.cfg.route_clearance_m, self.cfg.robot_height_m)
         assert roomy.free.shape == grid.free.shape  # same bounds and cells, another radius
         roomy_reach = roomy.reachable_from(start.mean(axis=0, keepdims=True))
         for it in self.items:
