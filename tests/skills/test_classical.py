@@ -237,3 +237,25 @@ def test_skill_eval_cli_bad_input(capsys, tmp_path):
     assert main(["skill-eval", "--skill", "find_per", "--episodes", "0"]) == 2
     assert main(["skill-eval", "--skill", "find_per", "--scenes", str(tmp_path)]) == 2
     assert "no .usda homes" in capsys.readouterr().err
+
+
+def test_skill_eval_json_is_the_only_stdout_for_a_scripted_skill(tmp_path):
+    """In a fresh process (Warp not yet initialised), ``--json`` prints one parseable object:
+    library banners go to stderr even when the scripted controllers are Warp's first user."""
+    import json
+    import os
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    shutil.copy(root / "scenes_usd" / "homes" / "demo_home.usda", tmp_path / "demo_home.usda")
+    env = dict(os.environ, TI_SKIP_VERSION_CHECK="ON", HF_HUB_OFFLINE="1")
+    out = subprocess.run([sys.executable, "-m", "vilabot_warp.cli", "skill-eval", "--skill", "gaze_at_obj",
+                          "--scenes", str(tmp_path), "--episodes", "1", "--max-steps", "10",
+                          "--caster-backend", "taichi", "--json"],
+                         capture_output=True, text=True, env=env, cwd=root, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    result = json.loads(out.stdout)
+    assert result["skill"] == "gaze_at_obj" and result["episodes"] == 1

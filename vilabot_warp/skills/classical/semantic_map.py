@@ -231,6 +231,7 @@ def mark_footprint_kernel(
 
 def unproject(depth: np.ndarray, camera: np.ndarray, intrinsics: CameraIntrinsics, device: str = "cpu") -> np.ndarray:
     """(B, H, W) z-depth and (B, 5) camera rows -> (B, H, W, 3) map-frame points, m (NaN: no return)."""
+    init_warp()  # before Warp's first use: its banner would otherwise go to stdout
     depth = np.ascontiguousarray(depth, dtype=np.float32)
     b, h, w = depth.shape
     out = wp.zeros((b, h, w, 3), dtype=wp.float32, device=device)
