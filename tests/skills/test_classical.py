@@ -255,7 +255,7 @@ def test_skill_eval_json_is_the_only_stdout_for_a_scripted_skill(tmp_path):
     out = subprocess.run([sys.executable, "-m", "vilabot_warp.cli", "skill-eval", "--skill", "gaze_at_obj",
                           "--scenes", str(tmp_path), "--episodes", "1", "--max-steps", "10",
                           "--caster-backend", "taichi", "--json"],
-                         capture_output=True, text=True, env=env, cwd=root, timeout=600)
+                         check=False, capture_output=True, text=True, env=env, cwd=root, timeout=600)
     assert out.returncode == 0, out.stderr[-2000:]
     result = json.loads(out.stdout)
     assert result["skill"] == "gaze_at_obj" and result["episodes"] == 1
