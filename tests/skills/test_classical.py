@@ -259,3 +259,4 @@ def test_skill_eval_json_is_the_only_stdout_for_a_scripted_skill(tmp_path):
     assert out.returncode == 0, out.stderr[-2000:]
     result = json.loads(out.stdout)
     assert result["skill"] == "gaze_at_obj" and result["episodes"] == 1
+    assert result["spl"] is None  # not a navigation skill: no geodesic goal, no SPL

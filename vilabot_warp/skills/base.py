@@ -104,6 +104,9 @@ class SkillTask:
     embeddings: ClassVar[tuple[str, ...]] = ()
     #: The action that ends the episode and triggers the success test.
     terminal_action: ClassVar[str] = "stop"
+    #: A navigation skill: its episodes have a geodesic goal, so SPL means something (the
+    #: manipulation skills start where they act; their SPL would be 0 by construction).
+    navigates: ClassVar[bool] = False
 
     def sample_episode(self, scene: SceneIndex, rng: np.random.Generator) -> EpisodeSpec:
         """Draw one episode in ``scene``; raise ``NoEpisode`` when the home cannot host one."""

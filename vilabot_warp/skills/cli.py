@@ -198,6 +198,6 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
         "policy": policy,
         "episodes": len(successes),
         "success_rate": round(float(np.mean(successes)), 4),
-        "spl": round(float(np.mean(spls)), 4),
+        "spl": round(float(np.mean(spls)), 4) if env.task.navigates else None,
         "mean_steps": round(float(np.mean(lengths)), 2),
     }

@@ -55,6 +55,7 @@ class FindObj(SkillTask):
     channels = ("goal_object", "start_receptacle")
     embeddings = ("goal_object", "start_receptacle")
     terminal_action = "stop"
+    navigates = True
 
     def sample_episode(self, scene, rng):
         if len(scene.objects) == 0:

@@ -32,6 +32,7 @@ class FindPer(SkillTask):
     channels = ("person",)
     embeddings = ()
     terminal_action = "stop"
+    navigates = True
 
     def sample_episode(self, scene, rng):
         if len(scene.people) == 0:

@@ -48,6 +48,7 @@ class FindTar(SkillTask):
     channels = ("target_receptacle",)
     embeddings = ("target_receptacle",)
     terminal_action = "stop"
+    navigates = True
 
     def sample_episode(self, scene, rng):
         held = int(rng.choice(scene.objects)) if len(scene.objects) else 0
