@@ -226,6 +226,50 @@ def test_find_per_controller_reaches_the_person_in_box_home():
     assert all(steps < 150 for _, steps in outcomes), outcomes
 
 
+@pytest.mark.parametrize("skill", ["gaze_at_obj", "place_obj"])
+def test_scripted_gaze_and_place_controllers_succeed_in_box_home(skill):
+    """GazeAtObj and PlaceObj heuristics on the real env (box_home): every episode of a batch of
+    six (place: both onto the counter and handed to the person) ends in success."""
+    from vilabot_warp.env.batched_env import HomeEnv
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.env.world import intrinsics_of
+    from vilabot_warp.skills.classical.controllers import make_controller
+
+    env = HomeEnv(EnvConfig(num_envs=6, scenes=("box_home",), skill=skill, max_episode_steps=100,
+                            caster_backend="warp"))
+    ctrl = make_controller(skill, env.num_envs, env.channel_names, env.action_names, intrinsics_of(env.cfg),
+                           terminal_action=env.task.terminal_action)
+    ctrl.reset(torch.arange(env.num_envs))
+    obs = env.get_observations()
+    outcomes = [None] * env.num_envs
+    to_person = env.to_person.clone()
+    for _ in range(100):
+        obs, _, dones, extras = env.step(ctrl.act(obs))
+        for i in torch.nonzero(dones).flatten().tolist():
+            if outcomes[i] is None:
+                outcomes[i] = bool(extras["success"][i])
+        if all(o is not None for o in outcomes):
+            break
+        ctrl.reset(torch.nonzero(dones).flatten())
+    assert outcomes == [True] * env.num_envs
+    if skill == "place_obj":
+        assert to_person.any() and not to_person.all()
+
+
+def test_project_points_inverts_unproject():
+    from vilabot_warp.skills.classical.controllers import project_points
+
+    intr = CameraIntrinsics(width=40, height=30)
+    rng = np.random.default_rng(3)
+    depth = rng.uniform(0.5, 4.0, (1, 30, 40)).astype(np.float32)
+    camera = np.array([[1.0, -2.0, 1.31, 0.7, -0.4]], np.float32)
+    pts = unproject(depth, camera, intr)[0].reshape(-1, 3)
+    uv = project_points(pts, camera[0, :2], float(camera[0, 3]), float(camera[0, 4]), intr)
+    vv, uu = np.mgrid[0:30, 0:40]
+    np.testing.assert_allclose(uv[:, 0], uu.ravel() + 0.5, atol=1e-3)
+    np.testing.assert_allclose(uv[:, 1], vv.ravel() + 0.5, atol=1e-3)
+
+
 def test_skill_eval_cli_bad_input(capsys, tmp_path):
     from vilabot_warp.cli import main
     from vilabot_warp.skills.cli import split_scenes

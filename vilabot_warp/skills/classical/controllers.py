@@ -557,12 +557,194 @@ class ScriptedImageController:
         return A[self.terminal]
 
 
+def project_points(points: np.ndarray, xy: np.ndarray, cam_yaw: float, tilt: float,
+                   intrinsics: CameraIntrinsics) -> np.ndarray:
+    """(P, 3) world points -> (P, 2) continuous (u, v) image coordinates of a head camera at
+    ``xy`` (CAMERA_HEIGHT_M high) with yaw ``cam_yaw`` and pitch ``tilt``; NaN behind the camera.
+
+    The inverse of ``semantic_map.camera_ray``: pixel (row v, column u) covers
+    [u, u + 1) x [v, v + 1) in these coordinates.
+    """
+    f = focal_px(intrinsics)
+    cx, cy = 0.5 * intrinsics.width, 0.5 * intrinsics.height
+    cyaw, syaw, cp, sp = np.cos(cam_yaw), np.sin(cam_yaw), np.cos(tilt), np.sin(tilt)
+    fwd = np.array([cyaw * cp, syaw * cp, sp])
+    right = np.array([syaw, -cyaw, 0.0])
+    up = np.array([-cyaw * sp, -syaw * sp, cp])
+    d = points - np.array([xy[0], xy[1], CAMERA_HEIGHT_M])
+    z = d @ fwd
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = cx + f * (d @ right) / z
+        v = cy - f * (d @ up) / z
+    uv = np.stack([u, v], axis=1)
+    uv[z <= 1e-3] = np.nan
+    return uv
+
+
+class GazeController:
+    """GazeAtObj: find the goal object, walk to within reach, then put the centre pixel on it.
+
+    Search: at the stow tilt, turn in place; after a full turn with nothing seen, look lower,
+    then higher. Once the object's pixels show, their unprojected points stand for it: walk
+    until their centroid is within ``reach_m`` (horizontally), then search the action sequences
+    of up to three turns, tilts and forward steps whose predicted view (the points re-projected
+    from the predicted pose) covers the centre pixel with the base still within ``stop_m``, and
+    take the first action of the shortest. Stop once the centre pixel shows the object within
+    ``stop_m`` (the success test allows 0.8 m to the object's centre).
+    """
+
+    SCAN_TILTS = (np.deg2rad(-30.0), np.deg2rad(-45.0), np.deg2rad(-15.0))
+
+    def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
+                 intrinsics: CameraIntrinsics, target_channel: str = "goal_object", terminal: str = "stop",
+                 reach_m: float = 0.65, stop_m: float = 0.72):
+        if target_channel not in channels:
+            raise UserError(f"the skill has no {target_channel!r} channel (it has {channels})")
+        need = (terminal, "move_forward", "turn_left", "turn_right", "tilt_up", "tilt_down")
+        missing = [a for a in need if a not in action_names]
+        if missing:
+            raise UserError(f"GazeController needs actions {missing}; the skill has {action_names}")
+        self.num_envs = num_envs
+        self.channel = channels.index(target_channel)
+        self.actions = {a: i for i, a in enumerate(action_names)}
+        self.terminal = terminal
+        self.intrinsics = intrinsics
+        self.reach_m, self.stop_m = reach_m, stop_m
+        self.unseen_turns = np.zeros(num_envs, np.int64)
+        self.last_xy = np.zeros((num_envs, 2))
+        self.last_action = np.full(num_envs, -1, np.int64)
+        self.blocked = np.zeros(num_envs, bool)
+
+    def reset(self, env_ids) -> None:
+        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        self.unseen_turns[ids] = 0
+        self.last_action[ids] = -1
+        self.blocked[ids] = False
+
+    def act(self, obs) -> torch.Tensor:
+        image = obs["image"].detach().cpu().numpy()
+        prop = read_proprio(obs["proprio"])
+        n = image.shape[0]
+        depth = image[:, 0].astype(np.float32)
+        cams = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M),
+                         prop["yaw"] + prop["pan"], prop["tilt"]], axis=1).astype(np.float32)
+        points = unproject(depth, cams, self.intrinsics)
+        moved = np.linalg.norm(prop["xy"] - self.last_xy, axis=1)
+        # A forward step that did not move: furniture in the way; no more forward steps.
+        self.blocked |= (self.last_action == self.actions["move_forward"]) & (moved < 0.05)
+        out = np.array([self._decide(e, image[e, 1 + self.channel] > 0.5, depth[e], points[e], prop)
+                        for e in range(n)], np.int64)
+        self.last_action[:] = out
+        self.last_xy[:] = prop["xy"]
+        return torch.as_tensor(out, dtype=torch.long)
+
+    def _decide(self, e, mask, depth, points, prop) -> int:
+        A = self.actions
+        h, w = mask.shape
+        tilt = float(prop["tilt"][e])
+        sel = mask & (depth > 0)
+        if not sel.any():
+            # Scan: a full turn at each of the scan tilts in turn.
+            want = self.SCAN_TILTS[min(self.unseen_turns[e] // 36, len(self.SCAN_TILTS) - 1)]
+            if abs(tilt - want) > 0.5 * TURN_STEP_RAD:
+                return A["tilt_up" if want > tilt else "tilt_down"]
+            self.unseen_turns[e] += 1
+            return A["turn_left"]
+        xy = prop["xy"][e]
+        # Several instances of the category may show: keep the connected blob nearest the base
+        # (the success test measures to the instance under the centre pixel).
+        labels, count = ndimage.label(sel)
+        best, best_d = 0, np.inf
+        for k in range(1, count + 1):
+            blob = points[labels == k]
+            blob = blob[np.isfinite(blob[:, 0])]
+            if len(blob):
+                d = float(np.linalg.norm(blob[:, :2].mean(axis=0) - xy))
+                if d < best_d:
+                    best, best_d = k, d
+        pts = points[labels == best]
+        pts = pts[np.isfinite(pts[:, 0])]
+        cam_yaw = float(prop["yaw"][e] + prop["pan"][e])
+        centre = pts.mean(axis=0)
+        dist = float(np.linalg.norm(centre[:2] - xy))
+        if labels[h // 2, w // 2] == best and dist <= self.stop_m:
+            return A[self.terminal]
+        bearing = float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]))
+        if dist > self.reach_m and not self.blocked[e]:
+            act = pp.turn_toward(cam_yaw, bearing, 0.6 * TURN_STEP_RAD)
+            return A["move_forward"] if act == pp.STOP else A[_NAV_NAMES[act]]
+        first = self._plan(pts, xy, cam_yaw, float(prop["yaw"][e]), tilt, centre, not self.blocked[e])
+        if first is not None:
+            return A[first]
+        # Nothing short puts the centre pixel on it: face it, and look at its height.
+        act = pp.turn_toward(cam_yaw, bearing, 0.6 * TURN_STEP_RAD)
+        if act != pp.STOP:
+            return A[_NAV_NAMES[act]]
+        elevation = float(np.arctan2(centre[2] - CAMERA_HEIGHT_M, dist))
+        if abs(elevation - tilt) > 0.6 * TURN_STEP_RAD:
+            return A["tilt_up" if elevation > tilt else "tilt_down"]
+        return A[self.terminal]
+
+    def _plan(self, pts, xy, cam_yaw, base_yaw, tilt, centre, may_move):
+        """The first action of the shortest sequence (<= 3) predicted to cover the centre pixel."""
+        moves = ["turn_left", "turn_right", "tilt_up", "tilt_down"] + (["move_forward"] if may_move else [])
+        h, w = self.intrinsics.height, self.intrinsics.width
+        frontier = [((), np.asarray(xy, np.float64), cam_yaw, base_yaw, tilt)]
+        for _depth in range(3):
+            grown = []
+            for seq, p, cy_, by_, t in frontier:
+                for m in moves:
+                    q, c2, b2, t2 = p, cy_, by_, t
+                    if m == "turn_left":
+                        c2, b2 = cy_ + TURN_STEP_RAD, by_ + TURN_STEP_RAD
+                    elif m == "turn_right":
+                        c2, b2 = cy_ - TURN_STEP_RAD, by_ - TURN_STEP_RAD
+                    elif m == "tilt_up":
+                        t2 = t + TURN_STEP_RAD
+                    elif m == "tilt_down":
+                        t2 = t - TURN_STEP_RAD
+                    else:
+                        q = p + FORWARD_STEP_M * np.array([np.cos(by_), np.sin(by_)])
+                    if np.linalg.norm(centre[:2] - q) > self.stop_m:
+                        continue
+                    uv = project_points(pts, q, c2, t2, self.intrinsics)
+                    ok = np.isfinite(uv[:, 0])
+                    # The points sample the surface about a pixel apart: count a point within a
+                    # pixel of the centre pixel as covering it.
+                    du = np.abs(uv[ok, 0] - (w // 2 + 0.5))
+                    dv = np.abs(uv[ok, 1] - (h // 2 + 0.5))
+                    if np.any((du <= 1.0) & (dv <= 1.0)):
+                        return (seq + (m,))[0]
+                    grown.append((seq + (m,), q, c2, b2, t2))
+            frontier = grown
+        return None
+
+
+def nearest_blob(mask: np.ndarray, points: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """(P, 3) finite points of the connected blob of ``mask`` (H, W) nearest ``xy`` horizontally
+    (several instances of a category may show); (0, 3) when the mask is empty."""
+    labels, count = ndimage.label(mask)
+    best, best_d = np.zeros((0, 3)), np.inf
+    for k in range(1, count + 1):
+        blob = points[labels == k]
+        blob = blob[np.isfinite(blob[:, 0])]
+        if len(blob):
+            d = float(np.linalg.norm(blob[:, :2].mean(axis=0) - xy))
+            if d < best_d:
+                best, best_d = blob, d
+    return best
+
+
 class PlaceController:
     """PlaceObj: face the target (receptacle or person, whichever channel shows), raise the lift
-    above the target's observed top, extend until the gripper is over it, release.
+    clear of it, extend until the gripper is over it (or just short of the person), release.
 
-    Heights and distances come from the unprojected depth of the target's pixels; the gripper
-    geometry is the robot's (``vilabot_warp.robot.arm``).
+    Every arm motion the env would refuse counts a collision and fails the episode, and so does
+    a bump of the base, so the controller plans from the unprojected depth before it moves:
+    the lift goes above the highest point seen of the target's nearest blob, the arm extends
+    only to a reach its points say is clear, and the base steps forward only while the corridor
+    ahead is free for more than a step. Gripper geometry is the robot's
+    (``vilabot_warp.robot.arm``).
     """
 
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
@@ -579,62 +761,82 @@ class PlaceController:
         self.actions = {a: i for i, a in enumerate(action_names)}
         self.intrinsics = intrinsics
         self.num_envs = num_envs
+        self.last_turns = np.zeros((num_envs, 2), np.int64)  # the last two turn codes (0: none)
 
     def reset(self, env_ids) -> None:
-        return None
+        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        self.last_turns[ids] = 0
 
     def act(self, obs) -> torch.Tensor:
-        from vilabot_warp.robot import arm
-
         image = obs["image"].detach().cpu().numpy()
         prop = read_proprio(obs["proprio"])
-        n, _, _, w = image.shape
+        n = image.shape[0]
         cams = np.stack([prop["xy"][:, 0], prop["xy"][:, 1], np.full(n, CAMERA_HEIGHT_M),
                          prop["yaw"] + prop["pan"], prop["tilt"]], axis=1).astype(np.float32)
         points = unproject(image[:, 0].astype(np.float32), cams, self.intrinsics)
-        out = np.zeros(n, np.int64)
-        A = self.actions
-        for e in range(n):
-            rec = image[e, 1 + self.rec_ch] > 0.5
-            person = image[e, 1 + self.person_ch] > 0.5
-            to_person = person.sum() > rec.sum()
-            mask = (person if to_person else rec) & (image[e, 0] > 0)
-            if not mask.any():
-                out[e] = A["tilt_down"] if "tilt_down" in A and prop["tilt"][e] > np.deg2rad(-50) else A["turn_left"]
-                continue
-            uu = np.nonzero(mask)[1]
-            du = (uu.mean() + 0.5 - 0.5 * w) / w
-            if abs(du) > 0.12:
-                out[e] = A["turn_left" if du < 0 else "turn_right"]
-                continue
-            pts = points[e][mask]
-            yaw = prop["yaw"][e]
-            fwd = np.array([np.cos(yaw), np.sin(yaw)])
-            along = (pts[:, :2] - prop["xy"][e]) @ fwd
-            # Only the part of the target straight ahead (within a gripper's width of the arm's line).
-            side = np.abs((pts[:, :2] - prop["xy"][e]) @ np.array([-fwd[1], fwd[0]]))
-            ahead = side < 0.1
-            if not ahead.any():
-                ahead = side <= side.min() + 0.05
-            near = float(along[ahead].min())
-            reach_now = arm.ARM_ROOT_FORWARD_M + prop["extension"][e] + arm.GRIPPER_LENGTH_M
-            if to_person:
-                want_lift, want_reach = 0.9, near + 0.05
-                want_reach = min(want_reach, near + 0.1)
-            else:
-                top = float(np.max(pts[ahead, 2]))
-                want_lift, want_reach = top + 0.12, near + 0.12
-            if prop["lift"][e] < want_lift - 0.05:
-                out[e] = A["lift_up"]
-            elif prop["lift"][e] > want_lift + 0.15 and "lift_down" in A:
-                out[e] = A["lift_down"]
-            elif reach_now < want_reach - 0.05 and prop["extension"][e] < arm.ARM_EXTENSION_MAX_M - 1e-3:
-                out[e] = A["extend"]
-            elif reach_now < want_reach - 0.05 and "move_forward" in A and near > 0.45:
-                out[e] = A["move_forward"]
-            else:
-                out[e] = A["release"]
+        out = np.array([self._decide(e, image[e], points[e], prop) for e in range(n)], np.int64)
+        for e, a in enumerate(out):
+            turn = 1 if a == self.actions["turn_left"] else 2 if a == self.actions["turn_right"] else 0
+            self.last_turns[e] = (self.last_turns[e, 1], turn)
         return torch.as_tensor(out, dtype=torch.long)
+
+    def _decide(self, e, image, points, prop) -> int:
+        from vilabot_warp.robot import arm
+
+        A = self.actions
+        valid = image[0] > 0
+        rec = (image[1 + self.rec_ch] > 0.5) & valid
+        person = (image[1 + self.person_ch] > 0.5) & valid
+        to_person = not rec.any()
+        xy, yaw = prop["xy"][e], prop["yaw"][e]
+        blob = nearest_blob(person if to_person else rec, points, xy)
+        if len(blob) == 0:
+            return A["tilt_down"] if "tilt_down" in A and prop["tilt"][e] > np.deg2rad(-50) else A["turn_left"]
+        fwd = np.array([np.cos(yaw), np.sin(yaw)])
+        left = np.array([-fwd[1], fwd[0]])
+        centre = blob[:, :2].mean(axis=0)
+        act = pp.turn_toward(yaw, float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0])), 0.6 * TURN_STEP_RAD)
+        # The centroid of a big receptacle's visible part moves as the view turns: a left-right
+        # flip means it is straight enough ahead.
+        flipped = set(self.last_turns[e]) == {1, 2}
+        if act != pp.STOP and prop["extension"][e] < 1e-6 and not flipped:
+            return A[_NAV_NAMES[act]]  # turn only with the arm in: a turn sweeps it sideways
+        rel = blob[:, :2] - xy
+        along, side = rel @ fwd, np.abs(rel @ left)
+        ahead = side < 0.1  # the part of the target on the arm's line (a gripper's width)
+        if not ahead.any():
+            ahead = side <= side.min() + 0.05
+        near, far = float(along[ahead].min()), float(along[ahead].max())
+        lift, ext = float(prop["lift"][e]), float(prop["extension"][e])
+        reach_now = arm.ARM_ROOT_FORWARD_M + ext + arm.GRIPPER_LENGTH_M
+        if to_person:
+            # Hand over at chest height, reaching no farther than needed to be within 0.4 m of
+            # their centre (estimated 0.1 m behind the centroid of what is seen): their box
+            # reaches out past the surface seen at that height (arms, knees).
+            dist = float(np.linalg.norm(centre - xy)) + 0.1
+            want_lift, want_reach = 0.9, min(dist - 0.4, near - 0.08)
+        else:
+            # Clear the highest part seen (a backrest, a rim), then over the top past the edge.
+            want_lift = min(float(blob[:, 2].max()) + 0.12, arm.LIFT_MAX_M)
+            want_reach = min(near + 0.15, 0.5 * (near + far))
+        can_reach = arm.ARM_ROOT_FORWARD_M + arm.ARM_EXTENSION_MAX_M + arm.GRIPPER_LENGTH_M
+        if want_reach > can_reach and ext < 1e-6 and "move_forward" in A:
+            # Too far for the arm: step closer, but only with a step and a margin free ahead.
+            obstacle = points[valid & (points[..., 2] < 1.45)]
+            obstacle = obstacle[np.isfinite(obstacle[:, 0])]
+            orel = obstacle[:, :2] - xy
+            corridor = np.abs(orel @ left) < 0.22
+            clear = float((orel[corridor] @ fwd).min()) if corridor.any() else np.inf
+            if clear > 0.17 + FORWARD_STEP_M + 0.1:
+                return A["move_forward"]
+        if abs(lift - want_lift) > 0.06 and ext < 1e-6:
+            if lift < want_lift:
+                return A["lift_up"]
+            if "lift_down" in A:
+                return A["lift_down"]
+        if reach_now + arm.EXTEND_STEP_M <= want_reach + 0.05 and ext < arm.ARM_EXTENSION_MAX_M - 1e-3:
+            return A["extend"]
+        return A["release"]
 
 
 #: Skill name -> (controller class, extra keyword arguments).
@@ -644,7 +846,6 @@ NAV_CONTROLLERS = {
     "find_tar": FindTargetController,
 }
 SCRIPTED = {
-    "gaze_at_obj": {"target_channel": "goal_object", "terminal": "stop", "reach_m": 0.7, "need_centre_pixel": True},
     "pick_obj": {"target_channel": "goal_object", "terminal": "grasp", "reach_m": 0.7},
 }
 
@@ -656,10 +857,13 @@ def make_controller(skill: str, num_envs: int, channels, action_names, intrinsic
         return NAV_CONTROLLERS[skill](num_envs, tuple(channels), tuple(action_names), intrinsics)
     if skill == "place_obj":
         return PlaceController(num_envs, tuple(channels), tuple(action_names), intrinsics)
+    if skill == "gaze_at_obj":
+        return GazeController(num_envs, tuple(channels), tuple(action_names), intrinsics,
+                              terminal=terminal_action or "stop")
     if skill in SCRIPTED:
         kw = dict(SCRIPTED[skill])
         if terminal_action is not None:
             kw["terminal"] = terminal_action
         return ScriptedImageController(num_envs, tuple(channels), tuple(action_names), intrinsics, **kw)
     raise UserError(f"no heuristic controller for skill {skill!r}; known: "
-                    f"{sorted(NAV_CONTROLLERS) + sorted(SCRIPTED)}")
+                    f"{sorted([*NAV_CONTROLLERS, *SCRIPTED, 'gaze_at_obj', 'place_obj'])}")
