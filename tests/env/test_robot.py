@@ -78,3 +78,22 @@ def test_facing_is_half_the_hfov_about_the_camera_heading():
     yaw = torch.zeros(3)
     pts = torch.tensor([[[1.0, math.tan(math.radians(20))]], [[1.0, math.tan(math.radians(22))]], [[-1.0, 0.0]]])
     assert facing(base, yaw, pts, half)[:, 0].tolist() == [True, False, False]
+
+
+def test_part_boxes_are_the_boxes_of_an_instances_separate_pieces():
+    """A person of two disjoint pieces (a torso and a forearm held out): two boxes, each its
+    piece's exactly, and the gap between them (inside the one bounding box) is in neither."""
+    import dataclasses
+
+    from vilabot_warp.env.scene_index import part_boxes
+    from vilabot_warp.sensors.box_scene import Box, box_scene
+
+    scene = box_scene([Box("person", (0.0, 0.0, 0.0), (0.3, 0.4, 1.7)), Box("person", (0.5, 0.1, 1.0), (0.9, 0.2, 1.1))])
+    one = dataclasses.replace(scene, face_instance=np.ones_like(scene.face_instance))
+    boxes = part_boxes(one, 1)
+    boxes = boxes[np.argsort(boxes[:, 0, 0])]
+    np.testing.assert_allclose(boxes[0], [[0.0, 0.0, 0.0], [0.3, 0.4, 1.7]], atol=1e-6)
+    np.testing.assert_allclose(boxes[1], [[0.5, 0.1, 1.0], [0.9, 0.2, 1.1]], atol=1e-6)
+    gap = np.array([0.4, 0.15, 1.05])
+    assert not ((gap >= boxes[:, 0]) & (gap <= boxes[:, 1])).all(axis=1).any()
+    assert part_boxes(one, 7).shape == (0, 2, 3)

@@ -272,9 +272,9 @@ class HomeEnv:
         person. A retracted arm (extension 0) is tucked over the base and never collides."""
         s = self.state
         g = arm.gripper_point_w(base_xy, base_yaw, lift, extension)
-        box = self.inst_aabb[s.scene]  # (N, I, 2, 3)
+        box = self.arm_boxes[s.scene]  # (N, K, 2, 3): furniture boxes, people's body-part boxes
         inside = ((g[:, None, :] >= box[:, :, 0]) & (g[:, None, :] <= box[:, :, 1])).all(dim=-1)
-        return (inside & self.arm_blocking[s.scene]).any(dim=1) & (extension > 1e-6)
+        return inside.any(dim=1) & (extension > 1e-6)
 
     def _update_held(self) -> None:
         """Carry the held object with the gripper (its aabb centre sits on the gripper point)."""
@@ -588,6 +588,12 @@ class HomeEnv:
         self.inst_center = torch.from_numpy(center).to(dev)
         self.inst_aabb = torch.from_numpy(aabb).to(dev)
         self.arm_blocking = torch.from_numpy(blocking).to(dev)
+        k = max(1, max(len(sc.arm_boxes) for sc in self.scenes))
+        arm_boxes = np.zeros((len(self.scenes), k, 2, 3), np.float32)
+        arm_boxes[:, :, 0], arm_boxes[:, :, 1] = np.inf, -np.inf  # padding contains nothing
+        for j, sc in enumerate(self.scenes):
+            arm_boxes[j, : len(sc.arm_boxes)] = sc.arm_boxes
+        self.arm_boxes = torch.from_numpy(arm_boxes).to(dev)
         names = tuple(getattr(self.world.caster, "class_names", CLASS_NAMES))
         self._class_ids = {name: k for k, name in enumerate(names)}
         assert set(self.skill.channels) <= set(CHANNELS)

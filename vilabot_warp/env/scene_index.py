@@ -22,6 +22,27 @@ from vilabot_warp.scene.geometry import SceneGeometry
 ARM_BLOCKING = frozenset(RECEPTACLE_BY_NAME) | frozenset(FURNITURE_BY_NAME) | {PERSON_CLASS}
 
 
+def part_boxes(scene: SceneGeometry, instance_id: int) -> np.ndarray:
+    """(K, 2, 3) min/max corners of each connected piece of an instance's mesh (a person's
+    limbs, torso, head), m: a person's one bounding box spans their outstretched arms and
+    knees, and would refuse a hand-over anywhere near them."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    tris = scene.triangles[scene.face_instance == instance_id]
+    if len(tris) == 0:
+        return np.zeros((0, 2, 3), np.float32)
+    verts, local = np.unique(tris.reshape(-1), return_inverse=True)
+    local = local.reshape(-1, 3)
+    rows = np.concatenate([local[:, 0], local[:, 1]])
+    cols = np.concatenate([local[:, 1], local[:, 2]])
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(verts), len(verts)))
+    count, label = connected_components(graph, directed=False)
+    pts = scene.vertices_w[verts]
+    return np.stack([np.stack([pts[label == k].min(axis=0), pts[label == k].max(axis=0)])
+                     for k in range(count)]).astype(np.float32)
+
+
 def grid_arrays(grid) -> tuple[np.ndarray, np.ndarray, float]:
     """(free (H, W) bool, origin (2,) world xy of cell (0, 0)'s corner, cell size m) of a grid."""
     free = np.asarray(grid.free, bool)
@@ -54,6 +75,12 @@ class SceneIndex:
             self.class_of[inst.id] = CLASS_ID.get(inst.class_name, CLASS_ID["unlabeled"])
             self.arm_blocking[inst.id] = inst.class_name in ARM_BLOCKING
         self.people = np.array([i.id for i in scene.instances if i.class_name == PERSON_CLASS], np.int64)
+        # What the gripper point may not enter: arm-blocking furniture by its box, people by
+        # the boxes of their body parts.
+        people = set(self.people.tolist())
+        boxes = [self.aabb[i][None] for i in range(n) if self.arm_blocking[i] and i not in people]
+        boxes += [part_boxes(scene, int(p)) for p in self.people]
+        self.arm_boxes = np.concatenate(boxes) if boxes else np.zeros((0, 2, 3), np.float32)
         self.receptacles = np.array([i.id for i in scene.instances
                                      if i.class_name in RECEPTACLE_BY_NAME and len(i.viewpoints_w)], np.int64)
         by_prim = {i.prim: i.id for i in scene.instances}
