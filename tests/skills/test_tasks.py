@@ -105,6 +105,16 @@ def test_gaze_at_obj(world):
     assert run(env, spec, xy, -math.pi / 2, ["tilt_down", "stop"], tilt=tilt_at(xy, APPLE) + math.radians(10))
 
 
+def test_gaze_at_obj_goal_instances_past_the_initial_table_width_count(world):
+    # An episode may list more goal instances than goal_ids starts with (16): the table grows.
+    env = env_for(world, "gaze_at_obj")
+    spec = spec_where(env, lambda s: s.classes["goal_object"] == "apple")
+    padded = dataclasses.replace(spec, instances=np.array([0] * 20 + list(spec.instances), np.int64))
+    xy = (0.64, 0.95)
+    assert run(env, padded, xy, -math.pi / 2, ["stop"], tilt=tilt_at(xy, APPLE))
+    assert env.goal_ids.shape[1] >= 20 + len(spec.instances)
+
+
 # ---- PickObj -----------------------------------------------------------------------------------------
 def test_pick_obj(world):
     env = env_for(world, "pick_obj")

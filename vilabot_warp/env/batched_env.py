@@ -46,7 +46,7 @@ from vilabot_warp.skills.base import ACTION_CODE, CHANNELS, EpisodeSpec, NoEpiso
 #: Initial width of the per-episode viewpoint tables (they grow when an episode has more: a
 #: category on several receptacles brings every one's viewpoints, up to 1024 each).
 MAX_VIEWPOINTS = 256
-MAX_INSTANCES = 16
+MAX_INSTANCES = 16  # initial width of goal_ids (it grows like the viewpoint tables)
 PROPRIO_DIM = 10
 
 #: A segmenter maps rgb (N, H, W, 3) uint8 and depth (N, H, W) m to class ids (N, H, W) int, indices
@@ -420,7 +420,11 @@ class HomeEnv:
         self.vp_xy[i, : len(vp)] = t(vp)
         self.vp_face[i, : len(vp)] = t(face)
         self.vp_valid[i, : len(vp)] = True
-        ids = np.asarray(spec.instances, np.int64)[:MAX_INSTANCES]
+        ids = np.asarray(spec.instances, np.int64)
+        if len(ids) > self.goal_ids.shape[1]:  # widen (new columns 0: no instance) rather than drop
+            wider = torch.zeros(self.num_envs, len(ids), dtype=torch.long, device=self.device)
+            wider[:, : self.goal_ids.shape[1]] = self.goal_ids
+            self.goal_ids = wider
         self.goal_ids[i] = 0
         self.goal_ids[i, : len(ids)] = t(ids, torch.long)
         self.to_person[i] = bool(spec.to_person)
