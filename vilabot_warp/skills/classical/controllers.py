@@ -37,6 +37,11 @@ STOP_AT_TARGET = 1  # the seen target is close and faced
 STOP_EXHAUSTED = 2  # nothing reachable is left to explore: the search gave up
 
 
+def env_id_array(env_ids) -> np.ndarray:
+    """(K,) int64 numpy env indices from a tensor, a sequence or a scalar (``reset``'s argument)."""
+    return np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+
+
 def read_proprio(proprio: torch.Tensor) -> dict[str, np.ndarray]:
     """Split the (N, 10) ``proprio`` group into named numpy arrays (see ``skills.base``)."""
     p = proprio.detach().cpu().numpy().astype(np.float64)
@@ -147,7 +152,7 @@ class NavController:
         self.path_mode = np.zeros(num_envs, np.int64)
 
     def reset(self, env_ids) -> None:
-        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        ids = env_id_array(env_ids)
         self.map.reset(ids)
         self.bumps[ids] = False
         self.visited[ids] = False
@@ -453,17 +458,16 @@ class FindTargetController(NavController):
 
 
 class ScriptedImageController:
-    """GazeAtObj, PickObj, PlaceObj: steer by the target's pixels, no map.
+    """PickObj: steer by the target's pixels, no map.
 
-    Centre the target channel's pixels with base turns (and head tilt where the skill has it),
-    walk closer while the target is farther than ``reach_m`` (horizontal, from its depth), then take
-    the skill's terminal action (``stop`` for GazeAtObj, ``grasp`` for PickObj, ``release`` for
-    PlaceObj). While the target is not visible: tilt down to look at the surfaces, then turn.
+    Centre the target channel's pixels with base turns, walk closer while the target is farther
+    than ``reach_m`` (horizontal, from its depth), then take the skill's terminal action
+    (``grasp``). While the target is not visible: tilt down to look at the surfaces, then turn.
+    (GazeAtObj and PlaceObj have controllers of their own below.)
     """
 
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
-                 intrinsics: CameraIntrinsics, target_channel: str, terminal: str, reach_m: float,
-                 centre_px: float = 0.05, need_centre_pixel: bool = False):
+                 intrinsics: CameraIntrinsics, target_channel: str, terminal: str, reach_m: float):
         if target_channel not in channels:
             raise UserError(f"the skill has no {target_channel!r} channel (it has {channels})")
         self.num_envs = num_envs
@@ -474,21 +478,16 @@ class ScriptedImageController:
         self.terminal = terminal
         self.reach_m = reach_m
         self.intrinsics = intrinsics
-        self.centre_frac = centre_px
-        self.need_centre_pixel = need_centre_pixel
         self.steps = np.zeros(num_envs, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.last_action = np.full(num_envs, -1, np.int64)
         self.blocked = np.zeros(num_envs, bool)
 
     def reset(self, env_ids) -> None:
-        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        ids = env_id_array(env_ids)
         self.steps[ids] = 0
         self.last_action[ids] = -1
         self.blocked[ids] = False
-
-    def _code(self, name: str, fallback: str) -> int:
-        return self.actions.get(name, self.actions.get(fallback, self.actions[self.terminal]))
 
     def act(self, obs) -> torch.Tensor:
         image = obs["image"].detach().cpu().numpy()
@@ -518,7 +517,7 @@ class ScriptedImageController:
             if prop["tilt"][e] > np.deg2rad(-45.0) and "tilt_down" in A:
                 return A["tilt_down"]
             return A["turn_left"]
-        vv, uu = np.nonzero(sel)
+        uu = np.nonzero(sel)[1]
         du = (uu.mean() + 0.5 - 0.5 * w) / w
         pts = points[sel]
         pts = pts[np.isfinite(pts[:, 0])]
@@ -529,31 +528,8 @@ class ScriptedImageController:
             if abs(du) > half_step:
                 return A["turn_left" if du < 0 else "turn_right"]
             return A["move_forward"]
-        if not self.need_centre_pixel:
-            if abs(du) > half_step:
-                return A["turn_left" if du < 0 else "turn_right"]
-            return A[self.terminal]
-        if mask[h // 2, w // 2]:
-            return A[self.terminal]
-        # GazeAtObj tests the centre pixel itself: take the turn or tilt that brings the object
-        # nearest to it (predicting the image shift of one step); walk closer when none helps.
-        shift = focal_px(self.intrinsics) * np.tan(TURN_STEP_RAD)
-        moves = {"turn_left": (shift, 0.0), "turn_right": (-shift, 0.0), "tilt_up": (0.0, shift),
-                 "tilt_down": (0.0, -shift)}
-        cu, cv = 0.5 * w - 0.5, 0.5 * h - 0.5
-
-        def gap(su, sv):
-            return float(np.min(np.hypot(uu + su - cu, vv + sv - cv)))
-
-        now = gap(0.0, 0.0)
-        best, best_gap = None, now - 1.0
-        for name, (su, sv) in moves.items():
-            if name in A and gap(su, sv) < best_gap:
-                best, best_gap = name, gap(su, sv)
-        if best is not None:
-            return A[best]
-        if horiz > 0.5 and "move_forward" in A and not self.blocked[e]:
-            return A["move_forward"]
+        if abs(du) > half_step:
+            return A["turn_left" if du < 0 else "turn_right"]
         return A[self.terminal]
 
 
@@ -579,6 +555,24 @@ def project_points(points: np.ndarray, xy: np.ndarray, cam_yaw: float, tilt: flo
     uv = np.stack([u, v], axis=1)
     uv[z <= 1e-3] = np.nan
     return uv
+
+
+def nearest_blob(mask: np.ndarray, points: np.ndarray, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The connected blob of ``mask`` (H, W) whose points lie nearest ``xy`` horizontally
+    (several instances of a category may show): its (H, W) bool mask and (P, 3) finite points
+    (all False and (0, 3) when the mask is empty). ``points``: (H, W, 3) unprojected depth."""
+    labels, count = ndimage.label(mask)
+    best = (np.zeros(mask.shape, bool), np.zeros((0, 3)))
+    best_d = np.inf
+    for k in range(1, count + 1):
+        blob = labels == k
+        pts = points[blob]
+        pts = pts[np.isfinite(pts[:, 0])]
+        if len(pts):
+            d = float(np.linalg.norm(pts[:, :2].mean(axis=0) - xy))
+            if d < best_d:
+                best, best_d = (blob, pts), d
+    return best
 
 
 class GazeController:
@@ -616,7 +610,7 @@ class GazeController:
         self.blocked = np.zeros(num_envs, bool)
 
     def reset(self, env_ids) -> None:
-        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        ids = env_id_array(env_ids)
         self.unseen_turns[ids] = 0
         self.last_action[ids] = -1
         self.blocked[ids] = False
@@ -651,23 +645,15 @@ class GazeController:
             self.unseen_turns[e] += 1
             return A["turn_left"]
         xy = prop["xy"][e]
-        # Several instances of the category may show: keep the connected blob nearest the base
-        # (the success test measures to the instance under the centre pixel).
-        labels, count = ndimage.label(sel)
-        best, best_d = 0, np.inf
-        for k in range(1, count + 1):
-            blob = points[labels == k]
-            blob = blob[np.isfinite(blob[:, 0])]
-            if len(blob):
-                d = float(np.linalg.norm(blob[:, :2].mean(axis=0) - xy))
-                if d < best_d:
-                    best, best_d = k, d
-        pts = points[labels == best]
-        pts = pts[np.isfinite(pts[:, 0])]
+        # Several instances of the category may show: keep the one nearest the base (the
+        # success test measures to the instance under the centre pixel).
+        blob, pts = nearest_blob(sel, points, xy)
+        if len(pts) == 0:
+            return A["turn_left"]
         cam_yaw = float(prop["yaw"][e] + prop["pan"][e])
         centre = pts.mean(axis=0)
         dist = float(np.linalg.norm(centre[:2] - xy))
-        if labels[h // 2, w // 2] == best and dist <= self.stop_m:
+        if blob[h // 2, w // 2] and dist <= self.stop_m:
             return A[self.terminal]
         bearing = float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]))
         if dist > self.reach_m and not self.blocked[e]:
@@ -720,21 +706,6 @@ class GazeController:
         return None
 
 
-def nearest_blob(mask: np.ndarray, points: np.ndarray, xy: np.ndarray) -> np.ndarray:
-    """(P, 3) finite points of the connected blob of ``mask`` (H, W) nearest ``xy`` horizontally
-    (several instances of a category may show); (0, 3) when the mask is empty."""
-    labels, count = ndimage.label(mask)
-    best, best_d = np.zeros((0, 3)), np.inf
-    for k in range(1, count + 1):
-        blob = points[labels == k]
-        blob = blob[np.isfinite(blob[:, 0])]
-        if len(blob):
-            d = float(np.linalg.norm(blob[:, :2].mean(axis=0) - xy))
-            if d < best_d:
-                best, best_d = blob, d
-    return best
-
-
 class PlaceController:
     """PlaceObj: face the target (receptacle or person, whichever channel shows), raise the lift
     clear of it, extend until the gripper is over it (or just short of the person), release.
@@ -764,7 +735,7 @@ class PlaceController:
         self.last_turns = np.zeros((num_envs, 2), np.int64)  # the last two turn codes (0: none)
 
     def reset(self, env_ids) -> None:
-        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        ids = env_id_array(env_ids)
         self.last_turns[ids] = 0
 
     def act(self, obs) -> torch.Tensor:
@@ -789,7 +760,7 @@ class PlaceController:
         person = (image[1 + self.person_ch] > 0.5) & valid
         to_person = not rec.any()
         xy, yaw = prop["xy"][e], prop["yaw"][e]
-        blob = nearest_blob(person if to_person else rec, points, xy)
+        _, blob = nearest_blob(person if to_person else rec, points, xy)
         if len(blob) == 0:
             return A["tilt_down"] if "tilt_down" in A and prop["tilt"][e] > np.deg2rad(-50) else A["turn_left"]
         fwd = np.array([np.cos(yaw), np.sin(yaw)])
