@@ -304,3 +304,22 @@ def test_skill_eval_json_is_the_only_stdout_for_a_scripted_skill(tmp_path):
     result = json.loads(out.stdout)
     assert result["skill"] == "gaze_at_obj" and result["episodes"] == 1
     assert result["spl"] is None  # not a navigation skill: no geodesic goal, no SPL
+
+
+def test_skill_eval_trace_writes_a_record_per_episode_and_a_picture_per_failure(tmp_path):
+    """--trace: one JSON line per episode; a PNG for each failure (a 3-step limit makes every
+    FindPer episode in box_home time out, far from the person)."""
+    import json
+
+    from vilabot_warp.skills.cli import skill_eval
+
+    out = tmp_path / "trace"
+    result = skill_eval("find_per", "heuristic", ("box_home",), episodes=3, num_envs=1, max_steps=3,
+                        caster_backend="warp", progress=False, trace_dir=out)
+    records = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+    assert len(records) == result["episodes"] == 3
+    assert [r["episode"] for r in records] == [0, 1, 2]
+    assert all(not r["success"] and r["steps"] == 3 for r in records)
+    assert all(r["final_distance_to_goal_m"] > 1.0 for r in records)
+    pngs = sorted(p.name for p in out.glob("fail_*.png"))
+    assert pngs == [f"fail_box_home_{k:04d}.png" for k in range(3)]

@@ -61,6 +61,8 @@ def register(subparsers) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--caster-backend", default="auto", help="ray-cast backend: auto, warp or taichi")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--trace", default=None, metavar="DIR",
+                   help="write DIR/episodes.jsonl (one line an episode) and a top-down PNG of each failed episode")
     p.set_defaults(func=run_skill_eval_cli)
 
 
@@ -73,7 +75,7 @@ def run_skill_eval_cli(args) -> int:
     result = skill_eval(skill=args.skill, policy=args.policy, scenes=names, episodes=args.episodes,
                         num_envs=args.num_envs, segmentation=args.segmentation, scenes_dir=args.scenes,
                         max_steps=args.max_steps, seed=args.seed, home_seed=home_seed,
-                        caster_backend=args.caster_backend)
+                        caster_backend=args.caster_backend, trace_dir=args.trace)
     if args.json:
         print(json.dumps(result))
     else:
@@ -153,13 +155,14 @@ def _make_policy(policy: str, env):
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
                scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
-               progress=True) -> dict:
+               progress=True, trace_dir=None) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
     ``home_seed`` given: the homes are generated in memory from (name, home_seed); else the env
     loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each env runs its share of episodes (env i gets
     the episodes k = i, i + K, ...), so home h runs episodes h, h + H, ... whatever K is when K is a
-    multiple of the number of homes (the default, K = number of homes).
+    multiple of the number of homes (the default, K = number of homes). ``trace_dir``: write
+    ``episodes.jsonl`` and a picture of every failed episode there (``skills.trace``).
     """
     if policy != "heuristic":
         _checkpoint_config(policy, skill)  # fail fast, before the homes are built
@@ -173,21 +176,34 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     obs = env.get_observations()
     # The heuristic controllers can skip the envs that have run their share of episodes.
     takes_active = "active" in inspect.signature(act).parameters
+    tracer = None
+    if trace_dir is not None:
+        from vilabot_warp.skills.trace import EpisodeTracer
+
+        tracer = EpisodeTracer(trace_dir, k)
     t0 = time.time()
     bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
     with torch.inference_mode():
         while (finished < quota).any():
             actions = act(obs, finished < quota) if takes_active else act(obs)
+            if tracer is not None:
+                tracer.before_step(env)
+                scene_of, episode_of = env.state.scene.tolist(), env.state.episode.tolist()
             obs, _, dones, extras = env.step(actions)
             stats = extras["episode_stats"]
             ids = torch.nonzero(dones).flatten().tolist()
             for i in ids:
                 if finished[i] < quota[i]:
+                    if tracer is not None:
+                        tracer.episode_done(env, i, scene_of[i], episode_of[i], stats,
+                                            extras["final_base_xy"][i].cpu().numpy())
                     successes.append(bool(stats["success"][i]))
                     spls.append(float(stats["spl"][i]))
                     lengths.append(int(stats["steps"][i]))
                     finished[i] += 1
                     bar.update(1)
+                elif tracer is not None:
+                    tracer.paths[i] = []  # past its share: not recorded
             if ids:
                 reset(torch.as_tensor(ids))
     bar.close()

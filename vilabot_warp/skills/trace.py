@@ -1,0 +1,96 @@
+"""Per-episode records and pictures for ``vilabot skill-eval --trace DIR``.
+
+Why an episode failed is easier to see than to read: for every episode the tracer writes one
+line of ``episodes.jsonl`` (home, episode, success, steps, SPL, start and final base position,
+the distance from there to the nearest goal point), and for every failed one a top-down PNG of
+the home's free space with the base's path, where it started and stopped, and the goal points
+(the viewpoints that count, or the person).
+
+The env resets a finished episode inside ``step``, so the tracer copies what it draws (the
+path so far and the goal points) before each step, for the envs still running.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+
+class EpisodeTracer:
+    """Collects each env's path and goals while ``skill-eval`` runs; writes them as episodes end.
+
+    Args:
+        out_dir: created if missing; gets ``episodes.jsonl`` and ``fail_<home>_<episode>.png``.
+        num_envs: the env's batch size.
+    """
+
+    def __init__(self, out_dir: str | Path, num_envs: int):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.paths: list[list[np.ndarray]] = [[] for _ in range(num_envs)]
+        self.goals: list[np.ndarray] = [np.zeros((0, 2), np.float32)] * num_envs
+        self.person: list[bool] = [False] * num_envs
+        self.records = self.out_dir / "episodes.jsonl"
+        self.records.write_text("")
+
+    def before_step(self, env) -> None:
+        """Note every env's base position and current goal points (world xy, m)."""
+        s = env.state
+        xy = s.base_xy.detach().cpu().numpy()
+        hxy = s.human_xy.detach().cpu().numpy()
+        for i in range(env.num_envs):
+            if not self.paths[i]:  # a new episode: its goals
+                self.person[i] = env.cfg.skill == "find_per" or bool(env.to_person[i])
+                if not self.person[i]:
+                    valid = env.vp_valid[i].detach().cpu().numpy()
+                    self.goals[i] = env.vp_xy[i].detach().cpu().numpy()[valid].copy()
+            if self.person[i]:  # follow a walking person (V2): the goal is where they are now
+                self.goals[i] = hxy[i][None].copy()
+            self.paths[i].append(xy[i].copy())
+
+    def episode_done(self, env, i: int, scene_index: int, episode: int, stats: dict, final_xy: np.ndarray) -> None:
+        """Write env ``i``'s finished episode (``stats``: the env's per-env episode stats)."""
+        path = np.array(self.paths[i] + [final_xy], np.float64)
+        goals = self.goals[i]
+        scene = env.scenes[scene_index]
+        to_goal = float(np.linalg.norm(goals - final_xy, axis=1).min()) if len(goals) else None
+        record = {"home": scene.scene.name, "episode": int(episode), "success": bool(stats["success"][i]),
+                  "steps": int(stats["steps"][i]), "spl": round(float(stats["spl"][i]), 4),
+                  "start_xy": [round(float(v), 3) for v in path[0]],
+                  "final_xy": [round(float(v), 3) for v in final_xy],
+                  "final_distance_to_goal_m": None if to_goal is None else round(to_goal, 3)}
+        with self.records.open("a") as f:
+            f.write(json.dumps(record) + "\n")
+        if not record["success"]:
+            self._draw(scene, path, goals, self.person[i], record)
+        self.paths[i] = []
+
+    def _draw(self, scene, path, goals, person: bool, record: dict) -> None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        free, origin, cell = scene.free, scene.origin, scene.cell_m
+        h, w = free.shape
+        fig, ax = plt.subplots(figsize=(7, 7 * h / max(w, 1) + 0.6))
+        ax.imshow(free, origin="lower", cmap="gray", extent=(origin[0], origin[0] + w * cell,
+                                                              origin[1], origin[1] + h * cell))
+        if len(goals):
+            if person:
+                ax.plot(goals[:, 0], goals[:, 1], "*", color="tab:red", ms=16, label="person")
+            else:
+                ax.plot(goals[:, 0], goals[:, 1], ".", color="tab:blue", ms=3, label="viewpoints")
+        ax.plot(path[:, 0], path[:, 1], "-", color="tab:purple", lw=1.2, label="base path")
+        ax.plot(*path[0], "o", color="tab:green", ms=8, label="start")
+        ax.plot(*path[-1], "X", color="tab:orange", ms=10, label="end")
+        ax.set_title(f"{record['home']} episode {record['episode']}: failed after {record['steps']} steps, "
+                     f"{record['final_distance_to_goal_m']} m from the nearest goal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(loc="upper right", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(self.out_dir / f"fail_{record['home']}_{record['episode']:04d}.png", dpi=80)
+        plt.close(fig)
