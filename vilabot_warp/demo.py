@@ -1,9 +1,10 @@
 """``vilabot demo``: the main job on an embedded default, end to end on a CPU.
 
 It loads the committed demo home (``scenes_usd/homes/demo_home.usda``) or any USD home given,
-draws it from above, ray-casts the robot's head camera from the start region, and turns a few
-requests into plans grounded in what that home holds. Every figure it prints is measured in
-this run.
+draws it from above, ray-casts the robot's head camera from the start region, turns a few
+requests into plans grounded in what that home holds, and lets the robot find the person with
+the classical FindPer skill (depth and segmentation only), drawing its path. Every figure it
+prints is measured in this run.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ def run_demo(args) -> int:
     receptacles = sorted({c for c in classes if c in RECEPTACLE_BY_NAME})
     summary.update(triangles=scene.num_triangles, instances=scene.num_instances,
                    people=classes.count("person"), objects=objects, receptacles=receptacles)
-    print(f"[1/3] {scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances, "
+    print(f"[1/4] {scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances, "
           f"{classes.count('person')} people, {len(objects)} object kinds, {len(receptacles)} receptacle kinds "
           f"(loaded in {summary['load_s']} s)")
     topdown = draw_topdown(scene, out / "home_topdown.png", grid=grid, title=f"{scene.name} from above")
@@ -98,11 +99,11 @@ def run_demo(args) -> int:
                caster.class_names, intrinsics.max_range_m)
     summary.update(start_pose=[float(start_xy[0]), float(start_xy[1]), float(np.rad2deg(start_yaw))],
                    render_backend=caster.backend, render_ms=round(render_ms, 2), classes_seen=seen)
-    print(f"[2/3] head camera at ({start_xy[0]:.2f}, {start_xy[1]:.2f}) yaw {np.rad2deg(start_yaw):.0f} deg: "
+    print(f"[2/4] head camera at ({start_xy[0]:.2f}, {start_xy[1]:.2f}) yaw {np.rad2deg(start_yaw):.0f} deg: "
           f"{intrinsics.width}x{intrinsics.height} in {render_ms:.1f} ms ({caster.backend}); sees {', '.join(seen)}")
     print(f"      depth | classes | rgb: {out / 'head_camera.png'}")
 
-    print("[3/3] planning requests in this home (offline planner, packaged MiniLM model)")
+    print("[3/4] planning requests in this home (offline planner, packaged MiniLM model)")
     planner = OfflinePlanner(load_split("train"))
     plans = []
     for query in args.query or DEMO_QUERIES:
@@ -117,6 +118,22 @@ def run_demo(args) -> int:
         shown = " / ".join(steps) if steps else f"refused: {why}"
         print(f"      {query!r} -> {shown}  ({ms:.0f} ms)")
     summary["plans"] = plans
+
+    if classes.count("person"):
+        from vilabot_warp.skills.cli import skill_eval
+
+        print("[4/4] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
+        t0 = time.perf_counter()
+        result = skill_eval("find_per", "heuristic", (args.scene.stem,), episodes=1, num_envs=1,
+                            scenes_dir=str(args.scene.parent), progress=False, trace_dir=out / "find_per",
+                            trace_all=True)
+        record = json.loads((out / "find_per" / "episodes.jsonl").read_text().splitlines()[0])
+        summary["find_per"] = {**record, "wall_s": round(time.perf_counter() - t0, 2)}
+        outcome = "found them" if result["success_rate"] == 1.0 else "did not find them"
+        print(f"      {outcome} in {record['steps']} steps, stopping {record['final_distance_to_goal_m']} m "
+              f"from them ({summary['find_per']['wall_s']} s); path: {record['picture']}")
+    else:
+        print("[4/4] FindPer: skipped, this home has no person")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"summary: {out / 'summary.json'}")
     return 0

@@ -155,14 +155,15 @@ def _make_policy(policy: str, env):
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
                scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
-               progress=True, trace_dir=None) -> dict:
+               progress=True, trace_dir=None, trace_all=False) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
     ``home_seed`` given: the homes are generated in memory from (name, home_seed); else the env
     loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each env runs its share of episodes (env i gets
     the episodes k = i, i + K, ...), so home h runs episodes h, h + H, ... whatever K is when K is a
     multiple of the number of homes (the default, K = number of homes). ``trace_dir``: write
-    ``episodes.jsonl`` and a picture of every failed episode there (``skills.trace``).
+    ``episodes.jsonl`` and a picture of every failed episode (every one with ``trace_all``) there
+    (``skills.trace``).
     """
     if policy != "heuristic":
         _checkpoint_config(policy, skill)  # fail fast, before the homes are built
@@ -180,7 +181,7 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     if trace_dir is not None:
         from vilabot_warp.skills.trace import EpisodeTracer
 
-        tracer = EpisodeTracer(trace_dir, k)
+        tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
     t0 = time.time()
     bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
     with torch.inference_mode():

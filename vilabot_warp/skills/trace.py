@@ -24,10 +24,12 @@ class EpisodeTracer:
     Args:
         out_dir: created if missing; gets ``episodes.jsonl`` and ``fail_<home>_<episode>.png``.
         num_envs: the env's batch size.
+        draw_all: draw the successful episodes too (``ok_<home>_<episode>.png``).
     """
 
-    def __init__(self, out_dir: str | Path, num_envs: int):
+    def __init__(self, out_dir: str | Path, num_envs: int, draw_all: bool = False):
         self.out_dir = Path(out_dir)
+        self.draw_all = draw_all
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.paths: list[list[np.ndarray]] = [[] for _ in range(num_envs)]
         self.goals: list[np.ndarray] = [np.zeros((0, 2), np.float32)] * num_envs
@@ -61,13 +63,13 @@ class EpisodeTracer:
                   "start_xy": [round(float(v), 3) for v in path[0]],
                   "final_xy": [round(float(v), 3) for v in final_xy],
                   "final_distance_to_goal_m": None if to_goal is None else round(to_goal, 3)}
+        if self.draw_all or not record["success"]:
+            record["picture"] = str(self._draw(scene, path, goals, self.person[i], record))
         with self.records.open("a") as f:
             f.write(json.dumps(record) + "\n")
-        if not record["success"]:
-            self._draw(scene, path, goals, self.person[i], record)
         self.paths[i] = []
 
-    def _draw(self, scene, path, goals, person: bool, record: dict) -> None:
+    def _draw(self, scene, path, goals, person: bool, record: dict) -> Path:
         import matplotlib
 
         matplotlib.use("Agg")
@@ -86,11 +88,14 @@ class EpisodeTracer:
         ax.plot(path[:, 0], path[:, 1], "-", color="tab:purple", lw=1.2, label="base path")
         ax.plot(*path[0], "o", color="tab:green", ms=8, label="start")
         ax.plot(*path[-1], "X", color="tab:orange", ms=10, label="end")
-        ax.set_title(f"{record['home']} episode {record['episode']}: failed after {record['steps']} steps, "
+        outcome = "succeeded" if record["success"] else "failed"
+        ax.set_title(f"{record['home']} episode {record['episode']}: {outcome} after {record['steps']} steps, "
                      f"{record['final_distance_to_goal_m']} m from the nearest goal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.legend(loc="upper right", fontsize=8)
         fig.tight_layout()
-        fig.savefig(self.out_dir / f"fail_{record['home']}_{record['episode']:04d}.png", dpi=80)
+        path_png = self.out_dir / f"{'ok' if record['success'] else 'fail'}_{record['home']}_{record['episode']:04d}.png"
+        fig.savefig(path_png, dpi=80)
         plt.close(fig)
+        return path_png
