@@ -281,6 +281,10 @@ def test_skill_eval_cli_bad_input(capsys, tmp_path):
     assert main(["skill-eval", "--skill", "find_per", "--episodes", "0"]) == 2
     assert main(["skill-eval", "--skill", "find_per", "--scenes", str(tmp_path)]) == 2
     assert "no .usda homes" in capsys.readouterr().err
+    (tmp_path / "a_file").write_text("")
+    assert main(["skill-eval", "--skill", "find_per", "--episodes", "1",
+                 "--trace", str(tmp_path / "a_file" / "trace")]) == 2
+    assert "cannot make that folder" in capsys.readouterr().err
 
 
 def test_skill_eval_json_is_the_only_stdout_for_a_scripted_skill(tmp_path):

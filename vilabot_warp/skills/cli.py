@@ -168,6 +168,11 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     if policy != "heuristic":
         _checkpoint_config(policy, skill)  # fail fast, before the homes are built
     k = num_envs or min(len(scenes), episodes) or 1
+    tracer = None
+    if trace_dir is not None:  # before the homes are built: a bad folder fails fast
+        from vilabot_warp.skills.trace import EpisodeTracer
+
+        tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
     env = _make_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend)
     act, reset = _make_policy(policy, env)
     quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
@@ -177,11 +182,6 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     obs = env.get_observations()
     # The heuristic controllers can skip the envs that have run their share of episodes.
     takes_active = "active" in inspect.signature(act).parameters
-    tracer = None
-    if trace_dir is not None:
-        from vilabot_warp.skills.trace import EpisodeTracer
-
-        tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
     t0 = time.time()
     bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
     with torch.inference_mode():

@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vilabot_warp.errors import UserError
+
 
 class EpisodeTracer:
     """Collects each env's path and goals while ``skill-eval`` runs; writes them as episodes end.
@@ -30,7 +32,10 @@ class EpisodeTracer:
     def __init__(self, out_dir: str | Path, num_envs: int, draw_all: bool = False):
         self.out_dir = Path(out_dir)
         self.draw_all = draw_all
-        self.out_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as error:  # a file in the way, no permission: one line, not a traceback
+            raise UserError(f"--trace {out_dir}: cannot make that folder ({error.strerror or error})") from error
         self.paths: list[list[np.ndarray]] = [[] for _ in range(num_envs)]
         self.goals: list[np.ndarray] = [np.zeros((0, 2), np.float32)] * num_envs
         self.person: list[bool] = [False] * num_envs
