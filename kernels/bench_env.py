@@ -25,7 +25,7 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
     import numpy as np
     import torch
 
-    from vilabot_warp.env.batched_env import HomeEnv
+    from vilabot_warp.skills import make_env
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import build_world
     from vilabot_warp.sensors.types import CameraPoses
@@ -33,7 +33,7 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
     cfg = EnvConfig(num_envs=num_envs, scenes=scenes, skill=skill, max_episode_steps=200)
     if scenes not in world_cache:
         world_cache[scenes] = build_world(cfg)
-    env = HomeEnv(cfg, world=world_cache[scenes])
+    env = make_env(cfg, world=world_cache[scenes])
     s = env.state
     poses = CameraPoses(eye_w=np.concatenate([s.base_xy.numpy(), np.full((num_envs, 1), 1.31)], 1).astype(np.float32),
                         yaw=s.base_yaw.numpy().astype(np.float32), pitch=s.head_tilt.numpy().astype(np.float32),

@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     import torch
     from rsl_rl.runners import OnPolicyRunner
 
-    from vilabot_warp.env.batched_env import HomeEnv
+    from vilabot_warp.skills import make_env
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.vec_env import HomeVecEnv
     from vilabot_warp.errors import UserError
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
     try:
         cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill,
                         scenes_dir=args.scenes_dir, max_episode_steps=args.max_episode_steps, seed=args.seed)
-        env = HomeVecEnv(HomeEnv(cfg))
+        env = HomeVecEnv(make_env(cfg))
     except UserError as error:
         print(f"rsl_train: error: {error}", file=sys.stderr)
         return 2

@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 
 import numpy as np
 
@@ -64,3 +65,15 @@ def seed_for(*keys: object) -> int:
 def rng_for(*keys: object) -> np.random.Generator:
     """The ``numpy.random.Generator`` for (scene, episode, ...)."""
     return np.random.default_rng(seed_for(*keys))
+
+
+def wrap_angle(a):
+    """Angle(s) wrapped into [-pi, pi), rad: a torch tensor stays a tensor, anything else becomes numpy.
+
+    The one definition for the whole kit (torch for the batched env, numpy for the controllers);
+    duck-typed so this leaf module does not import torch.
+    """
+    if hasattr(a, "remainder"):  # a torch tensor
+        return (a + math.pi).remainder(2.0 * math.pi) - math.pi
+    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+

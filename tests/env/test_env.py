@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import BOXES
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.world import build_world
@@ -23,7 +23,7 @@ def world():
 
 
 def make(world, skill="find_per", n=4, **kw):
-    return HomeEnv(EnvConfig(num_envs=n, scenes=("box_home",), skill=skill, **kw), world=world)
+    return make_env(EnvConfig(num_envs=n, scenes=("box_home",), skill=skill, **kw), world=world)
 
 
 @pytest.mark.parametrize("skill", sorted(SKILLS))
@@ -109,7 +109,7 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
         assert rgb.shape[-1] == 3
         return np.full(depth.shape, world.caster.class_names.index("person"), np.int64)
 
-    env = HomeEnv(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="predicted"), world=world,
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="predicted"), world=world,
                   segmenter=all_person)
     assert (env.get_observations()["image"][:, 1] == 1).all()
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import PERSON_XY
 from vilabot_warp.env.config import EnvConfig
-from vilabot_warp.env.gym_env import HomeGymEnv
+from vilabot_warp.skills.gym_env import HomeGymEnv
 from vilabot_warp.env.world import build_world
 from vilabot_warp.errors import UserError
 
@@ -42,7 +42,7 @@ def test_gym_episode_ends_and_needs_a_reset(world):
 def test_v2_person_walks_to_another_spot_along_free_space(world):
     cfg = EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per", humans_walk=True,
                     human_walk_prob=1.0, human_speed_m_per_step=0.1, max_episode_steps=400)
-    env = HomeEnv(cfg, world=world)
+    env = make_env(cfg, world=world)
     start = env.state.human_xy.clone()
     assert torch.allclose(start, torch.tensor(PERSON_XY, dtype=torch.float32).expand(2, 2))
     turn = torch.full((2,), env.action_index("turn_left"))
@@ -59,11 +59,11 @@ def test_v2_person_walks_to_another_spot_along_free_space(world):
     scene = env.scenes[0]
     moved = p[10:].reshape(-1, 2).numpy()
     assert scene.is_free(moved).all()
-    assert env.walk_len.min() > 1
+    assert env.episode.walk_len.min() > 1
 
 
 def test_start_walk_sets_the_person_off_mid_episode(world):
-    env = HomeEnv(EnvConfig(num_envs=1, scenes=("box_home",), skill="find_per", max_episode_steps=400), world=world)
+    env = make_env(EnvConfig(num_envs=1, scenes=("box_home",), skill="find_per", max_episode_steps=400), world=world)
     turn = torch.full((1,), env.action_index("turn_left"))
     for _ in range(3):
         env.step(turn)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import PERSON_XY
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.world import build_world
@@ -22,7 +22,7 @@ def world():
 
 
 def env_for(world, skill):
-    return HomeEnv(EnvConfig(num_envs=1, scenes=("box_home",), skill=skill, max_episode_steps=100), world=world)
+    return make_env(EnvConfig(num_envs=1, scenes=("box_home",), skill=skill, max_episode_steps=100), world=world)
 
 
 def spec_where(env, pred):

@@ -1,53 +1,63 @@
-"""HomeEnv: num_envs Stretch-like robots in several homes, one skill, one ray cast per step.
+"""HomeEnv: num_envs Stretch-like robots in several homes, one ray cast per step.
 
-IsaacLab-direct style: ``step`` applies the actions, evaluates the skill's success test, computes
-the reward terms and the dones, resets the finished envs (``_reset_idx``), then renders every
-camera of the batch in one ``RayCaster.render`` call and builds the observations. Resets are
-partial: each env draws its next episode from ``rng_for(cfg.seed, home, skill, episode)``, so an
-env's stream of episodes does not depend on what the other envs do.
+IsaacLab-direct style: ``step`` is a loop of small hooks. It applies the actions
+(``_apply_actions``: the base and the arm, ``vilabot_warp.robot``), asks each env's skill what
+happened (``SkillTask.evaluate`` only reports), applies the outcome (grasp, release), computes the
+reward terms (``_get_rewards``) and the dones (``_get_dones``), resets the finished envs
+(``_reset_idx``), moves the people, renders every camera of the batch in one ``RayCaster.render``
+call and builds the observations (``_get_observations``).
+
+What is fixed for the homes is ``self.tables`` (``WorldTables``); what changes is ``self.state``
+(``EnvState``: the robot and the people) and ``self.episode`` (``EpisodeState``: the current
+skill's goal tables); what is applied is the action vector given to ``step``.
 
 Usage::
 
-    env = HomeEnv(EnvConfig(num_envs=16, scenes=("train_000",), skill="find_per"))
+    env = make_env(EnvConfig(num_envs=16, scenes=("train_000",), skill="find_per"))  # vilabot_warp.skills
     obs = env.reset()                      # TensorDict: image (N, 1+C, H, W), proprio (N, 10)[, goal]
     obs, reward, dones, extras = env.step(actions)   # actions (N,) ints; rsl-rl's step signature
 
-The observations are described in ``vilabot_warp.skills.base``; ``env.action_names`` and
-``env.channel_names`` name the action indices and the semantic channels. ``extras["log"]`` holds
-each raw reward term per step and, for the envs that finished, ``/success/<skill>``,
-``/spl/<skill>`` and ``/episode_steps/<skill>``. Per env (N,) tensors for evaluators, describing
-the step just taken (before any auto-reset): ``time_outs`` (truncated), ``terminated``,
-``success``, ``episode_steps``, ``final_base_xy`` (N, 2), and ``episode_stats`` (a dict with
-``done``, ``success``, ``spl``, ``steps``, ``episode``, ``scene``, ``collisions``). After the step,
-finished envs have already started their next episode (``state.geo_start`` is its shortest path).
+Several skills, one robot each (composed episodes). Given several tasks, each env is in one of
+them at a time (``state.skill``), and ``begin_stage`` switches an env to another skill with a new
+goal without resetting it: pose, joints, what it holds and where the people are carry over. The
+observation then holds the union of the tasks' channels (``channel_names``) and ``view_for``
+slices out what one skill's policy sees; actions index the env's current skill's actions.
+
+Resets are partial: each env draws its next episode from ``rng_for(cfg.seed, home, skill,
+episode)``, so an env's stream of episodes does not depend on what the other envs do.
+``extras["log"]`` holds each raw reward term per step and, for the envs that finished,
+``/success/<skill>``, ``/spl/<skill>`` and ``/episode_steps/<skill>``. Per env (N,) tensors for
+evaluators, describing the step just taken (before any auto-reset): ``time_outs`` (truncated),
+``terminated``, ``success``, ``episode_steps``, ``final_base_xy`` (N, 2), and ``episode_stats``
+(a dict with ``done``, ``success``, ``spl``, ``steps``, ``episode``, ``scene``, ``collisions``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import torch
 from tensordict import TensorDict
 
-from vilabot_warp.conventions import rng_for
+from vilabot_warp.conventions import rng_for, wrap_angle
+from vilabot_warp.env import humans
 from vilabot_warp.env.config import EnvConfig
-from vilabot_warp.env.humans import PERSON_RADIUS_M, own_anchor, plan_walk
+from vilabot_warp.env.episodes import write_geodesic, write_goal, write_start
 from vilabot_warp.env.scene_index import SceneIndex
-from vilabot_warp.env.state import EnvState
+from vilabot_warp.env.state import EnvState, EpisodeState
+from vilabot_warp.env.tables import build_world_tables
+from vilabot_warp.env.task import ACTION_CODE, CHANNELS, EMBEDDING_DIM, EpisodeSpec, NoEpisode, Outcome, SkillTask
 from vilabot_warp.errors import UserError
-from vilabot_warp.robot import arm
-from vilabot_warp.robot.base import BASE_RADIUS_M, GridBatch, forward_delta, move_base, turn, wrap_angle
+from vilabot_warp.robot import arm, gripper
+from vilabot_warp.robot.base import BASE_RADIUS_M, forward_delta, move_base, turn
 from vilabot_warp.scene.catalog import CLASS_NAMES
 from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
-from vilabot_warp.skills.base import ACTION_CODE, CHANNELS, EpisodeSpec, NoEpisode, ring_points
 
-#: Initial width of the per-episode viewpoint tables (they grow when an episode has more: a
-#: category on several receptacles brings every one's viewpoints, up to 1024 each).
-MAX_VIEWPOINTS = 256
-MAX_INSTANCES = 16  # initial width of goal_ids (it grows like the viewpoint tables)
 PROPRIO_DIM = 10
+#: Draws of an episode before a home is declared unable to host the skill.
+MAX_EPISODE_DRAWS = 20
 
 #: A segmenter maps rgb (N, H, W, 3) uint8 and depth (N, H, W) m to class ids (N, H, W) int, indices
 #: into the caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes).
@@ -59,17 +69,20 @@ class HomeEnv:
 
     Args:
         cfg: what to simulate.
+        tasks: the skill tasks the envs run (``vilabot_warp.skills.make_env`` builds them from
+            ``cfg.skill``); every env starts in ``tasks[0]``.
         world: prebuilt homes, grids and caster (``vilabot_warp.env.world.build_world(cfg)`` if None).
         segmenter: the class-id predictor used when ``cfg.segmentation == "predicted"``.
     """
 
-    def __init__(self, cfg: EnvConfig, world=None, segmenter: Segmenter | None = None):
-        from vilabot_warp.skills.registry import make_skill
-
+    def __init__(self, cfg: EnvConfig, tasks: Sequence[SkillTask], world=None, segmenter: Segmenter | None = None):
+        if not tasks:
+            raise UserError("HomeEnv needs at least one skill task")
         self.cfg = cfg
         #: Mixed into every episode seed (``cfg.seed``; the Gymnasium wrapper's ``reset(seed=...)`` sets it).
         self.seed = int(cfg.seed)
-        self.skill = make_skill(cfg.skill)
+        self.tasks = tuple(tasks)
+        self.skill = self.tasks[0]
         if cfg.segmentation == "predicted" and segmenter is None:
             raise UserError("segmentation='predicted' needs a segmentation model and none is available yet; "
                             "use segmentation='gt'")
@@ -79,42 +92,79 @@ class HomeEnv:
             world = build_world(cfg)
         self.world = world
         self.device = cfg.device
-        self.num_envs = int(cfg.num_envs)
+        self.num_envs = n = int(cfg.num_envs)
         self.action_names = self.skill.action_names
-        self.num_actions = len(self.action_names)
-        self.channel_names = self.skill.channels
+        self.num_actions = max(len(t.action_names) for t in self.tasks)
+        used = set().union(*(t.channels for t in self.tasks))
+        assert used <= set(CHANNELS), f"unknown channels {used - set(CHANNELS)}"
+        self.channel_names = tuple(c for c in CHANNELS if c in used)
         self._person_channel = self.channel_names.index("person") if "person" in self.channel_names else None
         self.max_episode_length = int(cfg.max_episode_steps)
         self.half_fov = math.radians(cfg.hfov_deg) / 2.0
         self.scenes = tuple(SceneIndex(s, g, k) for k, (s, g) in enumerate(zip(world.scenes, world.grids)))
-        self._build_tables()
-        dev = self.device
-        n = self.num_envs
-        self._codes = torch.tensor([ACTION_CODE[a] for a in self.action_names], dtype=torch.long, device=dev)
-        self._terminal_code = ACTION_CODE[self.skill.terminal_action]
-        self.state = EnvState.zeros(n, dev)
-        self.state.scene[:] = torch.arange(n, device=dev) % len(self.scenes)
-        self.state.episode[:] = torch.arange(n, device=dev) // len(self.scenes)
+        names = tuple(getattr(world.caster, "class_names", CLASS_NAMES))
+        self.tables = build_world_tables(self.scenes, names, self.device)
+        self.grids = self.tables.grids
+        self._build_action_tables()
+        self.state = EnvState.zeros(n, self.device)
+        self.state.scene[:] = torch.arange(n, device=self.device) % len(self.scenes)
+        self.state.episode[:] = torch.arange(n, device=self.device) // len(self.scenes)
         self._episode_stride = math.ceil(n / len(self.scenes))
-        # Per-episode success tables (padded).
-        self.vp_xy = torch.zeros(n, MAX_VIEWPOINTS, 2, device=dev)
-        self.vp_face = torch.zeros(n, MAX_VIEWPOINTS, 2, device=dev)
-        self.vp_valid = torch.zeros(n, MAX_VIEWPOINTS, dtype=torch.bool, device=dev)
-        self.goal_ids = torch.zeros(n, MAX_INSTANCES, dtype=torch.long, device=dev)
-        self.to_person = torch.zeros(n, dtype=torch.bool, device=dev)
-        self.channel_class = torch.full((n, len(self.channel_names)), -1, dtype=torch.long, device=dev)
-        self.goal_embedding = torch.zeros(n, 384 * len(self.skill.embeddings), device=dev)
-        h, w = self.grids.free.shape[1:]
-        self.geo = torch.full((n, h, w), float("inf"), device=dev)
-        self.walk = torch.zeros(n, 1, 3, device=dev)
-        self.walk_len = torch.zeros(n, dtype=torch.long, device=dev)
-        self.walk_t0 = torch.zeros(n, dtype=torch.long, device=dev)
+        embed = EMBEDDING_DIM * max(len(t.embeddings) for t in self.tasks)
+        self.episode = EpisodeState.zeros(n, len(self.channel_names), embed, tuple(self.grids.free.shape[1:]),
+                                          self.device)
         self.images = None
-        self._ran = torch.arange(n, device=dev)
-        self._reset_idx(torch.arange(n, device=dev))
+        self._ran = torch.arange(n, device=self.device)
+        self._reset_idx(self._ran)
         self._render()
 
-    # ---- public API ------------------------------------------------------------------------------
+    def _build_action_tables(self) -> None:
+        """Per task, the action codes of its action indices (padded with -1) and its terminal code."""
+        codes = torch.full((len(self.tasks), self.num_actions), -1, dtype=torch.long)
+        for k, t in enumerate(self.tasks):
+            codes[k, : len(t.action_names)] = torch.tensor([ACTION_CODE[a] for a in t.action_names])
+        self._codes = codes.to(self.device)
+        self._num_actions_of = torch.tensor([len(t.action_names) for t in self.tasks], device=self.device)
+        self._terminal_code = torch.tensor([ACTION_CODE[t.terminal_action] for t in self.tasks], device=self.device)
+
+    # ---- views of the tables (read by the skills' success tests) --------------------------------
+    @property
+    def inst_center(self) -> torch.Tensor:
+        return self.tables.inst_center
+
+    @property
+    def inst_aabb(self) -> torch.Tensor:
+        return self.tables.inst_aabb
+
+    @property
+    def arm_boxes(self) -> torch.Tensor:
+        return self.tables.arm_boxes
+
+    @property
+    def vp_xy(self) -> torch.Tensor:
+        return self.episode.vp_xy
+
+    @property
+    def vp_face(self) -> torch.Tensor:
+        return self.episode.vp_face
+
+    @property
+    def vp_valid(self) -> torch.Tensor:
+        return self.episode.vp_valid
+
+    @property
+    def goal_ids(self) -> torch.Tensor:
+        return self.episode.goal_ids
+
+    @property
+    def to_person(self) -> torch.Tensor:
+        return self.episode.to_person
+
+    @property
+    def task(self) -> SkillTask:
+        """The first (for a one-skill env, the only) skill task."""
+        return self.skill
+
     @property
     def episode_length_buf(self) -> torch.Tensor:
         return self.state.step
@@ -123,6 +173,21 @@ class HomeEnv:
     def episode_length_buf(self, value: torch.Tensor) -> None:
         self.state.step[:] = value
 
+    def camera_yaw(self) -> torch.Tensor:
+        return wrap_angle(self.state.base_yaw + self.state.head_pan)
+
+    def task_index(self, name: str) -> int:
+        """Index of the named skill in ``tasks``."""
+        for k, t in enumerate(self.tasks):
+            if t.name == name:
+                return k
+        raise UserError(f"this env runs skills {[t.name for t in self.tasks]}, not {name!r}")
+
+    def task_of(self, i: int) -> SkillTask:
+        """The skill env ``i`` is in now."""
+        return self.tasks[int(self.state.skill[i])]
+
+    # ---- public API ------------------------------------------------------------------------------
     def reset(self) -> TensorDict:
         """Reset every env (their next episodes) and return the observations."""
         self._reset_idx(self._ran)
@@ -146,40 +211,70 @@ class HomeEnv:
     def get_observations(self) -> TensorDict:
         return self._get_observations()
 
-    def set_episode(self, env_id: int, spec: EpisodeSpec) -> TensorDict:
-        """Start env ``env_id`` on a hand-made episode (scripted checks, demos); re-renders."""
+    def set_episode(self, env_id: int, spec: EpisodeSpec, render: bool = True) -> TensorDict | None:
+        """Start env ``env_id`` on a hand-made episode of its current skill (scripted checks, the
+        composed evaluation's first stage); re-renders unless ``render`` is False."""
         self._write_spec(int(env_id), self.scenes[int(self.state.scene[env_id])], spec)
-        self._render()
-        return self._get_observations()
+        if render:
+            self._render()
+            return self._get_observations()
+        return None
+
+    def begin_stage(self, env_id: int, task: str, spec: EpisodeSpec, render: bool = True) -> TensorDict | None:
+        """Switch env ``env_id`` to skill ``task`` with the goal of ``spec`` (its start fields are
+        ignored): the robot, what it holds and the people carry over; the skill's step counter,
+        collisions and path restart. The composed evaluation calls this between stages."""
+        i = int(env_id)
+        s = self.state
+        k = self.task_index(task)
+        s.skill[i] = k
+        s.step[i] = 0
+        s.collisions[i] = 0
+        s.path_length[i] = 0.0
+        s.start_xy[i] = s.base_xy[i]
+        s.start_yaw[i] = s.base_yaw[i]
+        write_goal(self.episode, i, spec, self.channel_names, self.tables.class_ids, bool(self.tasks[k].embeddings))
+        write_geodesic(s, self.episode, self.grids, i, self.scenes[int(s.scene[i])], spec, task)
+        if render:
+            self._render()
+            return self._get_observations()
+        return None
 
     def draw_episode(self, env_id: int, episode: int) -> EpisodeSpec:
-        """The episode the skill draws for env ``env_id``'s home at episode number ``episode``."""
+        """The episode env ``env_id``'s skill draws for its home at episode number ``episode``."""
         scene = self.scenes[int(self.state.scene[env_id])]
-        return self.skill.sample_episode(scene, rng_for(self.seed, scene.scene.name, self.skill.name,
-                                                        int(episode), 0))
+        task = self.task_of(env_id)
+        return task.sample_episode(scene, rng_for(self.seed, scene.scene.name, task.name, int(episode), 0))
 
     def refresh(self) -> TensorDict:
         """Re-render after the state was edited by hand (tests, scripted checks)."""
-        self._update_held()
+        gripper.carry(self.state, self.tables.inst_center)
         self._render()
         return self._get_observations()
 
-    def action_index(self, name: str) -> int:
-        """The action index of a named action in this skill's action set."""
-        if name not in self.action_names:
-            raise UserError(f"skill {self.skill.name} has no action {name!r}; it has {self.action_names}")
-        return self.action_names.index(name)
+    def action_index(self, name: str, env_id: int = 0) -> int:
+        """The action index of a named action in env ``env_id``'s current skill's action set."""
+        names = self.task_of(env_id).action_names
+        if name not in names:
+            raise UserError(f"skill {self.task_of(env_id).name} has no action {name!r}; it has {names}")
+        return names.index(name)
 
-    @property
-    def task(self):
-        """The skill task (alias of ``skill``)."""
-        return self.skill
+    def view_for(self, obs: TensorDict, task: SkillTask) -> TensorDict:
+        """The observation groups one skill's policy sees: its own channels and goal width."""
+        if self.channel_names == task.channels and len(self.tasks) == 1:
+            return obs
+        keep = [0] + [1 + self.channel_names.index(c) for c in task.channels]
+        groups = {"image": obs["image"][:, keep], "proprio": obs["proprio"]}
+        if task.embeddings:
+            groups["goal"] = obs["goal"][:, : EMBEDDING_DIM * len(task.embeddings)]
+        return TensorDict(groups, batch_size=obs.batch_size, device=obs.device)
 
     def step(self, actions) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         """Advance every env one step.
 
         Args:
-            actions: (N,) or (N, 1) action indices into ``action_names`` (ints, or integral floats).
+            actions: (N,) or (N, 1) action indices into each env's current skill's ``action_names``
+                (ints, or integral floats).
 
         Returns:
             obs, reward (N,), dones (N,) bool (terminated or timed out; those envs are reset), extras.
@@ -187,12 +282,12 @@ class HomeEnv:
         code = self._validate_actions(actions)
         s = self.state
         collided = self._apply_actions(code)
-        ended = code == self._terminal_code
-        success = self.skill.evaluate(self, ended) & ended
-        geo_now = self._geodesic_now()
-        terms = self._get_rewards(success, collided, geo_now)
+        ended = code == self._terminal_code[s.skill]
+        success = self._evaluate(ended) & ended
+        terms = self._get_rewards(success, collided)
         reward = sum(getattr(self.cfg.rewards, k) * v for k, v in terms.items())
         s.step += 1
+        s.clock += 1
         terminated, truncated = self._get_dones(ended)
         done = terminated | truncated
         s.done[:] = done
@@ -203,11 +298,11 @@ class HomeEnv:
         ids = torch.nonzero(done).flatten()
         if len(ids) and self.cfg.auto_reset:
             self._reset_idx(ids)
-        self._update_humans()
+        humans.update_humans(s, self.episode)
         self._render()
         return self._get_observations(), reward, done, extras
 
-    # ---- step pieces -----------------------------------------------------------------------------
+    # ---- step hooks ------------------------------------------------------------------------------
     def _validate_actions(self, actions) -> torch.Tensor:
         a = torch.as_tensor(actions, device=self.device)
         if a.ndim == 2 and a.shape[1] == 1:
@@ -221,36 +316,37 @@ class HomeEnv:
             if not (a == torch.round(a)).all():
                 raise UserError("actions must be integer action indices")
         a = a.long()
-        if (a < 0).any() or (a >= self.num_actions).any():
-            raise UserError(f"actions must be in 0..{self.num_actions - 1} for skill {self.skill.name} "
-                            f"({', '.join(self.action_names)}); got {a.min().item()}..{a.max().item()}")
-        return self._codes[a]
+        limit = self._num_actions_of[self.state.skill]
+        if (a < 0).any() or (a >= limit).any():
+            bad = int(torch.nonzero((a < 0) | (a >= limit))[0])
+            task = self.task_of(bad)
+            raise UserError(f"actions must be in 0..{len(task.action_names) - 1} for skill {task.name} "
+                            f"({', '.join(task.action_names)}); got {a.min().item()}..{a.max().item()}")
+        return self._codes[self.state.skill, a]
 
     def _apply_actions(self, code: torch.Tensor) -> torch.Tensor:
-        s = self.state
+        """Move the base and the joints by the action codes; (N,) bool the move was blocked."""
+        s, boxes = self.state, self.tables.arm_boxes
         fwd = code == ACTION_CODE["move_forward"]
         delta = forward_delta(s.base_yaw) * fwd[:, None]
-        blockers = None
-        if (self.walk_len > 1).any():
-            walking = (self.walk_len > 1)[:, None]
-            blockers = torch.where(walking, s.human_xy, torch.full_like(s.human_xy, float("nan")))[:, None, :]
-        new_xy, hit = move_base(self.grids, s.scene, s.base_xy, delta, blockers, PERSON_RADIUS_M + BASE_RADIUS_M)
+        blockers = humans.walking_blockers(s, self.episode)
+        new_xy, hit = move_base(self.grids, s.scene, s.base_xy, delta, blockers,
+                                humans.PERSON_RADIUS_M + BASE_RADIUS_M)
         direction = (code == ACTION_CODE["turn_left"]).long() - (code == ACTION_CODE["turn_right"]).long()
         new_yaw = turn(s.base_yaw, direction)
         # An extended arm moves with the base: a drive or turn that would push the gripper into
         # furniture or a person is refused.
         moving = fwd | (direction != 0)
-        arm_hit = moving & self._gripper_blocked(new_xy, new_yaw, s.lift, s.extension)
+        arm_hit = moving & gripper.gripper_blocked(boxes, s.scene, new_xy, new_yaw, s.lift, s.extension)
         new_xy = torch.where(arm_hit[:, None], s.base_xy, new_xy)
         new_yaw = torch.where(arm_hit, s.base_yaw, new_yaw)
-        self.state.path_length += torch.linalg.norm(new_xy - s.base_xy, dim=-1)
+        s.path_length += torch.linalg.norm(new_xy - s.base_xy, dim=-1)
         s.base_xy[:] = new_xy
         s.base_yaw[:] = new_yaw
         collided = (hit & fwd) | arm_hit
-        tilt = (code == ACTION_CODE["tilt_up"]).float() - (code == ACTION_CODE["tilt_down"]).float()
-        pan = (code == ACTION_CODE["pan_left"]).float() - (code == ACTION_CODE["pan_right"]).float()
-        lift = (code == ACTION_CODE["lift_up"]).float() - (code == ACTION_CODE["lift_down"]).float()
-        ext = (code == ACTION_CODE["extend"]).float() - (code == ACTION_CODE["retract"]).float()
+        signed = lambda up, down: (code == ACTION_CODE[up]).float() - (code == ACTION_CODE[down]).float()  # noqa: E731
+        tilt, pan = signed("tilt_up", "tilt_down"), signed("pan_left", "pan_right")
+        lift, ext = signed("lift_up", "lift_down"), signed("extend", "retract")
         p, t, new_lift, new_ext = arm.clamp_joints(s.head_pan + pan * arm.PAN_STEP_RAD,
                                                    s.head_tilt + tilt * arm.TILT_STEP_RAD,
                                                    s.lift + lift * arm.LIFT_STEP_M,
@@ -258,68 +354,39 @@ class HomeEnv:
         s.head_pan[:], s.head_tilt[:] = p, t
         arm_moved = (lift != 0) | (ext != 0)
         if arm_moved.any():
-            blocked = arm_moved & self._gripper_blocked(s.base_xy, s.base_yaw, new_lift, new_ext)
+            blocked = arm_moved & gripper.gripper_blocked(boxes, s.scene, s.base_xy, s.base_yaw, new_lift, new_ext)
             s.lift[:] = torch.where(blocked, s.lift, new_lift)
             s.extension[:] = torch.where(blocked, s.extension, new_ext)
             collided = collided | blocked
         s.collisions += collided.long()
-        self._update_held()
+        gripper.carry(s, self.tables.inst_center)
         return collided
 
-    def _gripper_blocked(self, base_xy: torch.Tensor, base_yaw: torch.Tensor, lift: torch.Tensor,
-                         extension: torch.Tensor) -> torch.Tensor:
-        """(N,) bool: at this pose and these joints the gripper point would be inside furniture or a
-        person. A retracted arm (extension 0) is tucked over the base and never collides."""
+    def _evaluate(self, ended: torch.Tensor) -> torch.Tensor:
+        """Each env's skill's success test; the env applies what the outcomes ask (grasp, release)."""
         s = self.state
-        g = arm.gripper_point_w(base_xy, base_yaw, lift, extension)
-        box = self.arm_boxes[s.scene]  # (N, K, 2, 3): furniture boxes, people's body-part boxes
-        inside = ((g[:, None, :] >= box[:, :, 0]) & (g[:, None, :] <= box[:, :, 1])).all(dim=-1)
-        return inside.any(dim=1) & (extension > 1e-6)
-
-    def _update_held(self) -> None:
-        """Carry the held object with the gripper (its aabb centre sits on the gripper point)."""
-        s = self.state
-        holding = s.held > 0
-        if not holding.any():
-            return
-        g = arm.gripper_point_w(s.base_xy, s.base_yaw, s.lift, s.extension)
-        c = self.inst_center[s.scene, s.held]
-        motion = torch.cat([g - c, wrap_angle(s.base_yaw - s.held_yaw0)[:, None]], dim=-1)
-        s.object_motion[:] = torch.where(holding[:, None], motion, s.object_motion)
-        s.moved_object[:] = torch.where(holding, s.held, s.moved_object)
-
-    def attach(self, mask: torch.Tensor, instance: torch.Tensor) -> None:
-        """Grasp: envs in ``mask`` (N,) now hold ``instance`` (N,)."""
-        s = self.state
-        s.held[:] = torch.where(mask, instance, s.held)
-        s.gripper_closed |= mask
-        s.held_yaw0[:] = torch.where(mask, s.base_yaw, s.held_yaw0)
-        self._update_held()
-
-    def release(self, mask: torch.Tensor, onto_z: torch.Tensor | None = None) -> None:
-        """Open the gripper in ``mask``; the object rests with its bottom at ``onto_z`` (N,) m under
-        the gripper, or is taken away (moved out of view) where ``onto_z`` is NaN or None."""
-        s = self.state
-        holding = mask & (s.held > 0)
-        if holding.any():
-            half = 0.5 * (self.inst_aabb[s.scene, s.held, 1, 2] - self.inst_aabb[s.scene, s.held, 0, 2])
-            z = onto_z if onto_z is not None else torch.full_like(half, float("nan"))
-            target_dz = torch.where(torch.isnan(z), torch.full_like(z, -100.0),
-                                    z + half - self.inst_center[s.scene, s.held, 2])
-            placed = s.object_motion.clone()
-            placed[:, 2] = target_dz
-            s.object_motion[:] = torch.where(holding[:, None], placed, s.object_motion)
-            s.held[:] = torch.where(holding, torch.zeros_like(s.held), s.held)
-        s.gripper_closed &= ~mask
+        success = torch.zeros_like(ended)
+        for k, task in enumerate(self.tasks):
+            mine = s.skill == k if len(self.tasks) > 1 else torch.ones_like(ended)
+            if not mine.any():
+                continue
+            out: Outcome = task.evaluate(self, ended & mine)
+            success |= out.success & mine
+            if out.grasp is not None:
+                gripper.attach(s, self.tables.inst_center, ended & mine & (out.grasp > 0), out.grasp)
+            if out.release is not None:
+                gripper.release(s, self.tables.inst_center, self.tables.inst_aabb, out.release & mine, out.release_z)
+        return success
 
     def _geodesic_now(self) -> torch.Tensor:
         s = self.state
         row, col, inside = self.grids.cell_of(s.scene, s.base_xy)
-        d = self.geo[self._ran, row, col]
+        d = self.episode.geo[self._ran, row, col]
         return torch.where(inside, d, torch.full_like(d, float("inf")))
 
-    def _get_rewards(self, success, collided, geo_now) -> dict[str, torch.Tensor]:
+    def _get_rewards(self, success, collided) -> dict[str, torch.Tensor]:
         s = self.state
+        geo_now = self._geodesic_now()
         both = torch.isfinite(geo_now) & torch.isfinite(s.geo_prev)
         shaping = torch.where(both, s.geo_prev - geo_now, torch.zeros_like(geo_now))
         s.geo_prev[:] = geo_now
@@ -335,20 +402,22 @@ class HomeEnv:
         return ended.clone(), truncated
 
     def _extras(self, terms, done, truncated, success) -> dict:
-        name = self.skill.name
+        s = self.state
         log = {f"/reward/{k}": v.clone() for k, v in terms.items()}
-        spl = torch.where(success, self.state.geo_start / torch.maximum(self.state.path_length, self.state.geo_start).clamp_min(1e-6),
-                          torch.zeros_like(self.state.geo_start))
+        spl = torch.where(success, s.geo_start / torch.maximum(s.path_length, s.geo_start).clamp_min(1e-6),
+                          torch.zeros_like(s.geo_start))
         spl = torch.where(torch.isfinite(spl), spl, torch.zeros_like(spl))
-        if done.any():
-            log[f"/success/{name}"] = success[done].float()
-            log[f"/spl/{name}"] = spl[done]
-            log[f"/episode_steps/{name}"] = self.state.step[done].float()
+        for k, task in enumerate(self.tasks):
+            mine = done & (s.skill == k)
+            if mine.any():
+                log[f"/success/{task.name}"] = success[mine].float()
+                log[f"/spl/{task.name}"] = spl[mine]
+                log[f"/episode_steps/{task.name}"] = s.step[mine].float()
         episode = {"done": done.clone(), "success": success.clone(), "spl": spl,
-                   "steps": self.state.step.clone(), "episode": self.state.episode.clone(),
-                   "scene": self.state.scene.clone(), "collisions": self.state.collisions.clone()}
+                   "steps": s.step.clone(), "episode": s.episode.clone(),
+                   "scene": s.scene.clone(), "collisions": s.collisions.clone()}
         return {"time_outs": truncated.clone(), "log": log, "episode_stats": episode,
-                "success": success.clone(), "episode_steps": self.state.step.clone()}
+                "success": success.clone(), "episode_steps": s.step.clone()}
 
     # ---- resets ----------------------------------------------------------------------------------
     def _reset_idx(self, env_ids: torch.Tensor, advance: bool = True) -> None:
@@ -364,97 +433,35 @@ class HomeEnv:
     def _reset_one(self, i: int) -> None:
         s = self.state
         scene = self.scenes[int(s.scene[i])]
-        spec = None
-        for attempt in range(20):
-            rng = rng_for(self.seed, scene.scene.name, self.skill.name, int(s.episode[i]), attempt)
+        task = self.task_of(i)
+        spec, last = None, None
+        for attempt in range(MAX_EPISODE_DRAWS):
+            rng = rng_for(self.seed, scene.scene.name, task.name, int(s.episode[i]), attempt)
             try:
-                spec = self.skill.sample_episode(scene, rng)
+                spec = task.sample_episode(scene, rng)
             except NoEpisode as error:
                 last = error
                 continue
             if self.cfg.humans_walk and spec.person and rng.uniform() < self.cfg.human_walk_prob:
-                spec.walk_path = plan_walk(scene, spec.person, rng, self.cfg.human_speed_m_per_step)
-                if spec.walk_path is not None and self.skill.name == "find_per":
-                    end = spec.walk_path[-1, :2]
-                    goals = ring_points(end)
-                    spec.geo_goals = goals[scene.is_free(goals)]
-                    spec.geo_key = f"person_walk:{end[0]:.3f},{end[1]:.3f}"
+                spec.walk_path = humans.plan_walk(scene, spec.person, rng, self.cfg.human_speed_m_per_step)
+                if spec.walk_path is not None:
+                    spec = task.on_person_walk(spec, scene)
             break
         if spec is None:
-            raise UserError(f"home {scene.scene.name!r} cannot host skill {self.skill.name}: {last}")
+            raise UserError(f"home {scene.scene.name!r} cannot host skill {task.name}: {last}")
         self._write_spec(i, scene, spec)
 
     def _write_spec(self, i: int, scene: SceneIndex, spec: EpisodeSpec) -> None:
-        s, dev = self.state, self.device
-        t = lambda x, dt=torch.float32: torch.as_tensor(np.asarray(x), dtype=dt, device=dev)
-        s.base_xy[i] = t(spec.start_xy)
-        s.base_yaw[i] = float(wrap_angle(torch.tensor(spec.start_yaw)))
-        s.start_xy[i] = s.base_xy[i]
-        s.start_yaw[i] = s.base_yaw[i]
-        pan, tilt, lift, ext = arm.clamp_joints(*(torch.tensor(float(v)) for v in
-                                                  (spec.head_pan, spec.head_tilt, spec.lift, spec.extension)))
-        s.head_pan[i], s.head_tilt[i], s.lift[i], s.extension[i] = pan, tilt, lift, ext
-        s.step[i] = 0
-        s.collisions[i] = 0
-        s.held[i] = 0
-        s.gripper_closed[i] = False
-        s.object_motion[i] = 0.0
-        s.moved_object[i] = 0
-        s.human_id[i] = spec.person
-        home = t(scene.center[spec.person, :2]) if spec.person else torch.zeros(2, device=dev)
-        s.human_home_xy[i] = home
-        s.human_xy[i] = home
-        s.human_dyaw[i] = 0.0
-        anchor = own_anchor(scene, spec.person) if spec.person else -1
-        s.human_yaw[i] = float(scene.anchors[anchor, 2]) if anchor >= 0 else 0.0
-        self.state.path_length[i] = 0.0
-        self._set_walk(i, spec.walk_path, 0)
-        # Success tables.
-        vp = np.asarray(spec.viewpoints, np.float32).reshape(-1, 2)
-        face = np.asarray(spec.face, np.float32).reshape(-1, 2)[: len(vp)]
-        if len(vp) > self.vp_xy.shape[1]:
-            self._grow_viewpoint_tables(len(vp))
-        if len(face) < len(vp):
-            face = np.concatenate([face, np.full((len(vp) - len(face), 2), np.nan, np.float32)])
-        self.vp_valid[i] = False
-        self.vp_xy[i, : len(vp)] = t(vp)
-        self.vp_face[i, : len(vp)] = t(face)
-        self.vp_valid[i, : len(vp)] = True
-        ids = np.asarray(spec.instances, np.int64)
-        if len(ids) > self.goal_ids.shape[1]:  # widen (new columns 0: no instance) rather than drop
-            wider = torch.zeros(self.num_envs, len(ids), dtype=torch.long, device=self.device)
-            wider[:, : self.goal_ids.shape[1]] = self.goal_ids
-            self.goal_ids = wider
-        self.goal_ids[i] = 0
-        self.goal_ids[i, : len(ids)] = t(ids, torch.long)
-        self.to_person[i] = bool(spec.to_person)
-        for k, ch in enumerate(self.channel_names):
-            name = spec.classes.get(ch)
-            self.channel_class[i, k] = self._class_ids.get(name, -1) if name else -1
-        if self.skill.embeddings:
-            from vilabot_warp.planner.text_embedding import category_embedding
-            vec = np.concatenate([category_embedding(n) for n in spec.embed_names])
-            self.goal_embedding[i] = t(vec)
+        """Env ``i`` starts ``spec``: the robot's start, then its current skill's goal."""
+        task = self.task_of(i)
+        write_start(self.state, self.episode, i, scene, spec)
+        write_goal(self.episode, i, spec, self.channel_names, self.tables.class_ids, bool(task.embeddings))
         if spec.held:
-            self.attach(self._onehot(i), torch.full((self.num_envs,), spec.held, dtype=torch.long, device=dev))
-        # Geodesic shaping map.
-        if len(spec.geo_goals):
-            g = scene.geodesic(spec.geo_goals, f"{self.skill.name}:{spec.geo_key}")
-            self.geo[i] = float("inf")
-            self.geo[i, : g.shape[0], : g.shape[1]] = t(g)
-        else:
-            self.geo[i] = float("inf")
-        row, col, inside = self.grids.cell_of(s.scene[i: i + 1], s.base_xy[i: i + 1])
-        d0 = self.geo[i, row[0], col[0]] if bool(inside[0]) else torch.tensor(float("inf"))
-        s.geo_prev[i] = d0
-        self.state.geo_start[i] = d0
+            held = torch.full((self.num_envs,), spec.held, dtype=torch.long, device=self.device)
+            gripper.attach(self.state, self.tables.inst_center, self._ran == i, held)
+        write_geodesic(self.state, self.episode, self.grids, i, scene, spec, task.name)
 
-    def _onehot(self, i: int) -> torch.Tensor:
-        m = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
-        m[i] = True
-        return m
-
-    # ---- humans ----------------------------------------------------------------------------------
+    # ---- people ----------------------------------------------------------------------------------
     def start_walk(self, env_ids) -> torch.Tensor:
         """V2: the person of each env in ``env_ids`` sets off now to another activity spot (e.g.
         right after giving the request); (len,) bool which of them have somewhere to go."""
@@ -465,53 +472,14 @@ class HomeEnv:
             if not person:
                 continue
             scene = self.scenes[int(self.state.scene[i])]
-            rng = rng_for(self.seed, scene.scene.name, self.skill.name, int(self.state.episode[i]), "walk",
-                          int(self.state.step[i]))
-            path = plan_walk(scene, person, rng, self.cfg.human_speed_m_per_step)
-            self._set_walk(i, path, int(self.state.step[i]))
+            rng = rng_for(self.seed, scene.scene.name, self.task_of(i).name, int(self.state.episode[i]), "walk",
+                          int(self.state.clock[i]))
+            path = humans.plan_walk(scene, person, rng, self.cfg.human_speed_m_per_step)
+            humans.set_walk(self.episode, i, path, int(self.state.clock[i]))
             started[k] = path is not None and len(path) > 1
         return started
 
-    def _grow_viewpoint_tables(self, width: int) -> None:
-        """Widen ``vp_xy``, ``vp_face`` and ``vp_valid`` to ``width`` columns (new ones invalid)."""
-        n, old = self.num_envs, self.vp_xy.shape[1]
-        dev = self.device
-        xy = torch.zeros(n, width, 2, device=dev)
-        face = torch.zeros(n, width, 2, device=dev)
-        valid = torch.zeros(n, width, dtype=torch.bool, device=dev)
-        xy[:, :old], face[:, :old], valid[:, :old] = self.vp_xy, self.vp_face, self.vp_valid
-        self.vp_xy, self.vp_face, self.vp_valid = xy, face, valid
-
-    def _set_walk(self, i: int, path, t0: int) -> None:
-        """Env ``i``'s person follows ``path`` (L, 3) rows (x, y, yaw), one per step from step ``t0``."""
-        if path is None or len(path) < 2:
-            self.walk_len[i] = 0
-            return
-        path = torch.as_tensor(np.asarray(path), dtype=torch.float32, device=self.device)
-        if path.shape[0] > self.walk.shape[1]:
-            grown = torch.zeros(self.num_envs, path.shape[0], 3, device=self.device)
-            grown[:, : self.walk.shape[1]] = self.walk
-            grown[:, self.walk.shape[1]:] = self.walk[:, -1:]
-            self.walk = grown
-        self.walk[i, : path.shape[0]] = path
-        self.walk[i, path.shape[0]:] = path[-1]
-        self.walk_len[i] = path.shape[0]
-        self.walk_t0[i] = t0
-
-    def _update_humans(self) -> None:
-        s = self.state
-        walking = self.walk_len > 1
-        if not walking.any():
-            return
-        k = torch.minimum((s.step - self.walk_t0).clamp_min(0), (self.walk_len - 1).clamp_min(0))
-        row = self.walk[self._ran, k]
-        s.human_xy[:] = torch.where(walking[:, None], row[:, :2], s.human_xy)
-        s.human_dyaw[:] = torch.where(walking, wrap_angle(row[:, 2] - s.human_yaw), s.human_dyaw)
-
     # ---- sensing ---------------------------------------------------------------------------------
-    def camera_yaw(self) -> torch.Tensor:
-        return wrap_angle(self.state.base_yaw + self.state.head_pan)
-
     def _render(self) -> None:
         s = self.state
         eye = arm.camera_eye_w(s.base_xy)
@@ -523,7 +491,7 @@ class HomeEnv:
         motion = torch.zeros(self.num_envs, 2, 4, device=self.device)
         ids[:, 0] = s.moved_object
         motion[:, 0] = s.object_motion
-        walking = self.walk_len > 1
+        walking = self.episode.walk_len > 1
         ids[:, 1] = torch.where(walking, s.human_id, torch.zeros_like(s.human_id))
         motion[:, 1, :2] = s.human_xy - s.human_home_xy
         motion[:, 1, 3] = s.human_dyaw
@@ -543,13 +511,13 @@ class HomeEnv:
         self.instance_image = torch.from_numpy(np.asarray(self.images.instance_id, np.int32)).to(self.device)
 
     def _get_observations(self) -> TensorDict:
-        s = self.state
+        s, ep = self.state, self.episode
         n = self.num_envs
         h, w = self.depth.shape[1:]
         image = torch.empty(n, 1 + len(self.channel_names), h, w, device=self.device)
         image[:, 0] = self.depth
         for k in range(len(self.channel_names)):
-            image[:, 1 + k] = self.class_image == self.channel_class[:, k, None, None]
+            image[:, 1 + k] = self.class_image == ep.channel_class[:, k, None, None]
         if self._person_channel is not None and self.cfg.segmentation == "gt":
             # "The person" is the episode's person (the one who asks), not anyone in view: a home
             # has up to three people and nothing else in the observation says which one to find.
@@ -562,42 +530,6 @@ class HomeEnv:
                                torch.sin(dyaw), torch.cos(dyaw), s.head_pan, s.head_tilt, s.lift,
                                s.extension, s.gripper_closed.float(), (s.held > 0).float()], dim=-1)
         groups = {"image": image, "proprio": proprio}
-        if self.skill.embeddings:
-            groups["goal"] = self.goal_embedding.clone()
+        if ep.goal_embedding.shape[1]:
+            groups["goal"] = ep.goal_embedding.clone()
         return TensorDict(groups, batch_size=[n], device=self.device)
-
-    # ---- tables ----------------------------------------------------------------------------------
-    def _build_tables(self) -> None:
-        dev = self.device
-        shapes = np.array([sc.free.shape for sc in self.scenes])
-        h, w = shapes.max(axis=0)
-        cells = {sc.cell_m for sc in self.scenes}
-        if len(cells) != 1:
-            raise UserError(f"homes of one batch need one free-space cell size, got {sorted(cells)}")
-        free = np.zeros((len(self.scenes), h, w), bool)
-        for k, sc in enumerate(self.scenes):
-            free[k, : sc.free.shape[0], : sc.free.shape[1]] = sc.free
-        origin = np.stack([sc.origin for sc in self.scenes]).astype(np.float32)
-        self.grids = GridBatch(free=torch.from_numpy(free).to(dev), origin_w=torch.from_numpy(origin).to(dev),
-                               cell_m=cells.pop())
-        m = max(len(sc.center) for sc in self.scenes)
-        center = np.zeros((len(self.scenes), m, 3), np.float32)
-        aabb = np.zeros((len(self.scenes), m, 2, 3), np.float32)
-        aabb[:, :, 0] = np.inf  # padding boxes contain nothing
-        aabb[:, :, 1] = -np.inf
-        blocking = np.zeros((len(self.scenes), m), bool)
-        for k, sc in enumerate(self.scenes):
-            n = len(sc.center)
-            center[k, :n], aabb[k, :n], blocking[k, :n] = sc.center, sc.aabb, sc.arm_blocking
-        self.inst_center = torch.from_numpy(center).to(dev)
-        self.inst_aabb = torch.from_numpy(aabb).to(dev)
-        self.arm_blocking = torch.from_numpy(blocking).to(dev)
-        k = max(1, max(len(sc.arm_boxes) for sc in self.scenes))
-        arm_boxes = np.zeros((len(self.scenes), k, 2, 3), np.float32)
-        arm_boxes[:, :, 0], arm_boxes[:, :, 1] = np.inf, -np.inf  # padding contains nothing
-        for j, sc in enumerate(self.scenes):
-            arm_boxes[j, : len(sc.arm_boxes)] = sc.arm_boxes
-        self.arm_boxes = torch.from_numpy(arm_boxes).to(dev)
-        names = tuple(getattr(self.world.caster, "class_names", CLASS_NAMES))
-        self._class_ids = {name: k for k, name in enumerate(names)}
-        assert set(self.skill.channels) <= set(CHANNELS)

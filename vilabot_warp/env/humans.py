@@ -5,15 +5,18 @@ home's human anchors. In V2 a person may walk to another anchor after giving the
 follows the free-space geodesic (steepest descent on the distance map to the destination) at
 ``speed_m_per_step`` metres per env step, and is planned once, at reset, as one row per step.
 The env moves the person's mesh with ``DynamicInstances`` and treats the walking person as a
-moving disc the base cannot enter. (The static free-space grid still blocks the spot the person
+moving disc the base cannot enter (``walking_blockers``); ``update_humans`` advances every walk. (The static free-space grid still blocks the spot the person
 started at: an accepted simplification.)
 """
 
 from __future__ import annotations
 
 import numpy as np
+import torch
 
+from vilabot_warp.conventions import wrap_angle
 from vilabot_warp.env.scene_index import SceneIndex
+from vilabot_warp.env.state import EnvState, EpisodeState
 
 #: Radius of the disc a walking person blocks, m.
 PERSON_RADIUS_M = 0.25
@@ -75,3 +78,37 @@ def resample_path(points: np.ndarray, spacing_m: float, final_yaw: float, max_st
     still = np.linalg.norm(d, axis=1) < 1e-9
     yaw[still] = final_yaw
     return np.concatenate([xy, yaw[:, None]], axis=1).astype(np.float32)
+
+
+def set_walk(episode: EpisodeState, i: int, path, t0: int) -> None:
+    """Env ``i``'s person follows ``path`` (L, 3) rows (x, y, yaw), one per step of the clock from ``t0``."""
+    if path is None or len(path) < 2:
+        episode.walk_len[i] = 0
+        return
+    path = torch.as_tensor(np.asarray(path), dtype=torch.float32, device=episode.walk.device)
+    if path.shape[0] > episode.walk.shape[1]:
+        episode.grow_walk(path.shape[0])
+    episode.walk[i, : path.shape[0]] = path
+    episode.walk[i, path.shape[0]:] = path[-1]
+    episode.walk_len[i] = path.shape[0]
+    episode.walk_t0[i] = t0
+
+
+def update_humans(state: EnvState, episode: EpisodeState) -> None:
+    """Move each walking person to their walk's row for the current clock (the last row once done)."""
+    walking = episode.walk_len > 1
+    if not walking.any():
+        return
+    s = state
+    k = torch.minimum((s.clock - episode.walk_t0).clamp_min(0), (episode.walk_len - 1).clamp_min(0))
+    row = episode.walk.gather(1, k[:, None, None].expand(-1, 1, 3))[:, 0]
+    s.human_xy[:] = torch.where(walking[:, None], row[:, :2], s.human_xy)
+    s.human_dyaw[:] = torch.where(walking, wrap_angle(row[:, 2] - s.human_yaw), s.human_dyaw)
+
+
+def walking_blockers(state: EnvState, episode: EpisodeState) -> torch.Tensor | None:
+    """(N, 1, 2) the walking people as discs the base may not enter (NaN: none); None when nobody walks."""
+    walking = episode.walk_len > 1
+    if not walking.any():
+        return None
+    return torch.where(walking[:, None], state.human_xy, torch.full_like(state.human_xy, float("nan")))[:, None, :]

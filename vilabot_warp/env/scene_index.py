@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vilabot_warp.env.task import NoEpisode
 from vilabot_warp.scene.catalog import (
     CLASS_ID,
     FURNITURE_BY_NAME,
@@ -159,7 +160,6 @@ class SceneIndex:
                 best = (xy.astype(np.float32), yaw)
         if best is not None:
             return best
-        from vilabot_warp.skills.base import NoEpisode
         raise NoEpisode(f"home {self.scene.name!r}: no start cell reaches the goal")
 
     def _free_cells_in(self, region: np.ndarray) -> np.ndarray:

@@ -1,4 +1,11 @@
-"""EnvState: everything that changes during an episode, as torch tensors (leading dim num_envs)."""
+"""What changes per episode, as torch tensors with leading dim num_envs (Warp/Newton's State).
+
+``EnvState`` is the robot and the people: pose, joints, what is held, step counters. It is what a
+composed episode carries from one skill to the next. ``EpisodeState`` is the current skill's goal
+and success tables (viewpoints, goal instances, channels, embedding, geodesic map, the person's
+walk), rewritten when an episode or a stage starts. What is fixed for the homes is
+``vilabot_warp.env.tables.WorldTables``.
+"""
 
 from __future__ import annotations
 
@@ -31,7 +38,10 @@ class EnvState:
         human_yaw: (N,) float32 the person's facing at their own spot (its anchor's yaw), rad; while they
             walk, ``human_dyaw`` is their rotation from it.
         human_dyaw: (N,) float32.
-        step: (N,) long steps since reset.
+        skill: (N,) long index of each env's current skill in the env's ``tasks``.
+        step: (N,) long steps since the current skill started (its episode, or its stage).
+        clock: (N,) long steps since the episode started (a composed episode's stages share it;
+            the person's walk is timed by it).
         collisions: (N,) long blocked moves since reset.
         done: (N,) bool the episode ended on the last step (terminated or timed out).
         success: (N,) bool the skill's success test passed on the last step.
@@ -60,7 +70,9 @@ class EnvState:
     human_home_xy: torch.Tensor
     human_yaw: torch.Tensor
     human_dyaw: torch.Tensor
+    skill: torch.Tensor
     step: torch.Tensor
+    clock: torch.Tensor
     collisions: torch.Tensor
     done: torch.Tensor
     success: torch.Tensor
@@ -85,10 +97,90 @@ class EnvState:
             human_id=torch.zeros(n, **i), human_xy=torch.zeros(n, 2, **f),
             human_home_xy=torch.zeros(n, 2, **f), human_yaw=torch.zeros(n, **f),
             human_dyaw=torch.zeros(n, **f),
-            step=torch.zeros(n, **i), collisions=torch.zeros(n, **i),
+            skill=torch.zeros(n, **i), step=torch.zeros(n, **i), clock=torch.zeros(n, **i), collisions=torch.zeros(n, **i),
             done=torch.zeros(n, **b), success=torch.zeros(n, **b), geo_prev=torch.zeros(n, **f),
             geo_start=torch.zeros(n, **f), path_length=torch.zeros(n, **f),
         )
 
     def clone(self) -> EnvState:
         return EnvState(**{f.name: getattr(self, f.name).clone() for f in fields(self)})
+
+
+@dataclass
+class EpisodeState:
+    """The current skill's goal and success tables per env. Rows are rewritten at a reset or a
+    stage start; the tables widen (never truncate) when an episode brings more rows.
+
+    Attributes:
+        vp_xy: (N, K, 2) float32 success viewpoints, world, m; ``vp_valid`` (N, K) bool marks
+            the real ones.
+        vp_face: (N, K, 2) float32 what must be faced from each viewpoint, m (NaN: nothing).
+        vp_valid: (N, K) bool.
+        goal_ids: (N, M) long instance ids the success test is about (0 = padding).
+        to_person: (N,) bool PlaceObj hands over to the person.
+        channel_class: (N, C) long class id each semantic channel marks (-1: none).
+        goal_embedding: (N, E) float32 text embeddings of the goal categories (E = 384 k).
+        geo: (N, H, W) float32 geodesic distance to the goal per grid cell, m (inf: none).
+        walk: (N, L, 3) float32 the person's walk, rows (x, y, yaw) one per step of ``clock``
+            from ``walk_t0``; ``walk_len`` (N,) long its length (0 or 1: not walking).
+        walk_len: (N,) long.
+        walk_t0: (N,) long.
+    """
+
+    vp_xy: torch.Tensor
+    vp_face: torch.Tensor
+    vp_valid: torch.Tensor
+    goal_ids: torch.Tensor
+    to_person: torch.Tensor
+    channel_class: torch.Tensor
+    goal_embedding: torch.Tensor
+    geo: torch.Tensor
+    walk: torch.Tensor
+    walk_len: torch.Tensor
+    walk_t0: torch.Tensor
+
+    #: Initial widths (the tables grow when an episode has more: a category on several receptacles
+    #: brings every one's viewpoints, up to 1024 each).
+    MAX_VIEWPOINTS = 256
+    MAX_INSTANCES = 16
+
+    @staticmethod
+    def zeros(num_envs: int, num_channels: int, embedding_dim: int, grid_hw: tuple[int, int],
+              device: str = "cpu") -> EpisodeState:
+        n, dev = num_envs, device
+        return EpisodeState(
+            vp_xy=torch.zeros(n, EpisodeState.MAX_VIEWPOINTS, 2, device=dev),
+            vp_face=torch.zeros(n, EpisodeState.MAX_VIEWPOINTS, 2, device=dev),
+            vp_valid=torch.zeros(n, EpisodeState.MAX_VIEWPOINTS, dtype=torch.bool, device=dev),
+            goal_ids=torch.zeros(n, EpisodeState.MAX_INSTANCES, dtype=torch.long, device=dev),
+            to_person=torch.zeros(n, dtype=torch.bool, device=dev),
+            channel_class=torch.full((n, num_channels), -1, dtype=torch.long, device=dev),
+            goal_embedding=torch.zeros(n, embedding_dim, device=dev),
+            geo=torch.full((n, *grid_hw), float("inf"), device=dev),
+            walk=torch.zeros(n, 1, 3, device=dev),
+            walk_len=torch.zeros(n, dtype=torch.long, device=dev),
+            walk_t0=torch.zeros(n, dtype=torch.long, device=dev),
+        )
+
+    def grow_viewpoints(self, width: int) -> None:
+        """Widen the viewpoint tables to ``width`` columns (new ones invalid)."""
+        n, old = self.vp_xy.shape[:2]
+        xy = self.vp_xy.new_zeros(n, width, 2)
+        face = self.vp_face.new_zeros(n, width, 2)
+        valid = self.vp_valid.new_zeros(n, width)
+        xy[:, :old], face[:, :old], valid[:, :old] = self.vp_xy, self.vp_face, self.vp_valid
+        self.vp_xy, self.vp_face, self.vp_valid = xy, face, valid
+
+    def grow_goal_ids(self, width: int) -> None:
+        """Widen ``goal_ids`` to ``width`` columns (new columns 0: no instance) rather than drop."""
+        wider = self.goal_ids.new_zeros(self.goal_ids.shape[0], width)
+        wider[:, : self.goal_ids.shape[1]] = self.goal_ids
+        self.goal_ids = wider
+
+    def grow_walk(self, length: int) -> None:
+        """Lengthen the walk table to ``length`` rows (each env's last row repeated)."""
+        grown = self.walk.new_zeros(self.walk.shape[0], length, 3)
+        grown[:, : self.walk.shape[1]] = self.walk
+        grown[:, self.walk.shape[1]:] = self.walk[:, -1:]
+        self.walk = grown
+

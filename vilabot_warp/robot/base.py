@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import torch
 
-from vilabot_warp.conventions import FORWARD_STEP_M, GRID_CELL_M, TURN_STEP_RAD
+from vilabot_warp.conventions import FORWARD_STEP_M, GRID_CELL_M, TURN_STEP_RAD, wrap_angle  # noqa: F401 (re-exported)
 
 #: Base radius, m (HomeRobot's Stretch footprint, rounded).
 BASE_RADIUS_M = 0.17
@@ -55,11 +55,6 @@ class GridBatch:
 def heading(yaw: torch.Tensor) -> torch.Tensor:
     """(N, 2) unit forward vectors for yaws (N,) rad."""
     return torch.stack([torch.cos(yaw), torch.sin(yaw)], dim=-1)
-
-
-def wrap_angle(a: torch.Tensor) -> torch.Tensor:
-    """Angles wrapped into [-pi, pi)."""
-    return torch.remainder(a + torch.pi, 2 * torch.pi) - torch.pi
 
 
 def move_base(

@@ -87,7 +87,7 @@ def run_skill_eval_cli(args) -> int:
 def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed, home_seed=None,
               caster_backend="auto"):
     try:
-        from vilabot_warp.env.batched_env import HomeEnv
+        from vilabot_warp.skills import make_env
         from vilabot_warp.env.config import EnvConfig
         from vilabot_warp.skills.registry import SKILLS
     except ImportError as error:
@@ -109,7 +109,7 @@ def _make_env(skill, scenes, num_envs, segmentation, scenes_dir, max_steps, seed
         homes = [generate_home(name, home_seed) for name in tqdm(scenes, desc="generating homes", unit="home",
                                                                  file=sys.stderr, leave=False)]
         world = build_world(cfg, scenes=homes)
-    return HomeEnv(cfg, world=world)
+    return make_env(cfg, world=world)
 
 
 def _checkpoint_config(policy: str, skill: str) -> dict:

@@ -24,20 +24,24 @@ from __future__ import annotations
 import numpy as np
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, SkillTask, facing, near_any
+from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, facing, near_any
 
 VIEWPOINT_RADIUS_M = 0.1
 
 
-def object_viewpoints(scene, category: str, receptacle_category: str):
-    """(K, 2) viewpoints of receptacles of ``receptacle_category`` holding a ``category`` object,
-    (K, 2) the centre of that object for each, and the object ids."""
+#: What the start-receptacle embedding names when the task does not tell the category (V1.2, V2.2).
+ANY_RECEPTACLE = "receptacle"
+
+
+def object_viewpoints(scene, category: str, receptacle_category: str | None):
+    """(K, 2) viewpoints of receptacles of ``receptacle_category`` (any receptacle, if None)
+    holding a ``category`` object, (K, 2) the centre of that object for each, and the object ids."""
     vps, faces, ids = [], [], []
     for oid in scene.objects:
         if scene.class_name(oid) != category:
             continue
         rec = scene.object_on[int(oid)]
-        if scene.class_name(rec) != receptacle_category:
+        if receptacle_category is not None and scene.class_name(rec) != receptacle_category:
             continue
         v = scene.viewpoints(rec)[:, :2]
         vps.append(v)
@@ -71,7 +75,15 @@ class FindObj(SkillTask):
                            embed_names=(category, rec_cat), viewpoints=vps, face=faces, instances=ids,
                            geo_goals=vps, geo_key=f"{category}@{rec_cat}")
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        category, rec_cat = goal.object_category, goal.start_receptacle
+        vps, faces, ids = object_viewpoints(scene, category, rec_cat)
+        classes = {"goal_object": category, **({"start_receptacle": rec_cat} if rec_cat else {})}
+        return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person, classes=classes,
+                           embed_names=(category, rec_cat or ANY_RECEPTACLE), viewpoints=vps, face=faces,
+                           instances=ids, geo_goals=vps, geo_key=f"{category}@{rec_cat or '*'}")
+
     def evaluate(self, env, ended):
         s = env.state
         face_ok = facing(s.base_xy, env.camera_yaw(), env.vp_face, env.half_fov)
-        return near_any(s.base_xy, env.vp_xy, env.vp_valid, VIEWPOINT_RADIUS_M, face_ok)
+        return Outcome.of(near_any(s.base_xy, env.vp_xy, env.vp_valid, VIEWPOINT_RADIUS_M, face_ok))

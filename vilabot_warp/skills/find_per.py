@@ -18,10 +18,11 @@ Success:
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, SkillTask, facing, ring_points
+from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, facing, ring_points
 
 SUCCESS_DISTANCE_M = 1.0
 
@@ -47,8 +48,28 @@ class FindPer(SkillTask):
         return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M,
                            person=pid, classes={"person": "person"}, geo_goals=goals, geo_key=str(pid))
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        goals = _goal_ring(scene, person_xy)
+        key = f"person_at:{person_xy[0]:.3f},{person_xy[1]:.3f}"
+        return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person, classes={"person": "person"},
+                           geo_goals=goals, geo_key=key)
+
+    def on_person_walk(self, spec, scene):
+        # The person ends up elsewhere: the geodesic shaping aims at where the walk ends.
+        end = spec.walk_path[-1, :2]
+        goals = ring_points(end)
+        spec.geo_goals = goals[scene.is_free(goals)]
+        spec.geo_key = f"person_walk:{end[0]:.3f},{end[1]:.3f}"
+        return spec
+
     def evaluate(self, env, ended):
-        return person_reached(env.state.base_xy, env.camera_yaw(), env.state.human_xy, env.half_fov)
+        return Outcome.of(person_reached(env.state.base_xy, env.camera_yaw(), env.state.human_xy, env.half_fov))
+
+
+def _goal_ring(scene, person_xy) -> np.ndarray:
+    """The free points 0.5-0.95 m around a person, m (the shaping goal)."""
+    goals = ring_points(np.asarray(person_xy, np.float32), radii=(0.5, 0.75, 0.95))
+    return goals[scene.is_free(goals)]
 
 
 def person_reached(base_xy, cam_yaw, person_xy, half_fov) -> torch.Tensor:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, SkillTask, near_any
+from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, near_any
 
 VIEWPOINT_RADIUS_M = 0.1
 
@@ -61,5 +61,12 @@ class FindTar(SkillTask):
                            classes={"target_receptacle": category}, embed_names=(category,),
                            viewpoints=vps, face=np.full_like(vps, np.nan), geo_goals=vps, geo_key=category)
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        category = goal.target_receptacle
+        vps = category_viewpoints(scene, category)
+        return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person,
+                           classes={"target_receptacle": category}, embed_names=(category,),
+                           viewpoints=vps, face=np.full_like(vps, np.nan), geo_goals=vps, geo_key=category)
+
     def evaluate(self, env, ended):
-        return near_any(env.state.base_xy, env.vp_xy, env.vp_valid, VIEWPOINT_RADIUS_M)
+        return Outcome.of(near_any(env.state.base_xy, env.vp_xy, env.vp_valid, VIEWPOINT_RADIUS_M))

@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, SkillTask, ring_points
+from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, Outcome, SkillTask, ring_points
 
 GAZE_DISTANCE_M = 0.8
 
@@ -77,6 +77,12 @@ class GazeAtObj(SkillTask):
                            classes={"goal_object": category}, embed_names=(category,),
                            instances=goal_instances(scene, category), geo_goals=vps, geo_key=str(oid))
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        category = goal.object_category
+        return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person,
+                           classes={"goal_object": category}, embed_names=(category,),
+                           instances=goal_instances(scene, category))
+
     def evaluate(self, env, ended):
         h, w = env.instance_image.shape[1:]
         centre = env.instance_image[:, h // 2, w // 2].long()
@@ -84,4 +90,4 @@ class GazeAtObj(SkillTask):
         hit = is_goal.any(dim=1)
         c = env.inst_center[env.state.scene, centre]
         near = torch.linalg.norm(c[:, :2] - env.state.base_xy, dim=-1) <= GAZE_DISTANCE_M
-        return hit & near
+        return Outcome.of(hit & near)

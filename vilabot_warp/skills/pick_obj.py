@@ -26,8 +26,8 @@ import torch
 
 from vilabot_warp.conventions import CAMERA_HEIGHT_M
 from vilabot_warp.robot.arm import ARM_REACH_M, LIFT_MAX_M, STOW_LIFT_M
-from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, SkillTask
-from vilabot_warp.skills.gaze_at_obj import goal_instances, start_facing_object
+from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, Outcome, SkillTask
+from vilabot_warp.skills.gaze_at_obj import GazeAtObj, goal_instances, start_facing_object
 
 MIN_VISIBLE_PIXELS = 5
 
@@ -55,12 +55,15 @@ class PickObj(SkillTask):
                            classes={"goal_object": category}, embed_names=(category,),
                            instances=goal_instances(scene, category))
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        return GazeAtObj().stage_goal(scene, goal, robot_xy, person_xy)
+
     def evaluate(self, env, ended):
         if not ended.any():  # the pixel count is the costly part: only when someone grasps
-            return torch.zeros_like(ended)
+            return Outcome.of(torch.zeros_like(ended))
         ok, chosen = graspable(env)
-        env.attach(ended & ok, chosen)
-        return ok
+        # The env attaches the nearest graspable object where the grasp was taken.
+        return Outcome(success=ok, grasp=torch.where(ok, chosen, torch.zeros_like(chosen)))
 
 
 def graspable(env) -> tuple[torch.Tensor, torch.Tensor]:
@@ -74,4 +77,4 @@ def graspable(env) -> tuple[torch.Tensor, torch.Tensor]:
     ok = (ids > 0) & (pixels >= MIN_VISIBLE_PIXELS) & (dist <= ARM_REACH_M) & (c[..., 2] <= LIFT_MAX_M + 0.1)
     dist = torch.where(ok, dist, torch.full_like(dist, float("inf")))
     k = dist.argmin(dim=1)
-    return ok.any(dim=1), ids[env._ran, k]
+    return ok.any(dim=1), ids.gather(1, k[:, None])[:, 0]

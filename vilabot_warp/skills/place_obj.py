@@ -30,7 +30,7 @@ import numpy as np
 import torch
 
 from vilabot_warp.robot import arm
-from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, SkillTask, ring_points
+from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, Outcome, SkillTask, ring_points
 from vilabot_warp.skills.find_tar import pick_target_category
 
 MAX_ABOVE_TOP_M = 0.35
@@ -84,9 +84,20 @@ class PlaceObj(SkillTask):
                            classes={"target_receptacle": category, **people}, embed_names=(category,),
                            instances=np.array(recs, np.int64))
 
+    def stage_goal(self, scene, goal, robot_xy, person_xy):
+        if goal.to_person:
+            return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person, to_person=True,
+                               classes={"person": "person"}, embed_names=("person",),
+                               instances=np.array([goal.person], np.int64))
+        recs = [int(r) for r in scene.receptacles if scene.class_name(r) == goal.target_receptacle]
+        people = {"person": "person"} if goal.person else {}
+        return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person,
+                           classes={"target_receptacle": goal.target_receptacle, **people},
+                           embed_names=(goal.target_receptacle,), instances=np.array(recs, np.int64))
+
     def evaluate(self, env, ended):
         if not ended.any():
-            return torch.zeros_like(ended)
+            return Outcome.of(torch.zeros_like(ended))
         s = env.state
         g = arm.gripper_point_w(s.base_xy, s.base_yaw, s.lift, s.extension)
         box = env.inst_aabb[s.scene[:, None], env.goal_ids]  # (N, M, 2, 3)
@@ -101,5 +112,4 @@ class PlaceObj(SkillTask):
         onto = torch.where(rec_ok & ~env.to_person, top, torch.full_like(top, float("nan")))
         # Released anywhere else, the object drops to the floor.
         onto = torch.where(~env.to_person & ~rec_ok, torch.zeros_like(onto), onto)
-        env.release(ended, onto)
-        return ok
+        return Outcome(success=ok, release=ended.clone(), release_z=onto)

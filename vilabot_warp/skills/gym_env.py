@@ -17,9 +17,9 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from vilabot_warp.env.batched_env import HomeEnv
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.errors import UserError
+from vilabot_warp.skills.registry import make_env
 
 
 class HomeGymEnv(gym.Env):
@@ -29,7 +29,7 @@ class HomeGymEnv(gym.Env):
 
     def __init__(self, cfg: EnvConfig, world=None, segmenter=None):
         cfg = dataclasses.replace(cfg, num_envs=1, auto_reset=False)
-        self.env = HomeEnv(cfg, world=world, segmenter=segmenter)
+        self.env = make_env(cfg, world=world, segmenter=segmenter)
         obs = self.env.get_observations()
         spaces = {}
         for key in obs.keys():  # noqa: SIM118 (iterating a TensorDict walks its batch)
