@@ -120,7 +120,7 @@ def run_demo(args) -> int:
     summary["plans"] = plans
 
     if classes.count("person"):
-        from vilabot_warp.skills.cli import skill_eval
+        from vilabot_warp.eval.skill_eval import skill_eval
 
         print("[4/4] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
         t0 = time.perf_counter()

@@ -117,7 +117,7 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
 def test_rsl_train_smoke_run_and_its_checkpoint_acts(world, tmp_path):
     from train.rsl_train import main
     from vilabot_warp.env.vec_env import HomeVecEnv
-    from vilabot_warp.skills.policy import load_policy
+    from vilabot_warp.eval.checkpoints import load_policy
 
     out = tmp_path / "run"
     assert main(["--skill", "find_per", "--scenes", "box_home", "--num-envs", "2", "--iterations", "1",

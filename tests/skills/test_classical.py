@@ -272,7 +272,7 @@ def test_project_points_inverts_unproject():
 
 def test_skill_eval_cli_bad_input(capsys, tmp_path):
     from vilabot_warp.cli import main
-    from vilabot_warp.skills.cli import split_scenes
+    from vilabot_warp.eval.homes import split_scenes
 
     names, seed = split_scenes("test")
     assert len(names) == 11 and seed is not None
@@ -315,7 +315,7 @@ def test_skill_eval_trace_writes_a_record_per_episode_and_a_picture_per_failure(
     FindPer episode in box_home time out, far from the person)."""
     import json
 
-    from vilabot_warp.skills.cli import skill_eval
+    from vilabot_warp.eval.skill_eval import skill_eval
 
     out = tmp_path / "trace"
     result = skill_eval("find_per", "heuristic", ("box_home",), episodes=3, num_envs=1, max_steps=3,

@@ -1,0 +1,93 @@
+"""The homes an evaluation runs in: a split's names, and the homes built once and reused.
+
+Generating the 11 test homes takes 20-40 s on two cores; an evaluation reuses the homes it built
+before from a cache keyed by content: the home's name, the split seed, and a hash of the
+generator's source files, so a change to the generator never serves a stale home. The cached
+object is the ``SceneGeometry`` the generator returned, pickled, so a cached home is bit for bit
+the generated one.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import pickle
+import sys
+from pathlib import Path
+
+from tqdm import tqdm
+
+from vilabot_warp.errors import UserError
+
+#: Where built homes are kept (override with VILABOT_CACHE; ``--no-home-cache`` skips it).
+DEFAULT_CACHE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "vilabot_warp" / "homes"
+
+
+def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
+    """The home names of ``split`` and the seed they are generated from.
+
+    With ``--scenes DIR`` (``.usda`` homes): the stems of the files whose name starts with the
+    split (all files when none does), seed None (loaded, not generated). Otherwise the authoring
+    pipeline's splits (``scenes_usd/splits.json``, or its built-in names) and its seed, so the
+    homes generated in memory are the ones ``vilabot scenes build`` writes.
+    """
+    if scenes_dir is not None:
+        d = Path(scenes_dir)
+        if not d.is_dir():
+            raise UserError(f"--scenes {scenes_dir}: no such directory")
+        stems = sorted(p.stem for p in d.glob("*.usda"))
+        if not stems:
+            raise UserError(f"--scenes {scenes_dir}: no .usda homes in it")
+        chosen = [s for s in stems if s.startswith(split)]
+        return tuple(chosen or stems), None
+    from vilabot_warp.scene.authoring_cli import DEFAULT_SEED, read_splits
+
+    splits = read_splits(None)
+    if split not in splits or not isinstance(splits[split], list):
+        names = [k for k, v in splits.items() if isinstance(v, list)]
+        raise UserError(f"unknown split {split!r}; choose one of {', '.join(names)}")
+    return tuple(splits[split]), int(splits.get("seed", DEFAULT_SEED))
+
+
+def _generator_hash() -> str:
+    """sha256 of the scene package's source files (what a generated home depends on)."""
+    import vilabot_warp.scene as scene_pkg
+
+    h = hashlib.sha256()
+    root = Path(scene_pkg.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("VILABOT_CACHE", DEFAULT_CACHE))
+
+
+def generated_homes(names, seed: int, use_cache: bool = True, progress: bool = True) -> list:
+    """The ``SceneGeometry`` of each home ``names`` generated from ``seed`` (cached by content)."""
+    from vilabot_warp.scene.generator import generate_home
+
+    key = _generator_hash() if use_cache else ""
+    homes = []
+    bar = tqdm(names, desc="building homes", unit="home", file=sys.stderr, leave=False, disable=not progress)
+    for name in bar:
+        path = cache_dir() / f"{name}-{seed}-{key}.pkl"
+        if use_cache and path.is_file():
+            try:
+                homes.append(pickle.loads(path.read_bytes()))
+                continue
+            except (pickle.UnpicklingError, EOFError, AttributeError, ImportError):
+                pass  # a damaged or outdated entry: build it again
+        home = generate_home(name, seed)
+        if use_cache:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                tmp = path.with_suffix(f".tmp{os.getpid()}")
+                tmp.write_bytes(pickle.dumps(home, protocol=pickle.HIGHEST_PROTOCOL))
+                tmp.replace(path)  # atomic: a parallel run never reads half a file
+            except OSError:
+                pass  # a read-only home folder: no cache, same homes
+        homes.append(home)
+    return homes

@@ -1,0 +1,149 @@
+"""One skill's success rate, SPL and episode length over a split's homes (``vilabot skill-eval``).
+
+Episodes are spread evenly over the homes (11 test homes: episode k runs in home k mod 11, seeded
+from (home, episode) by the env). ``policy="heuristic"`` runs the classical controller
+(``vilabot_warp.skills.classical``); a path runs an rsl-rl checkpoint (``eval.checkpoints``).
+Everything a user can get wrong is checked before the homes are built (``check_request``).
+"""
+
+from __future__ import annotations
+
+import inspect
+import sys
+import time
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from vilabot_warp.errors import UserError
+
+#: Spellings of the segmentation source; ``pred`` is the learned segmenter's.
+SEG_MODES = {"gt": "gt", "pred": "predicted", "predicted": "predicted"}
+
+
+def check_request(skill: str, policy: str, segmentation: str, caster_backend: str):
+    """Validate a skill-eval request without loading anything heavy; the checked checkpoint (or None)."""
+    from vilabot_warp.sensors.caster import BACKENDS
+    from vilabot_warp.skills.registry import SKILLS
+
+    if skill not in SKILLS:
+        raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
+    if caster_backend not in BACKENDS:
+        raise UserError(f"unknown ray-cast backend {caster_backend!r}; choose one of {', '.join(BACKENDS)}")
+    if SEG_MODES.get(segmentation) is None:
+        raise UserError(f"--seg must be gt or pred, got {segmentation!r}")
+    if SEG_MODES[segmentation] == "predicted":
+        raise UserError("--seg pred needs a trained segmentation model and none ships yet; use --seg gt")
+    if policy == "heuristic":
+        return None
+    from vilabot_warp.eval.checkpoints import read_checkpoint
+
+    return read_checkpoint(policy, skill)
+
+
+def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, max_steps=None, seed=0,
+                  home_seed=None, caster_backend="auto", skills=None, progress=True, use_home_cache=True, **cfg_kw):
+    """The batched env over ``scenes``: generated (and cached) from ``home_seed``, or loaded by name."""
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.skills.registry import make_env
+
+    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": SEG_MODES[segmentation],
+          "seed": seed, "caster_backend": caster_backend, **cfg_kw}
+    if scenes_dir is not None:
+        kw["scenes_dir"] = scenes_dir
+    if max_steps is not None:
+        kw["max_episode_steps"] = max_steps
+    cfg = EnvConfig(**kw)
+    world = None
+    if scenes_dir is None and home_seed is not None:
+        from vilabot_warp.env.world import build_world
+        from vilabot_warp.eval.homes import generated_homes
+
+        world = build_world(cfg, scenes=generated_homes(scenes, home_seed, use_home_cache, progress))
+    return make_env(cfg, world=world, skills=skills)
+
+
+def make_policy(policy, env, skill: str | None = None):
+    """(act(obs[, active]) -> actions, reset(env_ids)) for 'heuristic' or a (checked) checkpoint."""
+    task = env.tasks[env.task_index(skill)] if skill else env.task
+    if policy == "heuristic":
+        from vilabot_warp.env.world import intrinsics_of
+        from vilabot_warp.skills.classical.controllers import make_controller
+
+        ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
+                               intrinsics_of(env.cfg), terminal_action=task.terminal_action)
+        return ctrl.act, ctrl.reset
+    from vilabot_warp.eval.checkpoints import load_policy
+
+    act = load_policy(policy, env, task.name)
+    return act, lambda env_ids: None
+
+
+def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
+               scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
+               progress=True, trace_dir=None, trace_all=False, use_home_cache=True) -> dict:
+    """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
+
+    ``home_seed`` given: the homes are generated (or taken from the cache) from (name, home_seed);
+    else the env loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each
+    env runs its share of episodes (env i gets the episodes k = i, i + K, ...), so home h runs
+    episodes h, h + H, ... whatever K is when K is a multiple of the number of homes (the default,
+    K = number of homes). ``trace_dir``: write ``episodes.jsonl`` and a picture of every failed
+    episode (every one with ``trace_all``) there (``eval.trace``).
+    """
+    if episodes < 1:
+        raise UserError(f"--episodes must be >= 1, got {episodes}")
+    checked = check_request(skill, policy, segmentation, caster_backend)
+    k = num_envs or min(len(scenes), episodes) or 1
+    tracer = None
+    if trace_dir is not None:  # before the homes are built: a bad folder fails fast
+        from vilabot_warp.eval.trace import EpisodeTracer
+
+        tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
+    env = make_eval_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend,
+                        progress=progress, use_home_cache=use_home_cache)
+    act, reset = make_policy(checked or policy, env)
+    quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
+    finished = np.zeros(k, np.int64)
+    successes, spls, lengths = [], [], []
+    reset(torch.arange(k))
+    obs = env.get_observations()
+    # The heuristic controllers can skip the envs that have run their share of episodes.
+    takes_active = "active" in inspect.signature(act).parameters
+    t0 = time.time()
+    bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
+    with torch.inference_mode():
+        while (finished < quota).any():
+            actions = act(obs, finished < quota) if takes_active else act(obs)
+            if tracer is not None:
+                tracer.before_step(env)
+                scene_of, episode_of = env.state.scene.tolist(), env.state.episode.tolist()
+            obs, _, dones, extras = env.step(actions)
+            stats = extras["episode_stats"]
+            ids = torch.nonzero(dones).flatten().tolist()
+            for i in ids:
+                if finished[i] < quota[i]:
+                    if tracer is not None:
+                        tracer.episode_done(env, i, scene_of[i], episode_of[i], stats,
+                                            extras["final_base_xy"][i].cpu().numpy(), bool(extras["time_outs"][i]))
+                    successes.append(bool(stats["success"][i]))
+                    spls.append(float(stats["spl"][i]))
+                    lengths.append(int(stats["steps"][i]))
+                    finished[i] += 1
+                    bar.update(1)
+                elif tracer is not None:
+                    tracer.paths[i] = []  # past its share: not recorded
+            if ids:
+                reset(torch.as_tensor(ids))
+    bar.close()
+    if progress:
+        print(f"skill-eval: {len(successes)} episodes in {time.time() - t0:.1f} s", file=sys.stderr)
+    return {
+        "skill": skill,
+        "policy": policy,
+        "episodes": len(successes),
+        "success_rate": round(float(np.mean(successes)), 4),
+        "spl": round(float(np.mean(spls)), 4) if env.task.navigates else None,
+        "mean_steps": round(float(np.mean(lengths)), 2),
+    }
