@@ -20,7 +20,6 @@ COMMAND_MODULES = (
     "vilabot_warp.scene.authoring_cli",
     "vilabot_warp.sensors.cli",
     "vilabot_warp.planner.cli",
-    "vilabot_warp.skills.cli",
     "vilabot_warp.eval.cli",
     "vilabot_warp.demo",
 )

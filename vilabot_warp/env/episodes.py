@@ -77,7 +77,7 @@ def write_goal(episode: EpisodeState, i: int, spec: EpisodeSpec, channel_names: 
         ep.channel_class[i, k] = class_ids.get(name, -1) if name else -1
     ep.goal_embedding[i] = 0.0
     if embeddings and spec.embed_names:
-        from vilabot_warp.planner.text_embedding import category_embedding
+        from vilabot_warp.text.embedding import category_embedding
 
         vec = np.concatenate([category_embedding(n) for n in spec.embed_names])
         ep.goal_embedding[i, : len(vec)] = _tensor(vec, dev)

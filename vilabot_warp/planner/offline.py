@@ -46,7 +46,7 @@ import numpy as np
 from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
 from vilabot_warp.planner.object_uses import use_phrases
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
-from vilabot_warp.planner.text_embedding import EMBEDDING_DIM, embed_texts
+from vilabot_warp.text.embedding import EMBEDDING_DIM, embed_texts
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
 
 _DEMONSTRATIVES = {"this", "these", "that", "those"}

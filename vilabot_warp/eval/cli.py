@@ -1,8 +1,8 @@
-"""``vilabot skill-eval``: the arguments of one skill's evaluation on the test homes.
+"""The evaluation commands: their arguments and printing; the runs live beside this module.
 
     vilabot skill-eval --skill find_per --policy heuristic --split test --episodes 110 --json
 
-The run itself is ``vilabot_warp.eval.skill_eval``; this module only parses and prints.
+``skill-eval`` runs ``vilabot_warp.eval.skill_eval``.
 """
 
 from __future__ import annotations
