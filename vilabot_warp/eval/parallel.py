@@ -1,0 +1,124 @@
+"""Where the composed episodes run: in this process, in ``--workers`` processes, or as Ray tasks.
+
+Whatever the engine, every episode's line is the same (``ComposedRunner`` makes each episode depend
+on its own seed only) and reaches ``emit`` in this process as soon as its worker reports it, so a
+run killed at any moment loses only the episodes in flight (a Ray task reports when it ends, so
+there the episodes of the tasks in flight). Workers use one torch thread each: the cores are the
+parallelism.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import queue as queue_mod
+import traceback
+from pathlib import Path
+
+from vilabot_warp.errors import UserError
+
+
+def _save_trace(trace, trace_dir: Path | None):
+    if trace is None or trace_dir is None:
+        return None
+    path = trace_dir / f"{trace.task}_{trace.scene}_{trace.episode:04d}.npz"
+    trace.save(path)
+    return str(path)
+
+
+def _worker(settings, episodes, plans, trace_keys, trace_dir, out) -> None:
+    import torch
+
+    from vilabot_warp.eval.composed_eval import run_episodes
+
+    torch.set_num_threads(1)
+    try:
+        run_episodes(settings, episodes, plans, trace_keys,
+                     lambda record, trace: out.put(("record", record, _save_trace(trace, trace_dir))))
+        out.put(("done", None, None))
+    except Exception as error:  # noqa: BLE001 (reported to the driver, which says it in one line)
+        out.put(("error", f"{type(error).__name__}: {error}\n{traceback.format_exc()}", None))
+
+
+def run_local(settings, episodes, plans, trace_keys, trace_dir, emit) -> None:
+    """In this process."""
+    from vilabot_warp.eval.composed_eval import run_episodes
+
+    run_episodes(settings, episodes, plans, trace_keys,
+                 lambda record, trace: emit(record, _save_trace(trace, trace_dir)))
+
+
+def run_processes(settings, episodes, plans, trace_keys, trace_dir, emit, workers: int) -> None:
+    """In ``workers`` spawned processes, worker w taking every w-th episode."""
+    ctx = mp.get_context("spawn")
+    out = ctx.Queue()
+    shares = [episodes[w::workers] for w in range(workers)]
+    procs = []
+    for share in shares:
+        if not share:
+            continue
+        sub = {ep.key: plans[ep.key] for ep in share}
+        p = ctx.Process(target=_worker, args=(settings, share, sub, trace_keys, trace_dir, out), daemon=True)
+        p.start()
+        procs.append(p)
+    running = len(procs)
+    try:
+        while running:
+            try:
+                kind, payload, trace = out.get(timeout=5.0)
+            except queue_mod.Empty:
+                if not any(p.is_alive() for p in procs):
+                    raise UserError("a worker process died without a word (out of memory?)") from None
+                continue
+            if kind == "record":
+                emit(payload, trace)
+            elif kind == "done":
+                running -= 1
+            else:
+                raise UserError(f"a worker failed: {payload.splitlines()[0]}")
+    finally:
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+            p.join(timeout=5)
+
+
+def _ray_chunk(settings, episodes, plans, trace_keys, trace_dir):
+    import torch
+
+    from vilabot_warp.eval.composed_eval import run_episodes
+
+    torch.set_num_threads(1)
+    done = []
+    run_episodes(settings, episodes, plans, trace_keys,
+                 lambda record, trace: done.append((record, _save_trace(trace, trace_dir))))
+    return done
+
+
+def run_ray(settings, episodes, plans, trace_keys, trace_dir, emit, address: str, workers: int) -> None:
+    """As Ray tasks on the cluster at ``address`` (``local``: start one here with ``workers`` CPUs)."""
+    try:
+        import ray
+    except ImportError as error:
+        raise UserError("--ray-address needs Ray: pip install 'ray[default]' (an optional extra)") from error
+    if address == "local":
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    else:
+        try:
+            ray.init(address=address, log_to_driver=False, ignore_reinit_error=True)
+        except Exception as error:  # noqa: BLE001 (a cluster that is not there: one line)
+            raise UserError(f"cannot reach the Ray cluster at {address}: {error}") from error
+    remote = ray.remote(num_cpus=1)(_ray_chunk)
+    # More tasks than workers, so a kill loses little and the cluster stays busy.
+    n_chunks = max(1, min(len(episodes), 4 * workers))
+    futures = []
+    for c in range(n_chunks):
+        share = episodes[c::n_chunks]
+        futures.append(remote.remote(settings, share, {ep.key: plans[ep.key] for ep in share}, trace_keys, trace_dir))
+    try:
+        while futures:
+            ready, futures = ray.wait(futures, num_returns=1)
+            for record, trace in ray.get(ready[0]):
+                emit(record, trace)
+    finally:
+        if address == "local":
+            ray.shutdown()
