@@ -78,7 +78,8 @@ TABLE_CHAIR = "chair"
 CHAIR_GAP_M = 0.06
 CHAIR_SLOT_M = 0.65
 
-#: The rule table, in the order its random draws are made (see ``chair_count``).
+#: The rule table. Its order is the order of the chair-count draws
+#: (``generation.furnishing.chair_count``), so reordering it changes the homes.
 FURNITURE_RULES: tuple[FurnitureRule, ...] = (
     FurnitureRule("dining_table", chairs=(2, 6)),
     FurnitureRule("kitchen_table", chairs=(1, 3)),

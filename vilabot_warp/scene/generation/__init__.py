@@ -14,7 +14,8 @@
 5. ``objects``: pickable objects on receptacle surfaces.
 
 ``layout`` holds the records they share (``HomeConfig``, ``Room``, ``Door``, ``HomeLayout``, ...)
-and ``rects`` the 2-D rectangle helpers. Modules import only from those above them in this list
-(layout and rects first, home last), so there are no cycles. ``scene.generator`` re-exports the
-public names at their old path. Nothing here runs on import.
+and ``rects`` the 2-D rectangle helpers; ``home`` is the orchestrator (``generate_layout``). A stage
+imports only ``layout``, ``rects``, ``room_grid`` and the stages before it, and ``home`` imports
+the stages, so there are no cycles. ``scene.generator`` re-exports the public names at their old
+path. Nothing here runs on import.
 """

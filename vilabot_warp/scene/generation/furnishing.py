@@ -180,6 +180,18 @@ def furniture_instances(plan: FloorPlan, items, cache: MeshCache, viewpoints=Non
     return out
 
 
+def _in_front_of(anchor: Item, spec: ReceptacleSpec, gap_m: float):
+    """Try t -> (x, y, yaw): ``spec`` in front of ``anchor``, facing the same way, ``gap_m``
+    apart and then a step further out at each try."""
+
+    def spot(t: int) -> tuple[float, float, float]:
+        fx, fy = rotate_xy(0.0, -1.0, anchor.yaw)
+        dist = anchor.spec.size[1] / 2 + gap_m + spec.size[1] / 2 + _IN_FRONT_STEP_M * (t % _IN_FRONT_STEPS)
+        return (round(anchor.x + fx * dist, 2), round(anchor.y + fy * dist, 2), anchor.yaw)
+
+    return spot
+
+
 class _Furnisher:
     """Places the pieces of one room after another; ``items`` grows as it goes."""
 
@@ -243,13 +255,8 @@ class _Furnisher:
         if spec.against_wall:
             sides = [_FACED_SIDE[anchor.yaw]] if anchor is not None and near.how == "faces" else None
             return self._against_wall(spec, room, grid, sides=sides)
-        spot = None
-        if anchor is not None and near.how == "in_front":
-            def spot(t, anchor=anchor, spec=spec, gap=near.gap_m):
-                fx, fy = rotate_xy(0.0, -1.0, anchor.yaw)
-                dist = anchor.spec.size[1] / 2 + gap + spec.size[1] / 2 + _IN_FRONT_STEP_M * (t % _IN_FRONT_STEPS)
-                return (round(anchor.x + fx * dist, 2), round(anchor.y + fy * dist, 2), anchor.yaw)
-        return self._free_standing(spec, room, grid, near=spot)
+        in_front = anchor is not None and near.how == "in_front"
+        return self._free_standing(spec, room, grid, near=_in_front_of(anchor, spec, near.gap_m) if in_front else None)
 
     def _door_zones(self, room: Room) -> list[tuple]:
         """Rectangles in front of each doorway that furniture must leave clear."""
