@@ -201,6 +201,7 @@ class _Furnisher:
         self.grids: dict[int, RoomGrid] = {}
 
     def furnish_room(self, room: Room) -> bool:
+        """Furnish ``room``; False when a required piece does not fit (the attempt fails)."""
         spec_room = ROOM_BY_NAME[room.kind]
         grid = RoomGrid(room, self.plan.doors_of(room), self.cfg)
         for n in self._wanted(spec_room):
@@ -218,7 +219,7 @@ class _Furnisher:
         present = set(here) | {furniture_rule(n).carries for n in here}
         if not set(spec_room.required) <= present:
             return False
-        for n in spec_room.optional:
+        for n in spec_room.optional:  # a loose piece (a chair) now and then
             chance = furniture_rule(n).loose_chance
             if chance is not None and self.rng.random() < chance:
                 item = self._place(n, room, grid)
