@@ -159,6 +159,7 @@ def plan_all(episodes, planner) -> dict:
 def write_config(out: Path, config: dict) -> None:
     """Write the resolved config; a DIR holding a run with other settings is refused (untouched)."""
     path = out / "config.json"
+    config = json.loads(json.dumps(config))  # tuples as lists, as the file holds them
     if path.is_file():
         old = json.loads(path.read_text())
         same = {k: v for k, v in old.items() if k not in ("workers", "ray_address", "video", "figures")}

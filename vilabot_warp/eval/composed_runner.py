@@ -90,7 +90,7 @@ class ComposedRunner:
         slots: list[_Slot | None] = [None] * env.num_envs
         for i in range(env.num_envs):
             slots[i] = self._start(i, queues[i % len(env.scenes)])
-        obs = env.get_observations()
+        obs = env.refresh()  # the first view of every env's first episode
         with torch.inference_mode():
             while any(s is not None for s in slots):
                 actions = self._act(obs, slots)
@@ -99,16 +99,19 @@ class ComposedRunner:
                         if slot is not None and slot.recorder is not None:
                             slot.recorder.record(env, i, slot.stage)
                 obs, _, dones, extras = env.step(actions)
+                moved = False  # a new episode or a stowed arm: the camera must see it before acting
                 for i, slot in enumerate(slots):
                     if slot is None:
                         continue
                     timed_out = int(env.state.clock[i]) >= MAX_STEPS
                     if bool(dones[i]) or timed_out:
                         ok = bool(extras["success"][i]) and bool(dones[i])
+                        moved = True
                         if not self._advance(i, slot, ok, int(extras["episode_steps"][i]), timed_out):
                             on_done(self._record(i, slot, timed_out), self._finish_trace(i, slot))
                             slots[i] = self._start(i, queues[i % len(env.scenes)])
-                obs = env.get_observations()
+                if moved:
+                    obs = env.refresh()
 
     # ---- one env's plan cursor -------------------------------------------------------------------
     def _stages(self, slot: _Slot):
