@@ -15,9 +15,12 @@ import os
 import platform
 import sys
 import time
+from pathlib import Path
 
-os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-os.environ.setdefault("HF_HUB_OFFLINE", "1")
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from vilabot_warp.runtime import configure_process
 
 
 def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_cache: dict,
@@ -62,17 +65,22 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--json", default=None)
-    parser.add_argument("--num-envs", type=int, nargs="+", default=[1, 16, 64])
-    parser.add_argument("--steps", type=int, default=20)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--json", default=None,
+                        help="also write the results there (make bench: kernels/results/env.json); default: print only")
+    parser.add_argument("--num-envs", type=int, nargs="+", default=[1, 16, 64], help="batch sizes (default 1 16 64)")
+    parser.add_argument("--steps", type=int, default=20, help="steps timed per repeat (default 20)")
+    parser.add_argument("--repeats", type=int, default=3, help="repeats; each side keeps its best (default 3)")
     parser.add_argument("--scenes", nargs="+", default=["train_000", "train_001"],
                         help="generated homes (default train_000 train_001) or box_home")
-    parser.add_argument("--skill", default="find_per")
+    parser.add_argument("--skill", default="find_per", help="the skill task the env runs (default find_per)")
     parser.add_argument("--torch-threads", type=int, default=1,
                         help="torch intra-op threads (1: leave the cores to the ray caster; the env's torch "
                              "work is small tensors where thread hand-off costs more than it saves)")
+    parser.add_argument("--verbose", action="store_true", help="also show the libraries' banners and warnings")
     args = parser.parse_args(argv)
+    configure_process(verbose=args.verbose)
+    # Share compiled Warp kernels with the tests and earlier runs (read when Warp starts).
+    os.environ.setdefault("WARP_CACHE_PATH", str(ROOT / ".warp_cache"))
     import torch
     torch.set_num_threads(args.torch_threads)
     cache: dict = {}

@@ -1,15 +1,20 @@
 """Ray-cast benchmark: our backends against the casters a user would pick instead.
 
-    python kernels/bench_raycast.py [--json FILE] [--quick]
+    python kernels/bench_raycast.py [--json FILE] [--quick] [--single-thread]
 
-The same generated home (``generate_home("bench", 2)``, 29,834 triangles; tiled 3x and 14x), B cameras x 160x120 rays
+The same generated home (``generate_home("bench", 2)``: 20,798 triangles since the generator's
+latest changes; tiled 3x and 14x), B cameras x 160x120 rays
 (B = 1, 4, 16, 64), through each of our backends (Taichi BVH, Warp ``mesh_query_ray`` with the
 batch over one thread per core, Warp in one launch) and the peers that import: Embree through
 ``embreex`` (one thread) and Open3D's ``RaycastingScene`` (Embree, all threads; it needs
 Debian's ``libusb-1.0-0``). Every call is timed round robin with the others (best of 7 rounds),
 so load from other work on a shared machine falls on all of them alike. Ours produce depth, class, instance and normal images from poses;
 the peers are given the world rays ready-made (not timed) and return hit distance and triangle
-id only, so the comparison favours them slightly. Writes JSON and a PNG plot to kernels/results/.
+id only, so the comparison favours them slightly.
+
+Writes JSON and a PNG plot beside it, by default to the scratch folder ``out/bench/``; the
+committed figures in ``kernels/results/`` change only when asked (``--json
+kernels/results/bench_raycast.json``, which ``make bench`` does).
 """
 
 from __future__ import annotations
@@ -22,24 +27,24 @@ import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-os.environ.setdefault("WARP_CACHE_PATH", str(Path(__file__).resolve().parents[1] / ".warp_cache"))
-
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
+from vilabot_warp.runtime import configure_process
 from vilabot_warp.sensors.box_scene import synthetic_home, tile_scene
 from vilabot_warp.sensors.camera import world_rays
 from vilabot_warp.sensors.caster import RayCaster
 from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
 
-RESULTS = Path(__file__).resolve().parent / "results"
+RESULTS = Path(__file__).resolve().parent / "results"  # the committed figures
+SCRATCH = ROOT / "out" / "bench"  # a plain run's (git ignores out/)
 INTRINSICS = CameraIntrinsics(width=160, height=120)
 
 
 def bench_home():
-    """The ~30k-triangle home: a generated one when the generator is there, else the stand-in."""
+    """The base home (20,798 triangles today): a generated one when the generator is there, else the stand-in."""
     try:
         from vilabot_warp.scene.generator import generate_home
     except ImportError:
@@ -117,14 +122,21 @@ def peers(scene):
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--json", type=Path, default=RESULTS / "bench_raycast.json")
-    parser.add_argument("--quick", action="store_true", help="only the ~30k home at B = 16, short timings")
-    parser.add_argument("--backends", default="taichi,warp,warp-1launch")
+    parser.add_argument("--json", type=Path, default=SCRATCH / "bench_raycast.json",
+                        help="where the JSON goes, the PNG plot beside it (default: out/bench/, a scratch "
+                             f"folder; {RESULTS.relative_to(ROOT)}/ holds the committed figures)")
+    parser.add_argument("--quick", action="store_true", help="only the base home at B = 16, short timings")
+    parser.add_argument("--backends", default="taichi,warp,warp-1launch",
+                        help="our casters to time, comma-separated (default: taichi,warp,warp-1launch)")
     parser.add_argument("--single-thread", action="store_true",
                         help="one thread each (Taichi's pool capped at 1; Warp in one launch; embreex), "
                              "timed in process CPU seconds: a per-core figure that other load on a "
                              "shared machine disturbs less")
+    parser.add_argument("--verbose", action="store_true", help="also show the libraries' banners and warnings")
     args = parser.parse_args(argv)
+    configure_process(verbose=args.verbose)
+    # Share compiled Warp kernels with the tests and earlier runs (read when Warp starts).
+    os.environ.setdefault("WARP_CACHE_PATH", str(ROOT / ".warp_cache"))
     clock = time.perf_counter
     if args.single_thread:
         from vilabot_warp.sensors.taichi_backend import init_taichi
@@ -134,7 +146,7 @@ def main(argv=None) -> int:
         clock = time.process_time
     load_start = os.getloadavg()[0]
     home, home_source = bench_home()
-    sizes = [("~30k", home)]
+    sizes = [(f"~{home.num_triangles // 1000}k", home)]
     if not args.quick:
         sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 7, 2))]
     batches = [16] if args.quick else [1, 4, 16, 64]
@@ -175,7 +187,7 @@ def main(argv=None) -> int:
     report = {
         "results": results,
         "ratio_best_ours_vs_best_peer": best_ours / best_peer,
-        "target": "160x120, B=16, ~30k-triangle home",
+        "target": f"160x120, B=16, the {home.num_triangles}-triangle home",
         "timing": "process CPU seconds, one thread each" if args.single_thread else "wall clock",
         "home": home_source,
         "image": [INTRINSICS.width, INTRINSICS.height],
@@ -224,7 +236,8 @@ def plot(report: dict, path: Path) -> None:
     axes[0][0].set_ylabel("Mrays / s")
     axes[0][-1].legend(fontsize=8)
     fig.suptitle(f"Ray casting, {report['machine']['cpu_count']} CPU cores; "
-                 f"best ours / best peer at B=16, ~30k: {report['ratio_best_ours_vs_best_peer']:.2f}x", fontsize=10)
+                 f"best ours / best peer at B=16, {min(r['triangles'] for r in rows):,} triangles: "
+                 f"{report['ratio_best_ours_vs_best_peer']:.2f}x", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     print(f"plot -> {path}")

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.paths import check_output_dir, check_usd_file
 
 DEMO_HOME = Path(__file__).resolve().parents[1] / "scenes_usd" / "homes" / "demo_home.usda"
 DEMO_QUERIES = (
@@ -28,11 +29,14 @@ DEMO_QUERIES = (
 
 def register(subparsers) -> None:
     demo = subparsers.add_parser(
-        "demo", help="the main job on the embedded demo home: draw it, see from the robot, plan requests",
+        "demo", help="the main job on the embedded demo home: draw it, see from the robot, plan requests, "
+                     "find the person",
         description="Load a home (default: the committed demo home), draw it from above, ray-cast the "
-                    "robot's head camera at the start, and plan example requests with the offline planner.")
+                    "robot's head camera at the start, plan example requests with the offline planner, and "
+                    "let the robot find the person with the classical FindPer skill (its path is drawn).")
     demo.add_argument("--scene", type=Path, default=DEMO_HOME, help="a USD home (default: the demo home)")
-    demo.add_argument("--out", type=Path, default=Path("out/demo"), help="folder for the pictures and summary")
+    demo.add_argument("--out", type=Path, default=Path("out/demo"),
+                      help="folder for the pictures and summary.json (default out/demo; made if missing)")
     demo.add_argument("--query", action="append", default=None,
                       help="a request to plan (repeatable; default: four example requests)")
     demo.set_defaults(func=run_demo)
@@ -53,6 +57,14 @@ def _start_pose(scene, grid) -> tuple[np.ndarray, float]:
 
 
 def run_demo(args) -> int:
+    # The paths and queries first: bad input is answered before anything loads, and leaves no
+    # output folder behind.
+    scene_path = check_usd_file(args.scene, "--scene")
+    out: Path = check_output_dir(args.out)
+    for query in args.query or ():
+        if not query.strip():
+            raise UserError("--query is empty: say what the person asks for")
+
     from vilabot_warp.conventions import CAMERA_HEIGHT_M
     from vilabot_warp.planner.dataset_builder import load_split
     from vilabot_warp.planner.offline import OfflinePlanner
@@ -65,12 +77,11 @@ def run_demo(args) -> int:
     from vilabot_warp.sensors.cli import save_panel
     from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
 
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    summary: dict = {"scene": str(args.scene)}
+    summary: dict = {"scene": str(scene_path)}
 
     t0 = time.perf_counter()
-    scene = load_stage(args.scene)
+    scene = load_stage(scene_path)
+    out.mkdir(parents=True, exist_ok=True)  # after the stage loads: a broken one leaves nothing
     grid = build_free_space(scene)
     summary["load_s"] = round(time.perf_counter() - t0, 3)
     classes = [inst.class_name for inst in scene.instances]

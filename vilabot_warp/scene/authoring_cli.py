@@ -13,6 +13,7 @@ import multiprocessing
 from pathlib import Path
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.paths import check_output_dir, check_output_file, check_usd_file
 
 SPLIT_SIZES = {"train": 38, "test": 11}
 DEFAULT_SEED = 0
@@ -80,8 +81,7 @@ def build(out: Path, split: str = "all", seed: int | None = None, splits_path: P
     jobs = [(name, s, seed, str(out)) for s in chosen for name in splits[s]]
     if len({j[0] for j in jobs}) != len(jobs):
         raise UserError("home names in the splits file must be unique")
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} exists and is not a directory")
+    check_output_dir(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     bar = tqdm(total=len(jobs), desc="homes", unit="home", disable=not progress)
@@ -129,41 +129,51 @@ def write_samples(out: Path) -> list[Path]:
 
 
 def _cmd_samples(args) -> int:
-    for path in write_samples(Path(args.out)):
+    for path in write_samples(check_output_dir(args.out)):
         print(f"wrote {path}")
     return 0
 
 
 def _cmd_show(args) -> int:
+    # Both paths first: a bad one is answered before the stage is loaded or anything is drawn.
+    path = check_usd_file(args.scene)
+    out = check_output_file(args.out, suffixes=(".png",))
     from vilabot_warp.scene.topdown import draw_topdown
-
-    path = Path(args.scene)
-    if not path.exists():
-        raise UserError(f"scene not found: {path}")
     from vilabot_warp.scene.usd_loader import load_stage
 
     scene = load_stage(path)
-    out = draw_topdown(scene, args.out)
+    out = draw_topdown(scene, out)
     print(f"wrote {out}")
     return 0
 
 
 def register(subparsers) -> None:
-    parser = subparsers.add_parser("scenes", help="author procedural USD homes and draw them",
-                                   description="Author procedural USD homes (build) and draw one from above (show).")
+    from vilabot_warp.scene.cli import add_info_parser
+
+    # One noun for every scene command; "scene" stays as an alias (`vilabot scene info` was first).
+    parser = subparsers.add_parser(
+        "scenes", aliases=["scene"], help="author procedural USD homes, draw one, inspect any USD stage",
+        description="Author the procedural USD homes (build, samples), draw one from above (show), and "
+                    "report what the loader sees in any USD stage (info). `vilabot scene ...` is the same.")
     sub = parser.add_subparsers(dest="scenes_command", metavar="SUBCOMMAND")
-    b = sub.add_parser("build", help="write the train/test homes as .usda plus index.json")
-    b.add_argument("--out", required=True, help="output directory")
-    b.add_argument("--split", default="all", choices=("train", "test", "all"))
+    b = sub.add_parser("build", help="write the train/test homes as .usda plus index.json",
+                       description="Write the 49 homes (38 train, 11 test) of the splits file as DIR/<name>.usda "
+                                   "and DIR/index.json; each home is seeded from (seed, name).")
+    b.add_argument("--out", required=True, metavar="DIR", help="output folder (made if missing)")
+    b.add_argument("--split", default="all", choices=("train", "test", "all"), help="which homes (default: all)")
     b.add_argument("--seed", type=int, default=None, help="home seed (default: the splits file's, 0)")
-    b.add_argument("--splits", default=None, help=f"splits JSON (default: {DEFAULT_SPLITS})")
+    b.add_argument("--splits", default=None, metavar="FILE", help=f"splits JSON (default: {DEFAULT_SPLITS})")
     b.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     b.set_defaults(func=_cmd_build)
     m = sub.add_parser("samples", help="write the small committed sample homes (demo_home, test_000)")
-    m.add_argument("--out", default="scenes_usd/homes", help="output directory (default scenes_usd/homes)")
+    m.add_argument("--out", default="scenes_usd/homes", metavar="DIR",
+                   help="output folder (default scenes_usd/homes)")
     m.set_defaults(func=_cmd_samples)
-    s = sub.add_parser("show", help="draw a home from above as PNG")
-    s.add_argument("scene", help="a .usda/.usd/.usdc/.usdz stage")
-    s.add_argument("--out", required=True, help="output PNG")
+    s = sub.add_parser("show", help="draw a home from above as a PNG",
+                       description="Draw a USD home from above: rooms, walls, furniture, objects, people, "
+                                   "free space for the robot, receptacle viewpoints.")
+    s.add_argument("scene", metavar="SCENE", help="a .usd/.usda/.usdc/.usdz stage")
+    s.add_argument("--out", required=True, metavar="FILE.png", help="output PNG (its folder must exist)")
     s.set_defaults(func=_cmd_show)
+    add_info_parser(sub)
     parser.set_defaults(func=lambda args: parser.print_help() or 2)

@@ -1,4 +1,4 @@
-"""``vilabot scene info SCENE``: what the loader makes of a USD stage."""
+"""``vilabot scenes info SCENE`` (or ``scene info``): what the loader makes of a USD stage."""
 
 from __future__ import annotations
 
@@ -9,12 +9,11 @@ from vilabot_warp.scene.catalog import OBJECT_BY_NAME, PERSON_CLASS, RECEPTACLE_
 from vilabot_warp.scene.geometry import SceneGeometry
 
 
-def register(subparsers) -> None:
-    scene = subparsers.add_parser("scene", help="inspect one USD scene")
-    scene_sub = scene.add_subparsers(dest="scene_command", metavar="SUBCOMMAND")
-    info = scene_sub.add_parser(
+def add_info_parser(scenes_sub) -> None:
+    """``vilabot scenes info`` (also ``vilabot scene info``): added by ``authoring_cli.register``."""
+    info = scenes_sub.add_parser(
         "info",
-        help="triangles, instances and their world bounding boxes (Z-up metres)",
+        help="what the loader sees in any USD stage: triangles, instances, world boxes (Z-up metres)",
         description="Load a USD stage as the simulator does and report its instances.",
     )
     info.add_argument("scene", metavar="SCENE", help="a .usd/.usda/.usdc/.usdz file")
@@ -22,7 +21,6 @@ def register(subparsers) -> None:
                       help="the semantic label taxonomy that names classes (default: class)")
     info.add_argument("--json", action="store_true", help="print JSON instead of a table")
     info.set_defaults(func=_info)
-    scene.set_defaults(func=lambda args: scene.print_help() or 2)
 
 
 def scene_summary(geometry: SceneGeometry) -> dict:

@@ -127,5 +127,7 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
                  fontsize=9)
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
+    # "tight" grows the canvas to what is drawn: tight_layout leaves out the legend outside the
+    # axes, which was cut at the right edge, and the y label was clipped at the left.
+    fig.savefig(out, dpi=dpi, bbox_inches="tight", pad_inches=0.1)
     return out

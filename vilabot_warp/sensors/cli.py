@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.paths import check_output_file, check_usd_file
+from vilabot_warp.sensors.camera import validate_intrinsics
+from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
+
+# The caster's backends (sensors.caster.BACKENDS, which imports more than --help needs).
+BACKENDS = ("auto", "warp", "taichi")
 
 
 def register(subparsers) -> None:
@@ -21,45 +28,73 @@ def register(subparsers) -> None:
     render.add_argument("--eye", type=float, nargs=3, metavar=("X", "Y", "Z"), required=True,
                         help="optical centre, world metres")
     render.add_argument("--yaw", type=float, default=0.0, help="degrees about +Z, CCW from +X (default 0)")
-    render.add_argument("--pitch", type=float, default=0.0, help="degrees, positive looking up (default 0)")
-    render.add_argument("--width", type=int, default=160)
-    render.add_argument("--height", type=int, default=120)
-    render.add_argument("--hfov", type=float, default=42.0, help="horizontal field of view, degrees")
-    render.add_argument("--max-range", type=float, default=10.0, help="metres; beyond reads 0")
-    render.add_argument("--backend", default="auto", help="warp, taichi or auto (default)")
+    render.add_argument("--pitch", type=float, default=0.0,
+                        help="degrees, positive looking up, -90..90 (default 0)")
+    render.add_argument("--width", type=int, default=160, help="image width, pixels, 1..640 (default 160)")
+    render.add_argument("--height", type=int, default=120, help="image height, pixels, 1..480 (default 120)")
+    render.add_argument("--hfov", type=float, default=42.0,
+                        help="horizontal field of view, degrees, 0..180 (default 42, the Stretch head camera)")
+    render.add_argument("--max-range", type=float, default=10.0,
+                        help="metres; a hit farther than this reads depth 0, class none (default 10)")
+    render.add_argument("--backend", default="auto", choices=BACKENDS,
+                        help="ray caster: auto (default: the fastest here), warp or taichi")
     render.add_argument("--taxonomy", default="class", help="semantic label taxonomy (default: class)")
-    render.add_argument("--out", type=Path, required=True, metavar="FILE.npz")
-    render.add_argument("--png", type=Path, default=None, metavar="FILE.png")
+    render.add_argument("--out", type=Path, required=True, metavar="FILE.npz",
+                        help="depth, class_id, instance_id, rgb, class_names (its folder must exist)")
+    render.add_argument("--png", type=Path, default=None, metavar="FILE.png",
+                        help="also a picture: depth | classes | rgb (its folder must exist)")
     render.set_defaults(func=_render)
 
 
 def _render(args) -> int:
-    from vilabot_warp.scene.usd_loader import load_stage
-    from vilabot_warp.sensors.caster import RayCaster
-    from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
-
-    if args.out.suffix != ".npz":
-        raise UserError(f"--out must name an .npz file, got {args.out}")
-    scene = load_stage(args.scene, taxonomy=args.taxonomy)
+    # Everything that can be checked without the stage is checked first, so bad input is
+    # answered at once and no file is written.
+    scene_path = check_usd_file(args.scene)
+    check_output_file(args.out, suffixes=(".npz",))
+    if args.png is not None:
+        check_output_file(args.png, "--png", suffixes=(".png",))
+    eye = np.array(args.eye, np.float64)
+    if not np.isfinite(eye).all():
+        raise UserError(f"--eye must be three finite numbers, got {' '.join(map(str, args.eye))}")
+    if not np.isfinite(args.yaw):
+        raise UserError(f"--yaw must be a finite number of degrees, got {args.yaw}")
+    if not (np.isfinite(args.pitch) and -90.0 <= args.pitch <= 90.0):
+        raise UserError(f"--pitch must be in -90..90 degrees, got {args.pitch}")
     intrinsics = CameraIntrinsics(width=args.width, height=args.height, hfov_deg=args.hfov,
                                   max_range_m=args.max_range)
+    validate_intrinsics(intrinsics)
+    yaw_deg = math.remainder(args.yaw, 360.0)  # any finite angle is a direction; no float32 overflow
+
+    from vilabot_warp.scene.usd_loader import load_stage
+    from vilabot_warp.sensors.caster import RayCaster
+
+    scene = load_stage(scene_path, taxonomy=args.taxonomy)
+    lo, hi = scene.bounds_w()
+    gap = float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - eye, eye - hi))))  # eye to the scene's box
+    if gap > args.max_range:
+        raise UserError(f"--eye {_vec(eye)} is {gap:.3g} m outside the scene (bounds {_vec(lo)} .. {_vec(hi)}), "
+                        f"beyond --max-range {args.max_range:g} m: the camera would see nothing")
     caster = RayCaster([scene], intrinsics, backend=args.backend)
-    poses = CameraPoses(eye_w=np.array([args.eye], np.float32),
-                        yaw=np.array([np.deg2rad(args.yaw)], np.float32),
+    poses = CameraPoses(eye_w=eye[None].astype(np.float32),
+                        yaw=np.array([np.deg2rad(yaw_deg)], np.float32),
                         pitch=np.array([np.deg2rad(args.pitch)], np.float32),
                         scene_index=np.zeros(1, np.int32))
     images = caster.render(poses, rgb=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(args.out, depth=images.depth[0], class_id=images.class_id[0],
                         instance_id=images.instance_id[0], rgb=images.rgb[0],
                         class_names=np.array(caster.class_names))
+    where = " (the camera is outside the scene's bounds)" if gap > 0 else ""
     print(f"{args.out}: {args.width}x{args.height}, backend {caster.backend}, "
-          f"{(images.depth[0] > 0).mean():.0%} of pixels hit")
+          f"{(images.depth[0] > 0).mean():.0%} of pixels hit{where}")
     if args.png is not None:
         save_panel(args.png, images.depth[0], images.class_id[0], images.rgb[0], caster.class_names,
                    args.max_range)
         print(f"{args.png}: depth | classes | rgb")
     return 0
+
+
+def _vec(v) -> str:
+    return "(" + ", ".join(f"{float(x):.3g}" for x in v) + ")"
 
 
 def save_panel(path: Path, depth: np.ndarray, class_id: np.ndarray, rgb: np.ndarray,

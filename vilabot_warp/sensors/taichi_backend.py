@@ -10,12 +10,9 @@ packets, seeded with the previous packet's hits); on the CPU the packets spread 
 
 from __future__ import annotations
 
-import contextlib
-import os
-import sys
-
 import numpy as np
 
+from vilabot_warp import runtime
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.bvh import build_bvh
 from vilabot_warp.sensors.scene_set import SceneSet, TriangleSet
@@ -38,9 +35,10 @@ def init_taichi(device: str, cpu_threads: int | None = None) -> None:
         if _TI_ARCH != arch:
             raise UserError(f"Taichi was started for {_TI_ARCH} in this process; it cannot also run on {arch}")
         return
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+    # Offline even for a library user who never went through an entry point's configure_process.
+    runtime.set_offline()
     # Taichi prints its banner on stdout at import and init; stdout carries results (--json).
-    with contextlib.redirect_stdout(sys.stderr):
+    with runtime.stdout_banners_hidden():
         import taichi as ti
 
         extra = {"cpu_max_num_threads": int(cpu_threads)} if (arch == "cpu" and cpu_threads) else {}

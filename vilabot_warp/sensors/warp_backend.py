@@ -18,6 +18,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import warp as wp
 
+from vilabot_warp import runtime
 from vilabot_warp.sensors.scene_set import SceneSet, TriangleSet
 
 #: How many moved instances one ray may pass through in the movable mesh before giving up.
@@ -165,9 +166,14 @@ def _concat_faces(parts: tuple[TriangleSet, ...]) -> tuple[np.ndarray, np.ndarra
 
 
 def init_warp() -> None:
-    """``wp.init`` with Warp's banner and module-load lines off: stdout carries results (--json)."""
+    """``wp.init`` with Warp's banner and module-load lines off: stdout carries results (--json).
+
+    Its native "Could not find or load the NVIDIA CUDA driver" warning (a CPU-only machine, the
+    usual case here) is hidden too, unless ``--verbose``.
+    """
     wp.config.log_level = logging.WARNING
-    wp.init()
+    with runtime.quiet_native_stderr():
+        wp.init()
 
 
 class WarpBackend:
