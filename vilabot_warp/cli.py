@@ -87,19 +87,26 @@ def _add_verbose_everywhere(subparsers) -> None:
 
 
 def _modules_for(argv: list[str]) -> tuple[str, ...]:
-    """Only the module of the command named in ``argv`` when it is known, else all of them."""
+    """Only the module of the command named in ``argv``; all of them for ``vilabot [--help]``.
+
+    UsageError for a word that names no command, without importing any command module.
+    """
     words = [a for a in argv if not a.startswith("-")]
-    if words and words[0] in COMMANDS:
-        return (COMMANDS[words[0]],)
-    return COMMAND_MODULES
+    if not words:
+        return COMMAND_MODULES
+    if words[0] not in COMMANDS:
+        names = ", ".join(sorted(COMMANDS))
+        raise UsageError(f"vilabot: error: argument COMMAND: invalid choice: {words[0]!r} (choose from {names}); "
+                         "see `vilabot --help`")
+    return (COMMANDS[words[0]],)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     # Before anything heavy is imported: offline, and quiet unless --verbose.
     configure_process(verbose="--verbose" in argv)
-    parser = build_parser(_modules_for(argv))
     try:
+        parser = build_parser(_modules_for(argv))
         args = parser.parse_args(argv)
     except UsageError as error:
         print(error, file=sys.stderr)
