@@ -164,7 +164,7 @@ def tree(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")}
 
 
-LEAD_SKILL_EVAL = pytest.mark.xfail(reason="lead: skill-eval validates after loading", strict=False)
+LEAD_EVAL = pytest.mark.xfail(reason="lead: eval checks --out after loading", strict=False)
 HAS_CUDA = os.path.exists("/dev/nvidiactl")
 
 
@@ -248,20 +248,33 @@ BAD_INPUT = [
         id="skill-eval-episodes-0"),
     row(V, ["skill-eval", "--skill", "find_per", "--num-envs", "0"], "--num-envs", allow=("torch",),
         id="skill-eval-num-envs-0"),
-    row(V, ["skill-eval", "--skill", "find_per", "--seg", "pred"], "invalid choice", allow=("torch",),
-        id="skill-eval-seg-pred"),
+    row(V, ["skill-eval", "--skill", "find_per", "--seg", "pred"], "pred", allow=("torch",),
+        id="skill-eval-seg-pred-no-model"),
+    row(V, ["skill-eval", "--skill", "find_per", "--seg", "dino"], "dino", allow=("torch",),
+        id="skill-eval-seg-dino"),
     row(V, ["skill-eval", "--skill", "find_per", "--policy", "{tmp}/none.pt"], "no such checkpoint",
         allow=("torch",), id="skill-eval-missing-checkpoint"),
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--trace", "{file}/t"], "folder",
         allow=("torch",), id="skill-eval-trace-under-a-file"),
-    # These three generate the 11 test homes (about a minute here) before they fail: a short
-    # timeout stands for "answered in a few seconds".
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--caster-backend", "vulkan"], "vulkan",
-        allow=("torch",), alone=15, marks=LEAD_SKILL_EVAL, id="skill-eval-caster-vulkan"),
-    row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--segmentation", "predicted"], "segment",
-        allow=("torch",), alone=15, marks=LEAD_SKILL_EVAL, id="skill-eval-predicted-no-model"),
+        allow=("torch",), id="skill-eval-caster-vulkan"),
+    row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--segmentation", "predicted"], "pred",
+        allow=("torch",), id="skill-eval-predicted-no-model"),
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--policy", "{junkpt}"], "checkpoint",
-        allow=("torch",), alone=15, marks=LEAD_SKILL_EVAL, id="skill-eval-junk-checkpoint"),
+        allow=("torch",), id="skill-eval-junk-checkpoint"),
+    # --- vilabot eval (the lead's composed evaluation)
+    row(V, ["eval", "--task", "V9", "--out", "{tmp}/e"], "V9", allow=("torch",), id="eval-unknown-task"),
+    row(V, ["eval", "--episodes-per-scene", "0", "--out", "{tmp}/e"], "--episodes-per-scene", allow=("torch",),
+        id="eval-episodes-0"),
+    row(V, ["eval", "--seg", "pred", "--out", "{tmp}/e"], "pred", allow=("torch",), id="eval-seg-pred"),
+    row(V, ["eval", "--caster-backend", "vulkan", "--out", "{tmp}/e"], "vulkan", allow=("torch",),
+        id="eval-caster-vulkan"),
+    row(V, ["eval", "--planner", "llm", "--out", "{tmp}/e"], "--llm-url", allow=("torch",), id="eval-llm-no-url"),
+    row(V, ["eval", "--out", "{file}"], "file", allow=("torch",), id="eval-out-a-file"),
+    # It builds the 11 test homes (about a minute here) before it fails: a short timeout stands
+    # for "answered in a few seconds".
+    row(V, ["eval", "--out", "{file}/e"], "file", allow=("torch",), alone=15, marks=LEAD_EVAL,
+        id="eval-out-under-a-file"),
     # --- train/rsl_train.py
     row(T, ["--scenes", "nosuchhome", "--out", "{tmp}/run"], "unknown home", id="train-unknown-home"),
     row(T, ["--scenes", "train_000", "--scenes-dir", "{tmp}/nodir", "--out", "{tmp}/run"], "no such folder",
@@ -294,7 +307,8 @@ for _id in ("render-out-nonexistent-folder", "show-out-not-png", "demo-missing-s
 
 
 def group_of(r: Row) -> str:
-    return "train" if r.entry == T else {"scene": "scenes", "plan-eval": "plan"}.get(r.argv[0], r.argv[0])
+    return "train" if r.entry == T else {"scene": "scenes", "plan-eval": "plan", "eval": "skill-eval"}.get(
+        r.argv[0], r.argv[0])
 
 
 assert all(r.alone for r in BAD_INPUT if r.marks), "a marked row runs alone: a group cannot carry its mark"

@@ -132,16 +132,16 @@ def train(args) -> int:
                         f"{torch.__version__}); use --device cpu")
     from rsl_rl.runners import OnPolicyRunner
 
-    from vilabot_warp.env.batched_env import HomeEnv
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.vec_env import HomeVecEnv
+    from vilabot_warp.skills import make_env
 
     torch.manual_seed(args.seed)
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
     cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill, scenes_dir=args.scenes_dir,
                     max_episode_steps=args.max_episode_steps, seed=args.seed, device=args.device)
-    env = HomeVecEnv(HomeEnv(cfg))
+    env = HomeVecEnv(make_env(cfg))
     train_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
                                       args.steps_per_env, args.save_interval)
     out = Path(args.out)

@@ -24,7 +24,6 @@ COMMAND_MODULES = (
     "vilabot_warp.scene.authoring_cli",  # scenes build|samples|show|info (alias: scene)
     "vilabot_warp.sensors.cli",
     "vilabot_warp.planner.cli",
-    "vilabot_warp.skills.cli",
     "vilabot_warp.eval.cli",
     "vilabot_warp.demo",
 )
@@ -36,7 +35,8 @@ COMMANDS = {
     "render": "vilabot_warp.sensors.cli",
     "plan": "vilabot_warp.planner.cli",
     "plan-eval": "vilabot_warp.planner.cli",
-    "skill-eval": "vilabot_warp.skills.cli",
+    "skill-eval": "vilabot_warp.eval.cli",
+    "eval": "vilabot_warp.eval.cli",
     "demo": "vilabot_warp.demo",
 }
 
