@@ -106,6 +106,21 @@ def main(argv: list[str] | None = None) -> int:
     # Before anything heavy is imported: offline, and quiet unless --verbose.
     configure_process(verbose="--verbose" in argv)
     try:
+        status = _run(argv)
+        sys.stdout.flush()  # here, so that a closed pipe is caught below and not at exit
+        return status
+    except KeyboardInterrupt:
+        print("vilabot: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # The reader went away (`vilabot scenes info X | head -2`): stop quietly, as Unix tools do.
+        # Python would still try to flush stdout at exit and complain, so point it at /dev/null.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what a shell reports for a tool killed by the closed pipe
+
+
+def _run(argv: list[str]) -> int:
+    try:
         parser = build_parser(_modules_for(argv))
         args = parser.parse_args(argv)
     except UsageError as error:
@@ -115,20 +130,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        status = args.func(args)
-        sys.stdout.flush()  # here, so that a closed pipe is caught below and not at exit
+        return int(args.func(args) or 0)
     except UserError as error:
         print(f"vilabot {args.command}: error: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("vilabot: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
-        # The reader went away (`vilabot scenes info X | head -2`): stop quietly, as Unix tools do.
-        # Python would still try to flush stdout at exit and complain, so point it at /dev/null.
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141  # 128 + SIGPIPE, what a shell reports for a tool killed by the closed pipe
-    return int(status or 0)
 
 
 if __name__ == "__main__":
