@@ -22,7 +22,7 @@ ALLOWED = {
     "eval": {"scene", "sensors", "robot", "env", "skills", "planner", "perception", "text"},
 }
 #: Leaf modules anyone may import (they import nothing of the kit's subpackages).
-LEAVES = {"conventions", "errors", "runtime"}
+LEAVES = {"conventions", "errors", "runtime", "paths"}
 
 
 def _imports(path: Path) -> set[str]:
