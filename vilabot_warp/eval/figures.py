@@ -270,8 +270,7 @@ def draw_episode_figure(trace, scene, caster, out_png: str | Path, scene_index: 
     ax.set_ylabel("y (m)", fontsize=8)
     ax.tick_params(labelsize=7)
     # Outside the axes, on the right: a legend inside the map covered the end markers.
-    legend = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
-    ax.add_artist(legend)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
     stages = "\n".join(f"{_stage_caption(trace, k)}  {trace.goal_text[k]}" for k in range(num_stages))
     ax.text(1.03, 0.0, stages or "(no stages)", transform=ax.transAxes, ha="left", va="bottom", fontsize=7)
     palette = class_palette(caster.class_names)
