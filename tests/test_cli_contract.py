@@ -164,7 +164,6 @@ def tree(root: Path) -> set[str]:
     return {str(p.relative_to(root)) for p in root.rglob("*")}
 
 
-LEAD_EVAL = pytest.mark.xfail(reason="lead: eval checks --out after loading", strict=False)
 HAS_CUDA = os.path.exists("/dev/nvidiactl")
 
 
@@ -273,7 +272,7 @@ BAD_INPUT = [
     row(V, ["eval", "--out", "{file}"], "file", allow=("torch",), id="eval-out-a-file"),
     # It builds the 11 test homes (about a minute here) before it fails: a short timeout stands
     # for "answered in a few seconds".
-    row(V, ["eval", "--out", "{file}/e"], "file", allow=("torch",), alone=15, marks=LEAD_EVAL,
+    row(V, ["eval", "--out", "{file}/e"], "file", allow=("torch",), alone=15,
         id="eval-out-under-a-file"),
     # --- train/rsl_train.py
     row(T, ["--scenes", "nosuchhome", "--out", "{tmp}/run"], "unknown home", id="train-unknown-home"),

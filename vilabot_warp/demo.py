@@ -27,13 +27,18 @@ DEMO_QUERIES = (
 )
 
 
+#: Episodes of the demo's composed run (a minute or two on two cores).
+DEMO_EPISODES = 3
+
+
 def register(subparsers) -> None:
     demo = subparsers.add_parser(
         "demo", help="the main job on the embedded demo home: draw it, see from the robot, plan requests, "
-                     "find the person",
+                     "find the person, a short composed run",
         description="Load a home (default: the committed demo home), draw it from above, ray-cast the "
-                    "robot's head camera at the start, plan example requests with the offline planner, and "
-                    "let the robot find the person with the classical FindPer skill (its path is drawn).")
+                    "robot's head camera at the start, plan example requests with the offline planner, "
+                    "let the robot find the person with the classical FindPer skill (its path is drawn), and "
+                    "run a few V2.1 episodes end to end (a table and a Fig. 1 picture).")
     demo.add_argument("--scene", type=Path, default=DEMO_HOME, help="a USD home (default: the demo home)")
     demo.add_argument("--out", type=Path, default=Path("out/demo"),
                       help="folder for the pictures and summary.json (default out/demo; made if missing)")
@@ -89,7 +94,7 @@ def run_demo(args) -> int:
     receptacles = sorted({c for c in classes if c in RECEPTACLE_BY_NAME})
     summary.update(triangles=scene.num_triangles, instances=scene.num_instances,
                    people=classes.count("person"), objects=objects, receptacles=receptacles)
-    print(f"[1/4] {scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances, "
+    print(f"[1/5] {scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances, "
           f"{classes.count('person')} people, {len(objects)} object kinds, {len(receptacles)} receptacle kinds "
           f"(loaded in {summary['load_s']} s)")
     topdown = draw_topdown(scene, out / "home_topdown.png", grid=grid, title=f"{scene.name} from above")
@@ -110,11 +115,11 @@ def run_demo(args) -> int:
                caster.class_names, intrinsics.max_range_m)
     summary.update(start_pose=[float(start_xy[0]), float(start_xy[1]), float(np.rad2deg(start_yaw))],
                    render_backend=caster.backend, render_ms=round(render_ms, 2), classes_seen=seen)
-    print(f"[2/4] head camera at ({start_xy[0]:.2f}, {start_xy[1]:.2f}) yaw {np.rad2deg(start_yaw):.0f} deg: "
+    print(f"[2/5] head camera at ({start_xy[0]:.2f}, {start_xy[1]:.2f}) yaw {np.rad2deg(start_yaw):.0f} deg: "
           f"{intrinsics.width}x{intrinsics.height} in {render_ms:.1f} ms ({caster.backend}); sees {', '.join(seen)}")
     print(f"      depth | classes | rgb: {out / 'head_camera.png'}")
 
-    print("[3/4] planning requests in this home (offline planner, packaged MiniLM model)")
+    print("[3/5] planning requests in this home (offline planner, packaged MiniLM model)")
     planner = OfflinePlanner(load_split("train"))
     plans = []
     for query in args.query or DEMO_QUERIES:
@@ -133,7 +138,7 @@ def run_demo(args) -> int:
     if classes.count("person"):
         from vilabot_warp.eval.skill_eval import skill_eval
 
-        print("[4/4] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
+        print("[4/5] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
         t0 = time.perf_counter()
         result = skill_eval("find_per", "heuristic", (args.scene.stem,), episodes=1, num_envs=1,
                             scenes_dir=str(args.scene.parent), progress=False, trace_dir=out / "find_per",
@@ -144,7 +149,38 @@ def run_demo(args) -> int:
         print(f"      {outcome} in {record['steps']} steps, stopping {record['final_distance_to_goal_m']} m "
               f"from them ({summary['find_per']['wall_s']} s); path: {record['picture']}")
     else:
-        print("[4/4] FindPer: skipped, this home has no person")
+        print("[4/5] FindPer: skipped, this home has no person")
+    if classes.count("person"):
+        summary["composed"] = _composed_run(args, out, planner)
+    else:
+        print("[5/5] composed run: skipped, this home has no person")
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"summary: {out / 'summary.json'}")
     return 0
+
+
+def _composed_run(args, out: Path, planner) -> dict:
+    """Stage 5: a few V2.1 episodes end to end (FindPer, request, plan, FindObj ... hand-over)."""
+    import shutil
+
+    from vilabot_warp.eval.composed_eval import EvalSettings, parse_skills, run_eval
+
+    print(f"[5/5] the whole robot: {DEMO_EPISODES} episodes of V2.1 (find the person, hear the request, plan, "
+          "fetch, hand over; classical skills)")
+    run_dir = out / "eval"
+    shutil.rmtree(run_dir, ignore_errors=True)  # this run's figures, not a previous run's
+    settings = EvalSettings(tasks=("V2.1",), seg="gt", policies=parse_skills("heuristic"), scenes=(args.scene.stem,),
+                            home_seed=None, scenes_dir=str(args.scene.parent), episodes_per_scene=DEMO_EPISODES)
+    t0 = time.perf_counter()
+    (row,) = run_eval(settings, run_dir, planner, figures=1, progress=False)
+    wall = time.perf_counter() - t0
+    for line in (run_dir / "episodes.jsonl").read_text().splitlines():
+        r = json.loads(line)
+        passed = [k for k, v in r["success"].items() if v]
+        print(f"      episode {r['episode']}: {r['query']!r} -> {' / '.join(r['plan'] or ['refused'])}; "
+              f"{r['steps']} steps, {r['ended']} (passed: {', '.join(passed) or 'none'})")
+    cells = ", ".join(f"{c} {row[c]['rate']:.0f}%" for c in ("FindPer", "FindObj", "PickObj", "FindTar", "Overall"))
+    figures = sorted((run_dir / "figures").glob("*.png"))
+    print(f"      {cells} ({wall:.0f} s); table: {run_dir / 'table.md'}"
+          + (f"; picture: {figures[0]}" if figures else ""))
+    return {"rows": row, "wall_s": round(wall, 1), "figure": str(figures[0]) if figures else None}

@@ -91,11 +91,12 @@ def _check_llm(args) -> bool:
 
 
 def run_eval_cli(args) -> int:
-    from pathlib import Path
-
     from vilabot_warp.eval.composed_eval import EvalSettings, parse_skills, parse_tasks, run_eval
     from vilabot_warp.eval.homes import split_scenes
 
+    from vilabot_warp.paths import check_output_dir
+
+    out = check_output_dir(args.out)  # before anything loads: a bad folder fails at once
     tasks = parse_tasks(args.task)
     if args.seg not in ("gt", "pred"):
         raise UserError(f"--seg must be gt or pred, got {args.seg!r}")
@@ -118,9 +119,6 @@ def run_eval_cli(args) -> int:
     use_llm = args.planner == "llm" and _check_llm(args)
     policies = parse_skills(args.skills)
     names, home_seed = split_scenes(args.split, args.scenes)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: a file is in the way")
     settings = EvalSettings(tasks=tasks, seg=args.seg, policies=policies, scenes=names, home_seed=home_seed,
                             scenes_dir=args.scenes, episodes_per_scene=args.episodes_per_scene, seed=args.seed,
                             caster_backend=args.caster_backend, envs_per_home=args.envs_per_home)

@@ -248,6 +248,7 @@ def draw_pictures(settings, world, out: Path, trace_dir: Path, episodes, video: 
     """Fig. 1 pictures of the first ``figures`` episodes and MP4s of the first ``video`` (from traces)."""
     if not (video or figures):
         return
+    from vilabot_warp.env.scene_index import SceneIndex
     from vilabot_warp.env.world import intrinsics_of
     from vilabot_warp.eval.episode_trace import EpisodeTrace
     from vilabot_warp.eval.figures import draw_episode_figure
@@ -261,9 +262,9 @@ def draw_pictures(settings, world, out: Path, trace_dir: Path, episodes, video: 
         if not path.exists():
             continue
         trace = EpisodeTrace.load(path)
-        scene = world.scenes[ep.home]
+        scene = SceneIndex(world.scenes[ep.home], world.grids[ep.home], 0)
         if ep.home not in casters:
-            casters[ep.home] = RayCaster((scene,), intrinsics_of(cfg), backend=settings.caster_backend, max_dynamic=4)
+            casters[ep.home] = RayCaster((scene.scene,), intrinsics_of(cfg), backend=settings.caster_backend, max_dynamic=4)
         stem = f"{ep.task}_{ep.scene}_{ep.episode:04d}"
         if k < figures:
             draw_episode_figure(trace, scene, casters[ep.home], out / "figures" / f"{stem}.png")
