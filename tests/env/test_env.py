@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import BOXES
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.world import build_world
 from vilabot_warp.errors import UserError
+from vilabot_warp.skills import make_env
 from vilabot_warp.skills.registry import SKILLS
 
 BLOCKING = {"counter", "dining_table", "couch", "person", "wall"}

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import PERSON_XY
 from vilabot_warp.env.config import EnvConfig
-from vilabot_warp.skills.gym_env import HomeGymEnv
 from vilabot_warp.env.world import build_world
 from vilabot_warp.errors import UserError
+from vilabot_warp.skills import make_env
+from vilabot_warp.skills.gym_env import HomeGymEnv
 
 
 @pytest.fixture(scope="module")

@@ -201,9 +201,9 @@ def test_tight_plan_passes_a_gap_the_normal_inflation_closes():
 def test_find_per_controller_reaches_the_person_in_box_home():
     """The heuristic FindPer controller, on the real env (box_home: one room, one person), stops
     within the success test in every episode, from the same observations a policy gets."""
-    from vilabot_warp.skills import make_env
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import intrinsics_of
+    from vilabot_warp.skills import make_env
     from vilabot_warp.skills.classical.controllers import make_controller
 
     env = make_env(EnvConfig(num_envs=3, scenes=("box_home",), skill="find_per", max_episode_steps=200,
@@ -230,9 +230,9 @@ def test_find_per_controller_reaches_the_person_in_box_home():
 def test_scripted_gaze_and_place_controllers_succeed_in_box_home(skill):
     """GazeAtObj and PlaceObj heuristics on the real env (box_home): every episode of a batch of
     six (place: both onto the counter and handed to the person) ends in success."""
-    from vilabot_warp.skills import make_env
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import intrinsics_of
+    from vilabot_warp.skills import make_env
     from vilabot_warp.skills.classical.controllers import make_controller
 
     env = make_env(EnvConfig(num_envs=6, scenes=("box_home",), skill=skill, max_episode_steps=100,

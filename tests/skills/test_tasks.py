@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 import torch
 
-from vilabot_warp.skills import make_env
 from vilabot_warp.env.box_home import PERSON_XY
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.world import build_world
 from vilabot_warp.robot import arm
+from vilabot_warp.skills import make_env
 
 APPLE = np.array([0.64, 0.29, 0.94])
 

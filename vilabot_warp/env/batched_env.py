@@ -46,14 +46,22 @@ from vilabot_warp.env import humans
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.episodes import write_geodesic, write_goal, write_start
 from vilabot_warp.env.scene_index import SceneIndex
+from vilabot_warp.env.sensing import observations, render_batch
 from vilabot_warp.env.state import EnvState, EpisodeState
 from vilabot_warp.env.tables import build_world_tables
-from vilabot_warp.env.task import ACTION_CODE, CHANNELS, EMBEDDING_DIM, EpisodeSpec, NoEpisode, Outcome, SkillTask
+from vilabot_warp.env.task import (
+    ACTION_CODE,
+    CHANNELS,
+    EMBEDDING_DIM,
+    EpisodeSpec,
+    NoEpisode,
+    Outcome,
+    SkillTask,
+)
 from vilabot_warp.errors import UserError
 from vilabot_warp.robot import arm, gripper
 from vilabot_warp.robot.base import BASE_RADIUS_M, forward_delta, move_base, turn
 from vilabot_warp.scene.catalog import CLASS_NAMES
-from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
 
 PROPRIO_DIM = 10
 #: Draws of an episode before a home is declared unable to host the skill.
@@ -98,7 +106,6 @@ class HomeEnv:
         used = set().union(*(t.channels for t in self.tasks))
         assert used <= set(CHANNELS), f"unknown channels {used - set(CHANNELS)}"
         self.channel_names = tuple(c for c in CHANNELS if c in used)
-        self._person_channel = self.channel_names.index("person") if "person" in self.channel_names else None
         self.max_episode_length = int(cfg.max_episode_steps)
         self.half_fov = math.radians(cfg.hfov_deg) / 2.0
         self.scenes = tuple(SceneIndex(s, g, k) for k, (s, g) in enumerate(zip(world.scenes, world.grids)))
@@ -344,7 +351,7 @@ class HomeEnv:
         s.base_xy[:] = new_xy
         s.base_yaw[:] = new_yaw
         collided = (hit & fwd) | arm_hit
-        signed = lambda up, down: (code == ACTION_CODE[up]).float() - (code == ACTION_CODE[down]).float()  # noqa: E731
+        signed = lambda up, down: (code == ACTION_CODE[up]).float() - (code == ACTION_CODE[down]).float()
         tilt, pan = signed("tilt_up", "tilt_down"), signed("pan_left", "pan_right")
         lift, ext = signed("lift_up", "lift_down"), signed("extend", "retract")
         p, t, new_lift, new_ext = arm.clamp_joints(s.head_pan + pan * arm.PAN_STEP_RAD,
@@ -481,55 +488,8 @@ class HomeEnv:
 
     # ---- sensing ---------------------------------------------------------------------------------
     def _render(self) -> None:
-        s = self.state
-        eye = arm.camera_eye_w(s.base_xy)
-        poses = CameraPoses(eye_w=eye.cpu().numpy().astype(np.float32),
-                            yaw=self.camera_yaw().cpu().numpy().astype(np.float32),
-                            pitch=s.head_tilt.cpu().numpy().astype(np.float32),
-                            scene_index=s.scene.cpu().numpy().astype(np.int32))
-        ids = torch.zeros(self.num_envs, 2, dtype=torch.long, device=self.device)
-        motion = torch.zeros(self.num_envs, 2, 4, device=self.device)
-        ids[:, 0] = s.moved_object
-        motion[:, 0] = s.object_motion
-        walking = self.episode.walk_len > 1
-        ids[:, 1] = torch.where(walking, s.human_id, torch.zeros_like(s.human_id))
-        motion[:, 1, :2] = s.human_xy - s.human_home_xy
-        motion[:, 1, 3] = s.human_dyaw
-        dyn = DynamicInstances(instance_id=ids.cpu().numpy().astype(np.int32),
-                               motion=motion.cpu().numpy().astype(np.float32))
-        predicted = self.cfg.segmentation == "predicted"
-        self.images = self.world.caster.render(poses, dyn, rgb=predicted)
-        self.depth = torch.from_numpy(self.images.depth).to(self.device)
-        if predicted:
-            cls = np.asarray(self.segmenter(self.images.rgb, self.images.depth))
-            if cls.shape != self.images.depth.shape:
-                raise UserError(f"segmenter returned shape {cls.shape}, expected {self.images.depth.shape}")
-        else:
-            cls = self.images.class_id
-        # int32 as the caster returns them: no widening copy of every frame.
-        self.class_image = torch.from_numpy(np.asarray(cls, np.int32)).to(self.device)
-        self.instance_image = torch.from_numpy(np.asarray(self.images.instance_id, np.int32)).to(self.device)
+        """Ray-cast every camera of the batch in one call; keeps depth, class and instance images."""
+        self.images, self.depth, self.class_image, self.instance_image = render_batch(self)
 
     def _get_observations(self) -> TensorDict:
-        s, ep = self.state, self.episode
-        n = self.num_envs
-        h, w = self.depth.shape[1:]
-        image = torch.empty(n, 1 + len(self.channel_names), h, w, device=self.device)
-        image[:, 0] = self.depth
-        for k in range(len(self.channel_names)):
-            image[:, 1 + k] = self.class_image == ep.channel_class[:, k, None, None]
-        if self._person_channel is not None and self.cfg.segmentation == "gt":
-            # "The person" is the episode's person (the one who asks), not anyone in view: a home
-            # has up to three people and nothing else in the observation says which one to find.
-            k = self._person_channel
-            image[:, 1 + k] *= self.instance_image == s.human_id[:, None, None]
-        d = s.base_xy - s.start_xy
-        c, sn = torch.cos(s.start_yaw), torch.sin(s.start_yaw)
-        dyaw = wrap_angle(s.base_yaw - s.start_yaw)
-        proprio = torch.stack([c * d[:, 0] + sn * d[:, 1], -sn * d[:, 0] + c * d[:, 1],
-                               torch.sin(dyaw), torch.cos(dyaw), s.head_pan, s.head_tilt, s.lift,
-                               s.extension, s.gripper_closed.float(), (s.held > 0).float()], dim=-1)
-        groups = {"image": image, "proprio": proprio}
-        if ep.goal_embedding.shape[1]:
-            groups["goal"] = ep.goal_embedding.clone()
-        return TensorDict(groups, batch_size=[n], device=self.device)
+        return observations(self)

@@ -66,6 +66,6 @@ def build_world_tables(scenes: tuple[SceneIndex, ...], class_names: tuple[str, .
     arm_boxes = _empty_boxes(len(scenes), max(1, max(len(sc.arm_boxes) for sc in scenes)))
     for k, sc in enumerate(scenes):
         arm_boxes[k, : len(sc.arm_boxes)] = sc.arm_boxes
-    t = lambda a: torch.from_numpy(a).to(device)  # noqa: E731
+    t = lambda a: torch.from_numpy(a).to(device)
     return WorldTables(grids=grids, inst_center=t(center), inst_aabb=t(aabb), arm_blocking=t(blocking),
                        arm_boxes=t(arm_boxes), class_ids={name: k for k, name in enumerate(class_names)})

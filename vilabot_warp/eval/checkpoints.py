@@ -51,7 +51,7 @@ def read_checkpoint(policy: str, skill: str) -> Checkpoint:
     try:
         conf = json.loads(conf_path.read_text())
         trained_skill = conf["env"]["skill"]
-        conf["train"]["actor"]  # noqa: B018 (presence check)
+        conf["train"]["actor"]
     except (ValueError, KeyError, TypeError) as error:
         raise UserError(f"{conf_path}: not a train/rsl_train.py config ({error})") from error
     if trained_skill != skill:

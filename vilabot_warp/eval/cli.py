@@ -93,7 +93,6 @@ def _check_llm(args) -> bool:
 def run_eval_cli(args) -> int:
     from vilabot_warp.eval.composed_eval import EvalSettings, parse_skills, parse_tasks, run_eval
     from vilabot_warp.eval.homes import split_scenes
-
     from vilabot_warp.paths import check_output_dir
 
     out = check_output_dir(args.out)  # before anything loads: a bad folder fails at once

@@ -105,7 +105,7 @@ def run_ray(settings, episodes, plans, trace_keys, trace_dir, emit, address: str
     else:
         try:
             ray.init(address=address, log_to_driver=False, ignore_reinit_error=True)
-        except Exception as error:  # noqa: BLE001 (a cluster that is not there: one line)
+        except Exception as error:
             raise UserError(f"cannot reach the Ray cluster at {address}: {error}") from error
     remote = ray.remote(num_cpus=1)(_ray_chunk)
     # More tasks than workers, so a kill loses little and the cluster stays busy.

@@ -46,8 +46,8 @@ import numpy as np
 from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
 from vilabot_warp.planner.object_uses import use_phrases
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
-from vilabot_warp.text.embedding import EMBEDDING_DIM, embed_texts
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
+from vilabot_warp.text.embedding import EMBEDDING_DIM, embed_texts
 
 _DEMONSTRATIVES = {"this", "these", "that", "those"}
 #: A clause opening with these asks a question ("what's the weather like", "is it going to

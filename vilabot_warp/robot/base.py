@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import torch
 
-from vilabot_warp.conventions import FORWARD_STEP_M, GRID_CELL_M, TURN_STEP_RAD, wrap_angle  # noqa: F401 (re-exported)
+from vilabot_warp.conventions import FORWARD_STEP_M, GRID_CELL_M, TURN_STEP_RAD, wrap_angle
 
 #: Base radius, m (HomeRobot's Stretch footprint, rounded).
 BASE_RADIUS_M = 0.17

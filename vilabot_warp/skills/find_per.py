@@ -22,7 +22,15 @@ import numpy as np
 import torch
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, facing, ring_points
+from vilabot_warp.skills.base import (
+    NAV_ACTIONS,
+    EpisodeSpec,
+    NoEpisode,
+    Outcome,
+    SkillTask,
+    facing,
+    ring_points,
+)
 
 SUCCESS_DISTANCE_M = 1.0
 

@@ -1,0 +1,78 @@
+"""What the robots sense: one batched ray cast of every head camera, and the observation groups.
+
+``render_batch`` places the cameras (eye over the base, yaw = base yaw + head pan, pitch = head
+tilt) and the moving instances (the held or placed object, a walking person), and asks the world's
+``RayCaster`` for depth, classes and instances in one call; with predicted segmentation it renders
+RGB too and replaces the classes by the segmenter's. ``observations`` turns that into the
+``image`` / ``proprio`` / ``goal`` groups described in ``vilabot_warp.env.task``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from vilabot_warp.conventions import wrap_angle
+from vilabot_warp.errors import UserError
+from vilabot_warp.robot import arm
+from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
+
+
+def render_batch(env):
+    """(images, depth (N, H, W) m, class ids (N, H, W) int32, instance ids (N, H, W) int32) of ``env``."""
+    s = env.state
+    eye = arm.camera_eye_w(s.base_xy)
+    poses = CameraPoses(eye_w=eye.cpu().numpy().astype(np.float32),
+                        yaw=env.camera_yaw().cpu().numpy().astype(np.float32),
+                        pitch=s.head_tilt.cpu().numpy().astype(np.float32),
+                        scene_index=s.scene.cpu().numpy().astype(np.int32))
+    ids = torch.zeros(env.num_envs, 2, dtype=torch.long, device=env.device)
+    motion = torch.zeros(env.num_envs, 2, 4, device=env.device)
+    ids[:, 0] = s.moved_object
+    motion[:, 0] = s.object_motion
+    walking = env.episode.walk_len > 1
+    ids[:, 1] = torch.where(walking, s.human_id, torch.zeros_like(s.human_id))
+    motion[:, 1, :2] = s.human_xy - s.human_home_xy
+    motion[:, 1, 3] = s.human_dyaw
+    dyn = DynamicInstances(instance_id=ids.cpu().numpy().astype(np.int32),
+                           motion=motion.cpu().numpy().astype(np.float32))
+    predicted = env.cfg.segmentation == "predicted"
+    images = env.world.caster.render(poses, dyn, rgb=predicted)
+    depth = torch.from_numpy(images.depth).to(env.device)
+    if predicted:
+        cls = np.asarray(env.segmenter(images.rgb, images.depth))
+        if cls.shape != images.depth.shape:
+            raise UserError(f"segmenter returned shape {cls.shape}, expected {images.depth.shape}")
+    else:
+        cls = images.class_id
+    # int32 as the caster returns them: no widening copy of every frame.
+    class_image = torch.from_numpy(np.asarray(cls, np.int32)).to(env.device)
+    instance_image = torch.from_numpy(np.asarray(images.instance_id, np.int32)).to(env.device)
+    return images, depth, class_image, instance_image
+
+
+def observations(env) -> TensorDict:
+    """The observation groups of every env (see ``vilabot_warp.env.task``)."""
+    s, ep = env.state, env.episode
+    n = env.num_envs
+    h, w = env.depth.shape[1:]
+    image = torch.empty(n, 1 + len(env.channel_names), h, w, device=env.device)
+    image[:, 0] = env.depth
+    for k in range(len(env.channel_names)):
+        image[:, 1 + k] = env.class_image == ep.channel_class[:, k, None, None]
+    if "person" in env.channel_names and env.cfg.segmentation == "gt":
+        # "The person" is the episode's person (the one who asks), not anyone in view: a home
+        # has up to three people and nothing else in the observation says which one to find.
+        k = env.channel_names.index("person")
+        image[:, 1 + k] *= env.instance_image == s.human_id[:, None, None]
+    d = s.base_xy - s.start_xy
+    c, sn = torch.cos(s.start_yaw), torch.sin(s.start_yaw)
+    dyaw = wrap_angle(s.base_yaw - s.start_yaw)
+    proprio = torch.stack([c * d[:, 0] + sn * d[:, 1], -sn * d[:, 0] + c * d[:, 1],
+                           torch.sin(dyaw), torch.cos(dyaw), s.head_pan, s.head_tilt, s.lift,
+                           s.extension, s.gripper_closed.float(), (s.held > 0).float()], dim=-1)
+    groups = {"image": image, "proprio": proprio}
+    if ep.goal_embedding.shape[1]:
+        groups["goal"] = ep.goal_embedding.clone()
+    return TensorDict(groups, batch_size=[n], device=env.device)
