@@ -35,9 +35,8 @@ evaluators, describing the step just taken (before any auto-reset): ``time_outs`
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
-import numpy as np
 import torch
 from tensordict import TensorDict
 
@@ -59,6 +58,7 @@ from vilabot_warp.env.task import (
     SkillTask,
 )
 from vilabot_warp.errors import UserError
+from vilabot_warp.perception.segmenter import Segmenter
 from vilabot_warp.robot import arm, gripper
 from vilabot_warp.robot.base import BASE_RADIUS_M, forward_delta, move_base, turn
 from vilabot_warp.scene.catalog import CLASS_NAMES
@@ -67,9 +67,6 @@ PROPRIO_DIM = 10
 #: Draws of an episode before a home is declared unable to host the skill.
 MAX_EPISODE_DRAWS = 20
 
-#: A segmenter maps rgb (N, H, W, 3) uint8 and depth (N, H, W) m to class ids (N, H, W) int, indices
-#: into the caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes).
-Segmenter = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 class HomeEnv:

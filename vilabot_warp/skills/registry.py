@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from vilabot_warp.env.batched_env import HomeEnv, Segmenter
+from vilabot_warp.env.batched_env import HomeEnv
+from vilabot_warp.perception.segmenter import Segmenter
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.errors import UserError
 from vilabot_warp.skills.base import SkillTask
