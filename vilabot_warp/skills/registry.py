@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from vilabot_warp.env.batched_env import HomeEnv
-from vilabot_warp.perception.segmenter import Segmenter
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.errors import UserError
+from vilabot_warp.perception.segmenter import Segmenter
 from vilabot_warp.skills.base import SkillTask
 from vilabot_warp.skills.find_obj import FindObj
 from vilabot_warp.skills.find_per import FindPer
