@@ -28,10 +28,10 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
     import numpy as np
     import torch
 
-    from vilabot_warp.skills import make_env
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import build_world
     from vilabot_warp.sensors.types import CameraPoses
+    from vilabot_warp.skills import make_env
 
     cfg = EnvConfig(num_envs=num_envs, scenes=scenes, skill=skill, max_episode_steps=200)
     if scenes not in world_cache:

@@ -176,8 +176,24 @@ def describe(settings: EvalSettings, pending: int, total: int, workers: int) -> 
             f"{len(settings.scenes)} homes x {settings.episodes_per_scene}, {workers} worker(s))")
 
 
+def code_hash() -> str:
+    """sha256 of the sources an episode's outcome depends on: a resumed run must not mix the lines
+    of two versions of the robot (pictures, tables and the CLI do not count)."""
+    import hashlib
+
+    root = Path(__file__).resolve().parents[1]
+    skip = {"figures.py", "video.py", "tables.py", "cli.py", "parallel.py", "trace.py"}
+    h = hashlib.sha256()
+    for sub in ("scene", "sensors", "robot", "env", "skills", "planner", "text", "perception", "eval"):
+        for path in sorted((root / sub).rglob("*.py")):
+            if path.name not in skip:
+                h.update(path.relative_to(root).as_posix().encode())
+                h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def settings_dict(settings: EvalSettings, **extra) -> dict:
-    return {**dataclasses.asdict(settings), **extra, "max_steps": MAX_STEPS}
+    return {**dataclasses.asdict(settings), **extra, "max_steps": MAX_STEPS, "code": code_hash()}
 
 
 def timed(fn, *args, **kw):
