@@ -189,6 +189,8 @@ def code_hash() -> str:
             if path.name not in skip:
                 h.update(path.relative_to(root).as_posix().encode())
                 h.update(path.read_bytes())
+    for path in sorted((root.parent / "data" / "queries").glob("*.jsonl")):  # the requests and examples
+        h.update(path.read_bytes())
     return h.hexdigest()[:16]
 
 
