@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import torch
 
+from vilabot_warp.sensors.camera import focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.frontier import frontier_mask
-from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, focal_px, unproject
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
 
 INTR = CameraIntrinsics(width=40, height=30, hfov_deg=42.0, max_range_m=10.0)
 
@@ -184,7 +185,7 @@ def test_tight_plan_passes_a_gap_the_normal_inflation_closes():
     """A gap of 8 free 5 cm cells in a wall: shut at inflate_m (0.22 m, 4 cells), open at
     tight_inflate_m (0.175 m: the cells 4 out stay free)."""
     from vilabot_warp.skills.base import NAV_ACTIONS
-    from vilabot_warp.skills.classical.controllers import FindPersonController
+    from vilabot_warp.skills.classical.find_person import FindPersonController
 
     ctrl = FindPersonController(1, ("person",), NAV_ACTIONS, CameraIntrinsics(width=16, height=12))
     obstacle = np.zeros((60, 60), bool)
@@ -257,14 +258,14 @@ def test_scripted_gaze_and_place_controllers_succeed_in_box_home(skill):
 
 
 def test_project_points_inverts_unproject():
-    from vilabot_warp.skills.classical.controllers import project_points
+    from vilabot_warp.sensors.camera import project_points
 
     intr = CameraIntrinsics(width=40, height=30)
     rng = np.random.default_rng(3)
     depth = rng.uniform(0.5, 4.0, (1, 30, 40)).astype(np.float32)
     camera = np.array([[1.0, -2.0, 1.31, 0.7, -0.4]], np.float32)
     pts = unproject(depth, camera, intr)[0].reshape(-1, 3)
-    uv = project_points(pts, camera[0, :2], float(camera[0, 3]), float(camera[0, 4]), intr)
+    uv = project_points(pts, camera[0, :3], float(camera[0, 3]), float(camera[0, 4]), intr)
     vv, uu = np.mgrid[0:30, 0:40]
     np.testing.assert_allclose(uv[:, 0], uu.ravel() + 0.5, atol=1e-3)
     np.testing.assert_allclose(uv[:, 1], vv.ravel() + 0.5, atol=1e-3)
@@ -327,3 +328,66 @@ def test_skill_eval_trace_writes_a_record_per_episode_and_a_picture_per_failure(
     assert all(r["final_distance_to_goal_m"] > 1.0 for r in records)
     pngs = sorted(p.name for p in out.glob("fail_*.png"))
     assert pngs == [f"fail_box_home_{k:04d}.png" for k in range(3)]
+
+
+@pytest.mark.parametrize("skill", ["find_per", "find_obj", "find_tar", "gaze_at_obj", "pick_obj", "place_obj"])
+def test_every_skill_has_a_controller_of_the_protocol(skill):
+    """make_controller (the package's and the old module's) gives a Controller that acts on an
+    observation of the skill's shape: (N,) long actions of the skill."""
+    from vilabot_warp.skills.classical import Controller, make_controller
+    from vilabot_warp.skills.classical import controllers as old_home
+    from vilabot_warp.skills.registry import SKILLS
+
+    task = SKILLS[skill]
+    intr = CameraIntrinsics(width=16, height=12)
+    ctrl = make_controller(skill, 2, task.channels, task.action_names, intr, terminal_action=task.terminal_action)
+    assert isinstance(ctrl, Controller) and old_home.make_controller is make_controller
+    ctrl.reset(torch.arange(2))
+    image = torch.zeros(2, 1 + len(task.channels), 12, 16)
+    image[:, 0] = 2.0
+    proprio = torch.zeros(2, 10)
+    proprio[:, 3] = 1.0  # cos of the yaw change
+    actions = ctrl.act({"image": image, "proprio": proprio}, np.array([True, False]))
+    assert actions.dtype == torch.long and actions.shape == (2,)
+    assert all(0 <= int(a) < len(task.action_names) for a in actions)
+
+
+def test_observation_decodes_the_env_groups():
+    from vilabot_warp.conventions import CAMERA_HEIGHT_M
+    from vilabot_warp.skills.classical.observation import Observation
+
+    intr = CameraIntrinsics(width=8, height=6)
+    image = torch.zeros(2, 3, 6, 8)
+    image[:, 0] = 1.5
+    image[1, 0, 0, 0] = 0.0
+    image[0, 2, 3, 4] = 1.0
+    yaw = np.array([0.3, -2.0])
+    proprio = torch.zeros(2, 10, dtype=torch.float64)
+    proprio[:, 0:2] = torch.tensor([[1.0, 2.0], [-0.5, 0.25]])
+    proprio[:, 2], proprio[:, 3] = torch.from_numpy(np.sin(yaw)), torch.from_numpy(np.cos(yaw))
+    proprio[:, 4], proprio[:, 5] = 0.1, -0.4
+    proprio[1, 9] = 1.0
+    ob = Observation.from_obs({"image": image, "proprio": proprio}, ("goal_object", "person"), intr)
+    assert ob.num_envs == 2 and ob.depth.dtype == np.float32
+    assert ob.masks["person"][0, 3, 4] and ob.masks["person"].sum() == 1 and not ob.masks["goal_object"].any()
+    np.testing.assert_allclose(ob.yaw, yaw)
+    np.testing.assert_allclose(ob.cam_yaw, yaw + 0.1)
+    assert list(ob.holding) == [False, True] and not ob.valid[1, 0, 0] and ob.valid[0, 0, 0]
+    np.testing.assert_allclose(ob.camera[:, 2], CAMERA_HEIGHT_M, rtol=1e-6)
+    assert ob.points.shape == (2, 6, 8, 3) and np.isnan(ob.points[1, 0, 0]).all()
+    assert ob.stack(("person", "goal_object")).shape == (2, 2, 6, 8) and ob.stack(()).shape == (2, 0, 6, 8)
+    with pytest.raises(AttributeError):
+        ob.depth = ob.depth  # frozen
+
+
+def test_gaze_and_place_configs_are_frozen_and_hold_the_constants():
+    import dataclasses
+
+    from vilabot_warp.skills.classical.gaze import GazeConfig
+    from vilabot_warp.skills.classical.place import PlaceConfig
+
+    gaze, place = GazeConfig(), PlaceConfig()
+    assert gaze.reach_m == 0.65 and gaze.stop_m == 0.72 and len(gaze.scan_tilts_rad) == 3
+    assert place.handover_lift_m == 0.9 and place.corridor_half_width_m == 0.22
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        gaze.stop_m = 1.0  # type: ignore[misc]

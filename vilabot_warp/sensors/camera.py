@@ -68,6 +68,27 @@ def camera_axes_w(yaw: np.ndarray, pitch: np.ndarray) -> tuple[np.ndarray, np.nd
     return forward, left, up
 
 
+
+def project_points(points_w: np.ndarray, eye_w: np.ndarray, yaw: float, pitch: float,
+                   intrinsics: CameraIntrinsics) -> np.ndarray:
+    """(P, 3) world points -> (P, 2) float64 continuous image coordinates (u, v), pixels, of one
+    camera at ``eye_w`` (3,) m with ``yaw`` and ``pitch`` rad; NaN where a point lies behind the
+    camera (z-depth <= 1 mm).
+
+    The inverse of the pixel rays above: pixel (row r, column c) covers [c, c + 1) x [r, r + 1),
+    so a point on pixel (r, c)'s centre ray projects to (c + 0.5, r + 0.5).
+    """
+    f = focal_px(intrinsics)
+    forward, left, up = camera_axes_w(yaw, pitch)
+    d = np.asarray(points_w, np.float64) - np.asarray(eye_w, np.float64)
+    z = d @ forward
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = 0.5 * intrinsics.width - f * (d @ left) / z
+        v = 0.5 * intrinsics.height - f * (d @ up) / z
+    uv = np.stack([u, v], axis=1)
+    uv[z <= 1e-3] = np.nan
+    return uv
+
 def world_rays(intrinsics: CameraIntrinsics, poses: CameraPoses) -> np.ndarray:
     """(B, H, W, 3) float32 unit world ray directions (numpy; the reference uses this)."""
     d_c = pixel_rays_c(intrinsics).astype(np.float64)

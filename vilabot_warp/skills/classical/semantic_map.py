@@ -27,6 +27,7 @@ import warp as wp
 
 from vilabot_warp.conventions import GRID_CELL_M
 from vilabot_warp.errors import UserError
+from vilabot_warp.sensors.camera import focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.sensors.warp_backend import init_warp
 
@@ -48,11 +49,6 @@ class MapConfig:
     obstacle_max_height_m: float = 1.50
     max_depth_m: float = 6.0
     robot_radius_m: float = 0.17
-
-
-def focal_px(intrinsics: CameraIntrinsics) -> float:
-    """Pinhole focal length in pixels from the horizontal field of view."""
-    return 0.5 * intrinsics.width / float(np.tan(np.deg2rad(intrinsics.hfov_deg) * 0.5))
 
 
 @wp.func

@@ -1,0 +1,175 @@
+"""PlaceObj's controller: face the target, lift clear of it, reach over it (or to the person), release."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD
+from vilabot_warp.robot import arm
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.classical import path_planning as pp
+from vilabot_warp.skills.classical.nav import NAV_NAMES
+from vilabot_warp.skills.classical.observation import Observation, nearest_blob
+from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
+
+_NO_TURN, _LEFT, _RIGHT = 0, 1, 2  # the turn memory's codes
+
+
+@dataclass(frozen=True)
+class PlaceConfig:
+    """Attributes (heights above the floor; distances horizontal from the base centre unless said):
+    search_tilt_min_rad: nothing of the target in view: tilt down while the head is above this,
+        then turn, rad.
+    face_tol_rad: turn (arm in) until the target's centroid bears within this of the base, rad.
+    arm_line_half_width_m: the target's part on the arm's line is its points within this sideways
+        of it (a gripper's width), m ...
+    arm_line_slack_m: ... or, when none is, those within this of the nearest sideways, m.
+    handover_lift_m: the lift for a hand-over: chest height, m.
+    person_behind_m: a person's centre is estimated this far behind the centroid of what is seen
+        of them, m.
+    handover_radius_m: hand over within this of the person's centre, reaching no farther ...
+    handover_gap_m: ... and stopping this short of the nearest surface of them on the arm's line
+        (their box reaches out past the surface seen at that height: arms, knees), m.
+    lift_clearance_m: onto a receptacle, lift this above the highest point seen of it (a
+        backrest, a rim), m (at most the lift's top).
+    past_edge_m: ... and reach this past its near edge on the arm's line, at most to the middle of
+        its seen depth, m.
+    step_obstacle_max_m: too far for the arm: points below this height are obstacles to a step, m.
+    corridor_half_width_m: the corridor ahead that a step sweeps, half its width, m.
+    base_front_m, step_margin_m: step only while the nearest obstacle in the corridor is farther
+        than the base's front (its radius) + a step + this margin, m.
+    lift_tol_m: move the lift (arm in) until within this of the wanted height, m.
+    reach_tol_m: extend while one more step still ends within this past the wanted reach, m.
+    arm_in_m: an extension below this counts as retracted (turns, steps and lift moves only
+        then), m.
+    full_extension_tol_m: an extension within this of the maximum counts as full, m.
+    """
+
+    search_tilt_min_rad: float = float(np.deg2rad(-50.0))
+    face_tol_rad: float = 0.6 * TURN_STEP_RAD
+    arm_line_half_width_m: float = 0.1
+    arm_line_slack_m: float = 0.05
+    handover_lift_m: float = 0.9
+    person_behind_m: float = 0.1
+    handover_radius_m: float = 0.4
+    handover_gap_m: float = 0.08
+    lift_clearance_m: float = 0.12
+    past_edge_m: float = 0.15
+    step_obstacle_max_m: float = 1.45
+    corridor_half_width_m: float = 0.22
+    base_front_m: float = 0.17
+    step_margin_m: float = 0.1
+    lift_tol_m: float = 0.06
+    reach_tol_m: float = 0.05
+    arm_in_m: float = 1e-6
+    full_extension_tol_m: float = 1e-3
+
+
+class PlaceController:
+    """PlaceObj: face the target (receptacle or person, whichever channel shows), raise the lift
+    clear of it, extend until the gripper is over it (or just short of the person), release.
+
+    Every arm motion the env would refuse counts a collision and fails the episode, and so does
+    a bump of the base, so the controller plans from the unprojected depth before it moves:
+    the lift goes above the highest point seen of the target's nearest blob, the arm extends
+    only to a reach its points say is clear, and the base steps forward only while the corridor
+    ahead is free for more than a step. Gripper geometry is the robot's
+    (``vilabot_warp.robot.arm``).
+    """
+
+    def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
+                 intrinsics: CameraIntrinsics, config: PlaceConfig | None = None):
+        require_channels(type(self).__name__, ("target_receptacle", "person"), channels)
+        need = ("release", "turn_left", "turn_right", "lift_up", "extend")
+        self.actions = require_actions(type(self).__name__, need, action_names)
+        self.num_envs = num_envs
+        self.channels = tuple(channels)
+        self.intrinsics = intrinsics
+        self.config = config or PlaceConfig()
+        self.last_turns = np.zeros((num_envs, 2), np.int64)  # the last two turn codes (_NO_TURN: none)
+
+    def reset(self, env_ids) -> None:
+        self.last_turns[env_id_array(env_ids)] = _NO_TURN
+
+    def act(self, obs, active=None) -> torch.Tensor:
+        """(N,) actions, decided for every env (``active`` is accepted and not needed: this is cheap)."""
+        ob = Observation.from_obs(obs, self.channels, self.intrinsics)
+        out = np.array([self._decide(e, ob) for e in range(ob.num_envs)], np.int64)
+        left, right = self.actions["turn_left"], self.actions["turn_right"]
+        for e, a in enumerate(out):
+            turn = _LEFT if a == left else _RIGHT if a == right else _NO_TURN
+            self.last_turns[e] = (self.last_turns[e, 1], turn)
+        return torch.as_tensor(out, dtype=torch.long)
+
+    def _decide(self, e: int, ob: Observation) -> int:
+        A, cfg = self.actions, self.config
+        valid = ob.valid[e]
+        rec = ob.masks["target_receptacle"][e] & valid
+        to_person = not rec.any()
+        xy, yaw = ob.xy[e], ob.yaw[e]
+        _, blob = nearest_blob(ob.masks["person"][e] & valid if to_person else rec, ob.points[e], xy)
+        if len(blob) == 0:
+            look_down = "tilt_down" in A and ob.tilt[e] > cfg.search_tilt_min_rad
+            return A["tilt_down"] if look_down else A["turn_left"]
+        fwd = np.array([np.cos(yaw), np.sin(yaw)])
+        left = np.array([-fwd[1], fwd[0]])
+        centre = blob[:, :2].mean(axis=0)
+        act = pp.turn_toward(yaw, float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0])), cfg.face_tol_rad)
+        # The centroid of a big receptacle's visible part moves as the view turns: a left-right
+        # flip means it is straight enough ahead.
+        flipped = set(self.last_turns[e]) == {_LEFT, _RIGHT}
+        if act != pp.STOP and ob.extension[e] < cfg.arm_in_m and not flipped:
+            return A[NAV_NAMES[act]]  # turn only with the arm in: a turn sweeps it sideways
+        near, far = self._arm_line_span(blob, xy, fwd, left)
+        lift, ext = float(ob.lift[e]), float(ob.extension[e])
+        want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person)
+        # Too far for the arm: step closer, but only with a step and a margin free ahead.
+        step_room = cfg.base_front_m + FORWARD_STEP_M + cfg.step_margin_m
+        if (want_reach > arm.ARM_REACH_M and ext < cfg.arm_in_m and "move_forward" in A
+                and self._clear_ahead(ob.points[e], valid, xy, fwd, left) > step_room):
+            return A["move_forward"]
+        if abs(lift - want_lift) > cfg.lift_tol_m and ext < cfg.arm_in_m:
+            if lift < want_lift:
+                return A["lift_up"]
+            if "lift_down" in A:
+                return A["lift_down"]
+        reach_now = arm.ARM_ROOT_FORWARD_M + ext + arm.GRIPPER_LENGTH_M
+        if (reach_now + arm.EXTEND_STEP_M <= want_reach + cfg.reach_tol_m
+                and ext < arm.ARM_EXTENSION_MAX_M - cfg.full_extension_tol_m):
+            return A["extend"]
+        return A["release"]
+
+    def _arm_line_span(self, blob, xy, fwd, left) -> tuple[float, float]:
+        """(near, far): how far ahead of the base the target's part on the arm's line starts and
+        ends, m (``blob`` (P, 3) its points; ``fwd``, ``left`` the base's axes)."""
+        cfg = self.config
+        rel = blob[:, :2] - xy
+        along, side = rel @ fwd, np.abs(rel @ left)
+        ahead = side < cfg.arm_line_half_width_m
+        if not ahead.any():
+            ahead = side <= side.min() + cfg.arm_line_slack_m
+        return float(along[ahead].min()), float(along[ahead].max())
+
+    def _arm_goal(self, blob, centre, xy, near, far, to_person) -> tuple[float, float]:
+        """(lift m, reach m from the base centre) to release at."""
+        cfg = self.config
+        if to_person:
+            # Hand over at chest height, reaching no farther than needed to be near their centre.
+            dist = float(np.linalg.norm(centre - xy)) + cfg.person_behind_m
+            return cfg.handover_lift_m, min(dist - cfg.handover_radius_m, near - cfg.handover_gap_m)
+        # Clear the highest part seen, then over the top past the edge.
+        want_lift = min(float(blob[:, 2].max()) + cfg.lift_clearance_m, arm.LIFT_MAX_M)
+        return want_lift, min(near + cfg.past_edge_m, 0.5 * (near + far))
+
+    def _clear_ahead(self, points, valid, xy, fwd, left) -> float:
+        """How far ahead of the base centre the corridor a step sweeps is clear, m (inf: all of it).
+        ``points`` (H, W, 3), ``valid`` (H, W): the env's unprojected depth and its returns."""
+        cfg = self.config
+        obstacle = points[valid & (points[..., 2] < cfg.step_obstacle_max_m)]
+        obstacle = obstacle[np.isfinite(obstacle[:, 0])]
+        orel = obstacle[:, :2] - xy
+        corridor = np.abs(orel @ left) < cfg.corridor_half_width_m
+        return float((orel[corridor] @ fwd).min()) if corridor.any() else np.inf
