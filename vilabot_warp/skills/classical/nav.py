@@ -56,9 +56,9 @@ class NavConfig:
         or a change of goal kind replans at once).
     arrive_m: a goal cell this close (geodesically) counts as reached, m.
     visit_radius_m: frontier within this of a reached frontier goal is struck off, m.
-    inspect_range_m: an inspect-channel cell within this and inside the camera's horizontal view
-        counts as looked at, m.
-    inspect_fov_frac: ... inside this fraction of the half field of view.
+    inspect_range_m, inspect_fov_frac: an inspect-channel cell within ``inspect_range_m`` (m) and
+        within ``inspect_fov_frac`` of the camera's half horizontal field of view of its heading
+        counts as looked at.
     inspect_stand_m: where to stand to look at an inspect-channel cell, m from it.
     bump_move_m: a forward step that moved the base less than this hit something, m.
     bump_ahead_m, bump_side_m: the box marked as obstacle after a bump: [start, stop) ahead of
