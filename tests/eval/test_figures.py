@@ -23,7 +23,7 @@ from vilabot_warp.eval.figures import (
 )
 from vilabot_warp.scene.catalog import OBJECT_BY_NAME
 from vilabot_warp.skills import make_env, make_skill
-from vilabot_warp.skills.classical.controllers import make_controller
+from vilabot_warp.skills.classical import make_controller
 
 
 @pytest.fixture(scope="module")

@@ -205,7 +205,7 @@ def test_find_per_controller_reaches_the_person_in_box_home():
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import intrinsics_of
     from vilabot_warp.skills import make_env
-    from vilabot_warp.skills.classical.controllers import make_controller
+    from vilabot_warp.skills.classical import make_controller
 
     env = make_env(EnvConfig(num_envs=3, scenes=("box_home",), skill="find_per", max_episode_steps=200,
                             caster_backend="warp"))
@@ -234,7 +234,7 @@ def test_scripted_gaze_and_place_controllers_succeed_in_box_home(skill):
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import intrinsics_of
     from vilabot_warp.skills import make_env
-    from vilabot_warp.skills.classical.controllers import make_controller
+    from vilabot_warp.skills.classical import make_controller
 
     env = make_env(EnvConfig(num_envs=6, scenes=("box_home",), skill=skill, max_episode_steps=100,
                             caster_backend="warp"))

@@ -11,7 +11,7 @@ from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.task import StageGoal
 from vilabot_warp.env.world import build_world, intrinsics_of
 from vilabot_warp.skills import make_env, make_skill
-from vilabot_warp.skills.classical.controllers import make_controller
+from vilabot_warp.skills.classical import make_controller
 
 
 @pytest.fixture(scope="module")

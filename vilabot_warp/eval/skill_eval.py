@@ -69,7 +69,7 @@ def make_policy(policy, env, skill: str | None = None):
     task = env.tasks[env.task_index(skill)] if skill else env.task
     if policy == "heuristic":
         from vilabot_warp.env.world import intrinsics_of
-        from vilabot_warp.skills.classical.controllers import make_controller
+        from vilabot_warp.skills.classical import make_controller
 
         ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
                                intrinsics_of(env.cfg), terminal_action=task.terminal_action)

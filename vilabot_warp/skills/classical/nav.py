@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from scipy import ndimage
 
-from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD
+from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.frontier import crop_box, frontier_mask
@@ -326,7 +326,7 @@ class NavController:
         if len(rc):
             rel = win.xy_of(rc) - xy
             d = np.linalg.norm(rel, axis=1)
-            bearing = pp.wrapped(np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw)
+            bearing = wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw)
             half_fov = 0.5 * np.deg2rad(self.intrinsics.hfov_deg)
             seen = (d <= cfg.inspect_range_m) & (np.abs(bearing) <= cfg.inspect_fov_frac * half_fov)
             inspected[rc[seen, 0], rc[seen, 1]] = True

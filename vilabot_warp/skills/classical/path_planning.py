@@ -8,13 +8,11 @@ metres.
 from __future__ import annotations
 
 import numpy as np
-import torch
 from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from vilabot_warp.conventions import TURN_STEP_RAD
-from vilabot_warp.robot.base import wrap_angle
+from vilabot_warp.conventions import TURN_STEP_RAD, wrap_angle
 
 #: Discrete navigation actions (the paper's four).
 STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
@@ -99,15 +97,6 @@ def line_is_free(free: np.ndarray, a_rc, b_rc) -> bool:
     return bool(np.all(free[pts[:, 0], pts[:, 1]]))
 
 
-def wrapped(a) -> np.ndarray:
-    """Angles ``a`` (a float or a numpy array, rad) wrapped into [-pi, pi), as float64 numpy.
-
-    The kit's one ``wrap_angle`` (``vilabot_warp.robot.base``) does the wrapping; this only carries
-    numpy in and out of it.
-    """
-    return wrap_angle(torch.as_tensor(np.asarray(a, np.float64))).numpy()
-
-
 def waypoint_on_path(path_rc: np.ndarray, free: np.ndarray, lookahead_cells: int) -> np.ndarray:
     """The farthest path cell within ``lookahead_cells`` steps that the robot sees in a straight line."""
     last = min(len(path_rc) - 1, lookahead_cells)
@@ -120,7 +109,7 @@ def waypoint_on_path(path_rc: np.ndarray, free: np.ndarray, lookahead_cells: int
 def heading_action(yaw: float, from_xy, to_xy, tolerance_rad: float = 0.6 * TURN_STEP_RAD) -> int:
     """Turn toward ``to_xy`` until within ``tolerance_rad``, then move forward."""
     d = np.asarray(to_xy, dtype=np.float64) - np.asarray(from_xy, dtype=np.float64)
-    err = float(wrapped(np.arctan2(d[1], d[0]) - yaw))
+    err = float(wrap_angle(np.arctan2(d[1], d[0]) - yaw))
     if abs(err) <= tolerance_rad:
         return MOVE_FORWARD
     return TURN_LEFT if err > 0.0 else TURN_RIGHT
@@ -128,7 +117,7 @@ def heading_action(yaw: float, from_xy, to_xy, tolerance_rad: float = 0.6 * TURN
 
 def turn_toward(yaw: float, target_yaw: float, tolerance_rad: float = 0.6 * TURN_STEP_RAD) -> int:
     """TURN_LEFT/TURN_RIGHT toward ``target_yaw``, or STOP once within tolerance."""
-    err = float(wrapped(target_yaw - yaw))
+    err = float(wrap_angle(target_yaw - yaw))
     if abs(err) <= tolerance_rad:
         return STOP
     return TURN_LEFT if err > 0.0 else TURN_RIGHT
