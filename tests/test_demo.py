@@ -19,3 +19,8 @@ def test_demo_draws_sees_plans_and_finds_the_person(tmp_path, capsys):
     assert (out / "find_per" / "episodes.jsonl").exists()
     assert found["picture"].endswith("ok_demo_home_0000.png")
     assert "found them" in capsys.readouterr().out
+    composed = summary["composed"]
+    lines = (out / "eval" / "episodes.jsonl").read_text().splitlines()
+    assert len(lines) == composed["rows"]["episodes"] == 3
+    assert composed["rows"]["task"] == "V2.1" and composed["figure"].endswith(".png")
+    assert (out / "eval" / "table.md").exists()

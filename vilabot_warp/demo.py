@@ -69,20 +69,27 @@ def run_demo(args) -> int:
     for query in args.query or ():
         if not query.strip():
             raise UserError("--query is empty: say what the person asks for")
+    summary: dict = {"scene": str(scene_path)}
+    scene, grid, objects, receptacles = _stage_home(scene_path, out, summary)
+    _stage_camera(scene, grid, out, summary)
+    planner = _stage_plans(args.query or DEMO_QUERIES, objects, receptacles, summary)
+    if summary["people"]:
+        summary["find_per"] = _stage_find_per(args, out)
+        summary["composed"] = _composed_run(args, out, planner)
+    else:
+        print("[4/5] FindPer: skipped, this home has no person")
+        print("[5/5] composed run: skipped, this home has no person")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"summary: {out / 'summary.json'}")
+    return 0
 
-    from vilabot_warp.conventions import CAMERA_HEIGHT_M
-    from vilabot_warp.planner.dataset_builder import load_split
-    from vilabot_warp.planner.offline import OfflinePlanner
-    from vilabot_warp.planner.plan import PlanRefusal
+
+def _stage_home(scene_path: Path, out: Path, summary: dict):
+    """Stage 1: load the home and draw it from above; (scene, grid, objects, receptacles)."""
     from vilabot_warp.scene.catalog import OBJECT_BY_NAME, RECEPTACLE_BY_NAME
     from vilabot_warp.scene.free_space import build_free_space
     from vilabot_warp.scene.topdown import draw_topdown
     from vilabot_warp.scene.usd_loader import load_stage
-    from vilabot_warp.sensors.caster import RayCaster
-    from vilabot_warp.sensors.cli import save_panel
-    from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
-
-    summary: dict = {"scene": str(scene_path)}
 
     t0 = time.perf_counter()
     scene = load_stage(scene_path)
@@ -99,6 +106,15 @@ def run_demo(args) -> int:
           f"(loaded in {summary['load_s']} s)")
     topdown = draw_topdown(scene, out / "home_topdown.png", grid=grid, title=f"{scene.name} from above")
     print(f"      top-down picture: {topdown}")
+    return scene, grid, objects, receptacles
+
+
+def _stage_camera(scene, grid, out: Path, summary: dict) -> None:
+    """Stage 2: ray-cast the head camera at the start pose (depth | classes | RGB)."""
+    from vilabot_warp.conventions import CAMERA_HEIGHT_M
+    from vilabot_warp.sensors.caster import RayCaster
+    from vilabot_warp.sensors.cli import save_panel
+    from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses
 
     start_xy, start_yaw = _start_pose(scene, grid)
     intrinsics = CameraIntrinsics()
@@ -119,10 +135,17 @@ def run_demo(args) -> int:
           f"{intrinsics.width}x{intrinsics.height} in {render_ms:.1f} ms ({caster.backend}); sees {', '.join(seen)}")
     print(f"      depth | classes | rgb: {out / 'head_camera.png'}")
 
+
+def _stage_plans(queries, objects, receptacles, summary: dict):
+    """Stage 3: plan the requests against what this home has; the planner (stage 5 reuses it)."""
+    from vilabot_warp.planner.dataset_builder import load_split
+    from vilabot_warp.planner.offline import OfflinePlanner
+    from vilabot_warp.planner.plan import PlanRefusal
+
     print("[3/5] planning requests in this home (offline planner, packaged MiniLM model)")
     planner = OfflinePlanner(load_split("train"))
     plans = []
-    for query in args.query or DEMO_QUERIES:
+    for query in queries:
         t0 = time.perf_counter()
         try:
             plan = planner.plan(query, objects, receptacles)
@@ -134,29 +157,24 @@ def run_demo(args) -> int:
         shown = " / ".join(steps) if steps else f"refused: {why}"
         print(f"      {query!r} -> {shown}  ({ms:.0f} ms)")
     summary["plans"] = plans
+    return planner
 
-    if classes.count("person"):
-        from vilabot_warp.eval.skill_eval import skill_eval
 
-        print("[4/5] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
-        t0 = time.perf_counter()
-        result = skill_eval("find_per", "heuristic", (args.scene.stem,), episodes=1, num_envs=1,
-                            scenes_dir=str(args.scene.parent), progress=False, trace_dir=out / "find_per",
-                            trace_all=True)
-        record = json.loads((out / "find_per" / "episodes.jsonl").read_text().splitlines()[0])
-        summary["find_per"] = {**record, "wall_s": round(time.perf_counter() - t0, 2)}
-        outcome = "found them" if result["success_rate"] == 1.0 else "did not find them"
-        print(f"      {outcome} in {record['steps']} steps, stopping {record['final_distance_to_goal_m']} m "
-              f"from them ({summary['find_per']['wall_s']} s); path: {record['picture']}")
-    else:
-        print("[4/5] FindPer: skipped, this home has no person")
-    if classes.count("person"):
-        summary["composed"] = _composed_run(args, out, planner)
-    else:
-        print("[5/5] composed run: skipped, this home has no person")
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    print(f"summary: {out / 'summary.json'}")
-    return 0
+def _stage_find_per(args, out: Path) -> dict:
+    """Stage 4: the classical FindPer skill finds the person; its path is drawn."""
+    from vilabot_warp.eval.skill_eval import skill_eval
+
+    print("[4/5] FindPer: the robot finds the person (classical skill: map, frontiers, shortest paths)")
+    t0 = time.perf_counter()
+    result = skill_eval("find_per", "heuristic", (args.scene.stem,), episodes=1, num_envs=1,
+                        scenes_dir=str(args.scene.parent), progress=False, trace_dir=out / "find_per",
+                        trace_all=True)
+    record = json.loads((out / "find_per" / "episodes.jsonl").read_text().splitlines()[0])
+    record["wall_s"] = round(time.perf_counter() - t0, 2)
+    outcome = "found them" if result["success_rate"] == 1.0 else "did not find them"
+    print(f"      {outcome} in {record['steps']} steps, stopping {record['final_distance_to_goal_m']} m "
+          f"from them ({record['wall_s']} s); path: {record['picture']}")
+    return record
 
 
 def _composed_run(args, out: Path, planner) -> dict:
