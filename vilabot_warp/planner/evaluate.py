@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from tqdm import tqdm
 
 from vilabot_warp.planner.plan import Plan, PlanRefusal
+from vilabot_warp.planner.vocabulary import canonical_name
 
 
 @dataclass(frozen=True)
@@ -30,9 +31,10 @@ class PlanOutcome:
 
 def judge(record: dict, plan: Plan) -> tuple[bool, bool]:
     """(exact, grounded) of ``plan`` for ``record``."""
-    fitting = set(record["objects"]) & set(record["home"]["objects"])
+    fitting = {canonical_name(n) for n in record["objects"]} & {canonical_name(n) for n in record["home"]["objects"]}
     grounded = plan.object in fitting
-    exact = grounded and plan.variant == record["variant"] and plan.receptacle == record["receptacle"]
+    target = canonical_name(record["receptacle"]) if record["receptacle"] else None
+    exact = grounded and plan.variant == record["variant"] and plan.receptacle == target
     return exact, grounded
 
 

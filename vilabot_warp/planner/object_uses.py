@@ -82,8 +82,24 @@ OBJECT_USES: dict[str, tuple[str, ...]] = {
 }
 
 
+#: What colour a thing usually is, where it has a usual colour (a request may name it: "the
+#: yellow fruit"). General knowledge of the things, not the catalogue's render colours.
+OBJECT_COLOURS: dict[str, tuple[str, ...]] = {
+    "apple": ("red", "green"), "banana": ("yellow",), "orange": ("orange",), "pear": ("green",),
+    "cookie": ("brown",), "chocolate": ("brown",), "bread": ("brown",), "milk_carton": ("white",),
+    "water_bottle": ("clear",), "soda_can": ("red",), "plate": ("white",), "knife": ("silver",),
+    "spoon": ("silver",), "fork": ("silver",), "sponge": ("yellow",), "newspaper": ("grey",),
+    "remote": ("black",), "phone": ("black",), "laptop": ("grey",), "teddy_bear": ("brown",),
+    "keys": ("silver",), "wallet": ("brown",), "umbrella": ("black",), "pillow": ("white",),
+    "tissue_box": ("white",), "candle": ("white",), "pan": ("black",),
+}
+
+
 def use_phrases() -> tuple[tuple[str, str], ...]:
-    """(object name, phrase) for every phrase, in catalogue order."""
+    """(object name, phrase) for every phrase, in catalogue order: its uses, then its usual
+    colours ("a yellow banana")."""
     from vilabot_warp.scene.catalog import OBJECTS
 
-    return tuple((o.name, phrase) for o in OBJECTS for phrase in OBJECT_USES[o.name])
+    return tuple((o.name, phrase) for o in OBJECTS
+                 for phrase in OBJECT_USES[o.name] + tuple(f"a {c} {o.name.replace('_', ' ')}"
+                                                           for c in OBJECT_COLOURS.get(o.name, ())))

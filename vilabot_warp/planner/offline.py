@@ -1,15 +1,19 @@
 """The offline planner: retrieval over example queries E plus grounding in the home's O and R.
 
 No language model is needed: the packaged MiniLM sentence model embeds a few short texts a query.
+The home's names may be anything (``vocabulary``): they are grounded by what they mean
+(``grounding``), and the catalogue's knowledge (needs, uses, descriptions) helps where a name is,
+or is like, a catalogue thing.
 
-1. Find the catalogue things the query names (``lexicon``): objects by name, synonym or plural;
-   receptacles by name or by an alias learnt from E's annotations ("sofa" -> couch). An object
-   after "this"/"these"/"that" is what the person is holding ("to open this soda"), not the goal;
-   a receptacle after "from"/"off"/"out of" is where the object is, not where it goes; a
-   receptacle word governed by a time preposition ("before bed", "until bed time") names a
-   time and is no place at all.
-2. Delexicalise (goal -> "thing", receptacles -> "place") and embed the query, each clause of it
-   and the words around each receptacle mention, in one batch.
+0. A request that is empty or not in English is refused saying so (``language``).
+1. Find what the query names (``analysis``): the home's objects and receptacles by their own
+   words (singular or plural), a catalogue thing by its name, synonym or plural, receptacles by
+   an alias learnt from E's annotations ("sofa" -> couch). An object after "this"/"these" or in
+   a purpose after "something" ("something to cut the bread") is a context, not the goal; a
+   receptacle after "from"/"off"/"out of" is where the object is; a receptacle word governed by
+   a time preposition ("before bed") names a time and is no place at all.
+2. Delexicalise (goal -> "thing", receptacles -> "place") and embed the query, each clause of it,
+   the words around each receptacle mention and the request's object phrase, in one batch.
 3. Task check: a query that only asks questions ("what's the weather like?"), or no part of
    which is nearer the examples than the non-task examples (greetings, farewells, thanks and
    chat among them), is refused as not a task; so is one with no intent at all (no object, no
@@ -17,15 +21,20 @@ No language model is needed: the packaged MiniLM sentence model embeds a few sho
    ``need_chat_margin`` better than the non-task examples ("See you later").
 4. Target: each receptacle mention is voted target-or-location by the nearest examples (half on
    the words around it, half on the whole query), so "my keys are on the bench, bring them
-   here" delivers though it names a receptacle. An unknown phrase after "on the" is matched to
-   the catalogue's receptacles by embedding. No target: deliver to the person.
-5. Object: a named object must be in O. A query that names none is an implicit need: every
-   catalogue object scores the best need that lists it (a need scores the mean cosine of its two
-   nearest wordings in E) plus ``use_weight`` x the cosine to the best of the object's
-   functional descriptions (``object_uses``: "remote: turn the volume up or down") plus
-   ``description_weight`` x the cosine to its tag description; the best object
-   *present in this home* is taken ("something sweet" -> the sweet thing this home has), unless
-   it fits clearly worse than the best overall (the need's things are not here: refused).
+   here" delivers though it names a receptacle. A receptacle the home does not list, or an
+   unknown phrase after "on the", is matched to the home's receptacles by meaning. No target:
+   deliver to the person.
+5. Object: a named object the home lists is the goal; a catalogue thing it does not list is
+   matched to a listed name by meaning ("a chocolate bar" -> ``candy_bar``) or refused; so is
+   the request's own object phrase ("grab me the torch" -> ``flashlight``). A query that names
+   none is an implicit request (a need, an attribute, a purpose): every catalogue object scores
+   the best need that lists it (a need scores the mean cosine of its two nearest wordings in E)
+   plus ``use_weight`` x the cosine to the best of its functional and attribute descriptions
+   (``object_uses``) plus ``description_weight`` x the cosine to its tag description; each
+   listed name takes the best score of the catalogue things it anchors to, weighted by how much
+   it is each (``grounding``), plus ``direct_weight`` x the cosine to the name itself. The best
+   listed name is taken, unless it fits clearly worse than the best catalogue object (the
+   request's things are not here: refused).
 6. Build the plan and validate it against O and R. Anything that fails raises ``PlanRefusal``
    with the reason: the planner never makes a plan up.
 
@@ -37,37 +46,23 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from vilabot_warp.planner.lexicon import Mention, find_mentions, object_surfaces, receptacle_surfaces, words
+from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
+from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index
+from vilabot_warp.planner.language import check_request
+from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import use_phrases
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
 from vilabot_warp.planner.text_embedding import EMBEDDING_DIM, embed_texts
+from vilabot_warp.planner.vocabulary import home_vocabulary
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
 
-_DEMONSTRATIVES = {"this", "these", "that", "those"}
-#: A clause opening with these asks a question ("what's the weather like", "is it going to
-#: rain"); polite requests open with can/could/would/will and stay requests.
-_QUESTION_OPENERS = {"what", "what's", "whats", "who", "who's", "whom", "whose", "when", "where", "where's",
-                     "why", "how", "how's", "which", "is", "are", "was", "were", "do", "does", "did", "am"}
-_SOURCE_WORDS = {"from", "off", "out"}
-#: A receptacle word governed by these ("before bed", "until bed time") names a time, not a place.
-_TIME_WORDS = {"before", "after", "until", "till", "during"}
-_TIME_NOUNS = {"time", "times"}
-_PLACE_WORDS = ("onto", "on", "into", "in", "to", "at", "inside", "beside", "near")
-#: Words that ask for an action on an object (the skills' verbs and their everyday forms) or say
-#: a want: a query with none of them, naming no object or receptacle, must fit a need wording.
-_REQUEST_WORDS = {"bring", "get", "fetch", "give", "hand", "pass", "put", "move", "take", "carry", "place",
-                  "set", "leave", "grab", "find", "deliver", "drop", "stick", "transfer", "relocate", "pick",
-                  "need", "want", "like", "use"}
-_STOP_PHRASE = {"please", "for", "and", "thanks", "thank", "so", "if", "when", "now", "then", "because"}
-_DETERMINERS = {"the", "a", "an", "my", "our", "your", "his", "her", "their", "that", "this", "top", "of"}
-OBJECT_SLOT = "thing"
-RECEPTACLE_SLOT = "place"
+#: Homes whose name index a planner keeps (the embeddings of their names are kept apart).
+_HOMES_KEPT = 256
 
 
 @dataclass(frozen=True)
@@ -96,6 +91,11 @@ class OfflineConfig:
         need_similarity, need_chat_margin: a query with no intent words (no object, receptacle
             or request word) is a task only if some part of it fits a need wording by at least
             ``need_similarity`` and by ``need_chat_margin`` more than any non-task example.
+        same_similarity: least cosine for a thing the request names (a catalogue thing the home
+            does not list, or the request's object phrase) to be a listed object.
+        head_anchor, anchor_similarity, num_anchors, anchor_penalty, direct_weight: how a listed
+            name takes its score from the catalogue things it is like (``grounding``).
+        open_absent_margin: ``absent_margin`` for a listed name that is no catalogue thing.
         The weights and the margin were chosen on held-out validation from the train split
         (``planner.validation``: leave-one-wording-and-template-out; ``--grid``).
     """
@@ -111,58 +111,15 @@ class OfflineConfig:
     use_weight: float = 0.5
     need_similarity: float = 0.35
     need_chat_margin: float = 0.05
+    same_similarity: float = 0.7
+    head_anchor: float = 0.9
+    anchor_similarity: float = 0.4
+    num_anchors: int = 3
+    anchor_penalty: float = 0.5
+    direct_weight: float = 3.0
+    open_absent_margin: float = 0.3
     num_threads: int | None = 1
 
-
-@dataclass(frozen=True)
-class QueryAnalysis:
-    """What the lexicon finds in one query (no embedding yet).
-
-    Attributes:
-        tokens: lower-case words.
-        clause_of: clause index of each token (clauses end at , . ; ! ?).
-        goals: object mentions that may be the goal; contexts: "this <object>" mentions.
-        places: receptacle mentions that are not a source; sources: "from/off the <receptacle>".
-        delexicalised: the query with goal -> "thing" and receptacles -> "place".
-        times: receptacle words that name a time ("before bed"): neither target nor source, and
-            left as they are in ``delexicalised``.
-    """
-
-    tokens: tuple[str, ...]
-    clause_of: tuple[int, ...]
-    goals: tuple[Mention, ...]
-    contexts: tuple[Mention, ...]
-    places: tuple[Mention, ...]
-    sources: tuple[Mention, ...]
-    delexicalised: tuple[str, ...]
-    times: tuple[Mention, ...] = ()
-
-    def window(self, mention: Mention, before: int = 5, after: int = 3) -> str:
-        """The delexicalised words around ``mention`` within its clause."""
-        clause = self.clause_of[mention.start]
-        lo = max(0, mention.start - before)
-        hi = min(len(self.tokens), mention.end + after)
-        picked = [self.delexicalised[i] for i in range(lo, hi)
-                  if self.clause_of[i] == clause and self.delexicalised[i]]
-        return " ".join(picked)
-
-    def clauses(self) -> list[str]:
-        out: dict[int, list[str]] = {}
-        for word, clause in zip(self.delexicalised, self.clause_of):
-            if word:
-                out.setdefault(clause, []).append(word)
-        return [" ".join(ws) for ws in out.values()]
-
-    def is_question(self) -> bool:
-        """Every clause asks a question (no clause requests anything)."""
-        firsts: dict[int, str] = {}
-        for word, clause in zip(self.tokens, self.clause_of):
-            firsts.setdefault(clause, word)
-        return bool(firsts) and all(w in _QUESTION_OPENERS for w in firsts.values())
-
-    @property
-    def text(self) -> str:
-        return " ".join(w for w in self.delexicalised if w)
 
 
 @contextlib.contextmanager
@@ -220,45 +177,6 @@ def learn_receptacle_aliases(examples: list[dict]) -> dict[str, str]:
                 aliases.setdefault(phrase, name)
     return aliases
 
-
-def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnalysis:
-    tokens, clause_of = [], []
-    for c, clause in enumerate(re.split(r"[,.;!?]+", query)):
-        ws = words(clause)
-        tokens += ws
-        clause_of += [c] * len(ws)
-    mentions = find_mentions(tokens, object_table, receptacle_table)
-    goals, contexts, places, sources, times = [], [], [], [], []
-    for m in mentions:
-        before = tokens[max(0, m.start - 3):m.start]
-        if m.kind == "object":
-            (contexts if before and before[-1] in _DEMONSTRATIVES else goals).append(m)
-        elif _names_a_time(tokens, clause_of, m):
-            times.append(m)
-        else:
-            (sources if _SOURCE_WORDS & set(before[-2:]) else places).append(m)
-    delex = list(tokens)
-    for m in mentions:
-        if m in contexts or m in times:
-            continue
-        delex[m.start] = OBJECT_SLOT if m.kind == "object" else RECEPTACLE_SLOT
-        for i in range(m.start + 1, m.end):
-            delex[i] = ""
-    return QueryAnalysis(tuple(tokens), tuple(clause_of), tuple(goals), tuple(contexts), tuple(places),
-                         tuple(sources), tuple(delex), tuple(times))
-
-
-def _names_a_time(tokens: list[str], clause_of: list[int], m: Mention) -> bool:
-    """A receptacle word used for a time of day, not a place: governed by a time preposition
-    ("before bed", "after the bath"... "until bed") or heading a time noun ("bed time"). Such a
-    word is never a placement target; a query that wants something put on the bed says so with
-    a place preposition ("put it on the bed")."""
-    i = m.start - 1
-    while i >= 0 and clause_of[i] == clause_of[m.start] and tokens[i] in _DETERMINERS:
-        i -= 1
-    governed = i >= 0 and clause_of[i] == clause_of[m.start] and tokens[i] in _TIME_WORDS
-    heads_time = m.end < len(tokens) and clause_of[m.end] == clause_of[m.start] and tokens[m.end] in _TIME_NOUNS
-    return governed or heads_time
 
 
 class OfflinePlanner:
@@ -324,14 +242,41 @@ class OfflinePlanner:
         self.example_relocate = np.array([ex["variant"] == RELOCATE for ex in self.examples])
         self.example_has_place = np.array([bool(a.places) for a in analyses])
         self._all_kept: _Kept | None = None
+        self.catalogue_objects = _catalogue(self.object_names, self.object_table, uses)
+        self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
+        self._name_vectors: dict[str, np.ndarray] = {}
+        self._homes: dict[tuple, HomeIndex] = {}
 
     def embed(self, texts: list[str]) -> np.ndarray:
         """The query-time embedding (validation swaps in a memo so a grid over settings embeds
         each text once)."""
         return embed_texts(texts)
 
-    def analyse(self, query: str) -> QueryAnalysis:
-        return analyse(query, self.object_table, self.receptacle_table)
+    def analyse(self, query: str, home: HomeIndex | None = None) -> QueryAnalysis:
+        """What the lexicon finds in ``query``: the catalogue's words, or a home's."""
+        if home is None:
+            return analyse(query, self.object_table, self.receptacle_table)
+        return analyse(query, home.object_table, home.receptacle_table)
+
+    def home(self, objects, receptacles) -> HomeIndex:
+        """The name index of a home (kept for the next plan in it)."""
+        vocabulary = home_vocabulary(objects, receptacles)
+        key = (vocabulary.objects, vocabulary.receptacles)
+        if key not in self._homes:
+            if len(self._homes) >= _HOMES_KEPT:
+                self._homes.pop(next(iter(self._homes)))
+            self._homes[key] = build_home_index(
+                vocabulary.objects, vocabulary.receptacles, self.catalogue_objects, self.catalogue_receptacles,
+                self._vectors_for, self.config.head_anchor, self.config.anchor_similarity,
+                self.config.num_anchors)
+        return self._homes[key]
+
+    def _vectors_for(self, texts: list[str]) -> np.ndarray:
+        """Embeddings of name texts, each embedded once per planner."""
+        missing = [t for t in dict.fromkeys(texts) if t not in self._name_vectors]
+        if missing:
+            self._name_vectors.update(zip(missing, embed_texts(missing)))
+        return np.stack([self._name_vectors[t] for t in texts]) if texts else np.zeros((0, EMBEDDING_DIM))
 
     # -- retrieval -------------------------------------------------------------------------
     def neighbours(self, vector: np.ndarray, k: int) -> list[tuple[int, float]]:
@@ -379,28 +324,29 @@ class OfflinePlanner:
                      np.array([q not in hidden for q in self.non_tasks], bool))
 
     def _plan(self, query: str, objects, receptacles, kept: _Kept) -> Plan:
-        objects, receptacles = tuple(objects), tuple(receptacles)
-        if not query or not query.strip() or not words(query):
-            raise PlanRefusal("empty", "the request is empty: say what to bring or where to put it")
-        a = self.analyse(query)
+        check_request(query)
+        home = self.home(objects, receptacles)
+        a = self.analyse(query, home)
         clauses = a.clauses() if not a.goals else []
-        texts = [a.text] + [a.window(m) for m in a.places] + clauses
+        phrase = [a.object_phrase] if a.object_phrase and not a.goals else []
+        texts = [a.text] + [a.window(m) for m in a.places] + clauses + phrase
         vectors = self.embed(texts)
         query_vector = vectors[0]
         window_vectors = vectors[1:1 + len(a.places)]
         # The whole query and each clause of it ("Robot, | I'm parched"), for the need vote.
-        clause_vectors = np.concatenate([vectors[:1], vectors[1 + len(a.places):]])
+        clause_vectors = np.concatenate([vectors[:1], vectors[1 + len(a.places):len(vectors) - len(phrase)]])
+        phrase_vector = vectors[-1] if phrase else None
 
         example_sims = np.where(kept.examples, self.example_vectors @ query_vector, -2.0)
         need_sims = np.where(kept.needs, (self.need_vectors @ clause_vectors.T).max(axis=1), -2.0) \
             if clauses else np.full(len(self.need_phrases), -2.0)
         self._check_task(query, a, clause_vectors, kept)
-        obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, objects, kept)
+        obj = self._ground_object(query, a, example_sims, need_sims, clause_vectors, phrase_vector, home, kept)
         placed = self.example_has_place & kept.examples
         query_vote = self._vote(np.where(placed, example_sims, -2.0), self.example_relocate) if placed.any() else 0.0
-        target = self._ground_target(query, a, window_vectors, query_vote, receptacles, kept)
+        target = self._ground_target(query, a, window_vectors, query_vote, home, kept)
         plan = Plan(RELOCATE, obj, target) if target else Plan(DELIVER, obj)
-        return validate_plan(plan, objects, receptacles)
+        return validate_plan(plan, home.objects, home.receptacles)
 
     def _check_task(self, query, a, clause_vectors, kept) -> None:
         """Refuse what is not a task: a query that only asks questions; one no part of which
@@ -423,31 +369,67 @@ class OfflinePlanner:
             raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
                               "an object")
 
-    def _ground_object(self, query, a, example_sims, need_sims, clause_vectors, objects, kept) -> str:
+    def _ground_object(self, query, a, example_sims, need_sims, clause_vectors, phrase_vector, home, kept) -> str:
+        objects = home.objects
         if a.goals:
-            name = a.goals[0].name
-            if name not in objects:
-                raise PlanRefusal("absent", f"this home has no {name.replace('_', ' ')} "
-                                  f"(objects here: {_listing(objects)})")
-            return name
+            return self._named_object(a, a.goals[0], home)
+        # The request's own words for the thing ("grab me the torch"), when they mean a listed name.
+        if phrase_vector is not None:
+            name = best_match(phrase_vector, objects, home.object_vectors, self.config.same_similarity)
+            if name is not None:
+                return name
         best_explicit = float(example_sims[~self.example_implicit].max(initial=-1.0))
         best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
                             float(need_sims.max(initial=-1.0)))
-        if best_explicit > best_implicit + self.config.unknown_margin or not kept.needs.any():
+        # "Something ..." never names a thing, so it is no request for an unknown one.
+        indefinite = bool(_INDEFINITE & set(a.tokens))
+        if (best_explicit > best_implicit + self.config.unknown_margin and not indefinite) or not kept.needs.any():
             raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
                               f"objects ({_listing(objects)})")
-        scores = self.object_scores(need_sims, clause_vectors, kept.needs)
-        present = [o for o in self.object_names if o in set(objects)]
-        best_any = int(np.argmax(scores))
-        if not present:
-            raise PlanRefusal("absent", f"this home has no objects to fetch for {query.strip()!r}")
-        present_scores = np.array([scores[self.object_names.index(o)] for o in present])
-        j = int(np.argmax(present_scores))
-        if present_scores[j] < scores[best_any] - self.config.absent_margin:
-            wanted = [n for n, sc in zip(self.object_names, scores) if sc >= scores[best_any] - self.config.absent_margin]
+        catalogue = self.object_scores(need_sims, clause_vectors, kept.needs)
+        scores, fits = self.home_scores(catalogue, clause_vectors, home)
+        # What the purpose acts on ("something to cut the bread") is not what serves it.
+        held = [objects.index(m.name) for m in a.contexts if m.name in objects]
+        if len(held) < len(objects):
+            scores[held] = -np.inf
+        j = int(np.argmax(scores))
+        margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
+        if fits[j] < catalogue.max() - margin:
+            wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
-        return present[j]
+        return objects[j]
+
+    def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex):
+        """(scores, fits), each (num_listed_objects,): how well each listed object answers an
+        implicit request whose catalogue objects score ``catalogue``. A name scores its best
+        anchor less ``anchor_penalty`` x (1 - likeness) (``scores``, to choose by) or that
+        anchor's own score (``fits``, for the refusal: the thing it stands for fits, or not); a
+        name that is no catalogue thing may score ``direct_weight`` x its cosine to the request."""
+        anchored = home.object_anchor >= 0
+        discounted = np.where(anchored, catalogue[None, :] - self.config.anchor_penalty * (1.0 - home.object_anchor),
+                              -np.inf)
+        best = np.argmax(discounted, axis=1)
+        rows = np.arange(len(home.objects))
+        scores = discounted[rows, best]
+        fits = np.where(anchored[rows, best], catalogue[best], -np.inf)
+        direct = self.config.direct_weight * (home.object_vectors @ clause_vectors.T).max(axis=1)
+        use_direct = ~home.object_exact & (direct > scores)
+        return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
+
+    def _named_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str:
+        """The listed object a goal mention names: itself, or the listed name nearest in meaning
+        to the catalogue thing it names ("a chocolate bar" in a home with ``candy_bar``)."""
+        if mention.name in home.objects:
+            return mention.name
+        text = " ".join(a.tokens[mention.start:mention.end])
+        vector = self.catalogue_objects.vector_of(text)
+        vector = self._vectors_for([text])[0] if vector is None else vector
+        name = best_match(vector, home.objects, home.object_vectors, self.config.same_similarity)
+        if name is None:
+            raise PlanRefusal("absent", f"this home has no {mention.name.replace('_', ' ')} "
+                              f"(objects here: {_listing(home.objects)})")
+        return name
 
     def object_scores(self, need_sims: np.ndarray, query_vectors: np.ndarray,
                       kept_needs: np.ndarray | None = None) -> np.ndarray:
@@ -472,23 +454,25 @@ class OfflinePlanner:
         used_for = np.where(self.use_owner, use_sims[None, :], -1.0).max(axis=1)
         return fit + self.config.description_weight * described + self.config.use_weight * used_for
 
-    def _ground_target(self, query, a, window_vectors, query_vote, receptacles, kept) -> str | None:
+    def _ground_target(self, query, a, window_vectors, query_vote, home, kept) -> str | None:
         """The target receptacle, or None when the object goes to the person. A place mention is
         the target when the examples vote so, half on the words around it and half on the whole
         query (among examples that name a place). A receptacle word naming a time ("before
         bed") is no place mention (``analyse``)."""
+        receptacles = home.receptacles
         window_vectors_e = self.window_vectors[kept.windows]
         window_is_target = self.window_is_target[kept.windows]
         votes = [0.5 * (self._vote(window_vectors_e @ v, window_is_target) + query_vote)
                  for v in window_vectors]
+        resolved = [self._named_receptacle(a, m, home) for m in a.places]
         # A receptacle this home lacks is refused as the target only on clear evidence; on weak
         # evidence it is taken as where the person is or means.
-        targets = [m for m, vote in zip(a.places, votes)
-                   if vote >= 0.5 and (m.name in receptacles or vote >= self.config.absent_target_vote)]
+        targets = [(m, name) for m, name, vote in zip(a.places, resolved, votes)
+                   if vote >= 0.5 and (name is not None or vote >= self.config.absent_target_vote)]
         if targets:
-            name = targets[-1].name
-            if name not in receptacles:
-                raise PlanRefusal("no_target", f"this home has no {name.replace('_', ' ')} to put it on "
+            mention, name = targets[-1]
+            if name is None:
+                raise PlanRefusal("no_target", f"this home has no {mention.name.replace('_', ' ')} to put it on "
                                   f"(receptacles here: {_listing(receptacles)})")
             return name
         if a.places or a.times:
@@ -496,18 +480,29 @@ class OfflinePlanner:
         phrase = _target_phrase(list(a.tokens))
         if phrase is None or query_vote < 0.5:
             return None
-        # An unknown phrase ("the settee"): the catalogue receptacle nearest in meaning. One that
-        # is like no furniture at all ("off to the shops") is not a place to put things.
-        sims = self.receptacle_vectors @ self.embed([phrase])[0]
-        j = int(np.argmax(sims))
-        if sims[j] < self.config.receptacle_similarity:
-            return None
-        name = self.receptacle_names[j]
-        if name not in receptacles:
+        # An unknown phrase ("the settee"): the listed receptacle nearest in meaning; else, if it
+        # is a catalogue receptacle, one this home lacks. One like no furniture at all ("off to
+        # the shops") is not a place to put things.
+        vector = self.embed([phrase])[0]
+        name = best_match(vector, receptacles, home.receptacle_vectors, self.config.receptacle_similarity)
+        if name is not None:
+            return name
+        thing = best_match(vector, self.receptacle_names, self.receptacle_vectors, self.config.receptacle_similarity)
+        if thing is not None:
             raise PlanRefusal("no_target", f"{query.strip()!r} asks to put the object on {phrase!r} "
-                              f"({name.replace('_', ' ')}), which this home does not have "
+                              f"({thing.replace('_', ' ')}), which this home does not have "
                               f"(receptacles here: {_listing(receptacles)})")
-        return name
+        return None
+
+    def _named_receptacle(self, a: QueryAnalysis, mention, home: HomeIndex) -> str | None:
+        """The listed receptacle a place mention names, or the one nearest in meaning to the
+        catalogue receptacle it names ("the sofa" in a home with a ``settee``); None if none."""
+        if mention.name in home.receptacles:
+            return mention.name
+        text = " ".join(a.tokens[mention.start:mention.end])
+        vector = self.catalogue_receptacles.vector_of(text)
+        vector = self._vectors_for([text])[0] if vector is None else vector
+        return best_match(vector, home.receptacles, home.receptacle_vectors, self.config.receptacle_similarity)
 
 
 @dataclass(frozen=True)
@@ -527,17 +522,12 @@ def _listing(names, limit: int = 12) -> str:
     return ", ".join(names[:limit]) + (f", ... ({len(names)} in all)" if len(names) > limit else "")
 
 
-def _target_phrase(tokens: list[str]) -> str | None:
-    """The words after the last placement preposition and a determiner ("... on the settee
-    please" -> "settee"); None when there is none ("bring it to me")."""
-    for i in range(len(tokens) - 2, -1, -1):
-        if tokens[i] in _PLACE_WORDS and tokens[i + 1] in _DETERMINERS:
-            phrase = []
-            for tok in tokens[i + 2:]:
-                if tok in _STOP_PHRASE:
-                    break
-                if phrase or tok not in _DETERMINERS:
-                    phrase.append(tok)
-            if phrase:
-                return " ".join(phrase[:3])
-    return None
+def _catalogue(names: tuple[str, ...], table: dict, uses=()) -> CatalogueSurfaces:
+    """A catalogue kind's surface forms (and ``uses``: (name, phrase) descriptions that a name
+    may be like, "a salty crunchy snack"), embedded once (and kept on disk, ``embed_cached``)."""
+    texts, owner = CatalogueSurfaces.texts_of(names, table)
+    index = {n: i for i, n in enumerate(names)}
+    extra = [(u, index[n]) for n, u in uses if u not in texts]
+    texts = texts + tuple(u for u, _ in extra)
+    owner = np.concatenate([owner, np.array([k for _, k in extra], dtype=int)])
+    return CatalogueSurfaces(names, table, texts, owner, embed_cached(list(texts)))

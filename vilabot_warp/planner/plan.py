@@ -1,13 +1,14 @@
 """The plan: what the planner hands the composed runner, one skill step a string.
 
-Two shapes only, the paper's (Fig. 2b), with catalogue names in snake_case::
+Two shapes only, the paper's (Fig. 2b), with the home's names in snake_case::
 
     relocate:  Find <object> / Pick it / Find <receptacle> / Place it / Done
     deliver:   Find <object> / Pick it / Bring it to person / Done
 
-``parse_plan`` reads a plan from text or a list of steps (numbering such as "1." and case are
-forgiven, the vocabulary is not); ``validate_plan`` checks it against the objects O and
-receptacles R of one home. A plan that fails either is never returned to be executed: both
+``parse_plan`` reads a plan from text or a list of steps (numbering such as "1.", case and a
+name written in words, "Find Candy Bar" for ``candy_bar``, are forgiven; the vocabulary is not);
+``validate_plan`` checks it against the objects O and receptacles R of one home, whatever the
+home calls them (compared as ``vocabulary.canonical_name``). A plan that fails either is never returned to be executed: both
 raise ``InvalidPlan`` with the reason.
 """
 
@@ -17,12 +18,13 @@ import re
 from dataclasses import dataclass
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.planner.vocabulary import canonical_name
 
 RELOCATE = "relocate"
 DELIVER = "deliver"
 VARIANTS = (RELOCATE, DELIVER)
 
-#: The action vocabulary A: step templates, ``<...>`` filled with a catalogue name.
+#: The action vocabulary A: step templates, ``<...>`` filled with a name the home lists.
 ACTIONS: tuple[str, ...] = (
     "Find <object>",
     "Pick it",
@@ -32,7 +34,7 @@ ACTIONS: tuple[str, ...] = (
     "Done",
 )
 
-_NAME = re.compile(r"^[a-z][a-z0-9]*(_[a-z0-9]+)*$")
+_NAME = re.compile(r"^[a-z0-9]+(_[a-z0-9]+)*$")
 _NUMBERING = re.compile(r"^\s*(?:step\s*)?\d+\s*[.):-]\s*", re.IGNORECASE)
 
 
@@ -45,7 +47,8 @@ class PlanRefusal(UserError):
 
     ``reason`` is one of ``REFUSAL_REASONS``: "empty" (no words), "not_a_task" (no request for
     an object at all), "absent" (the thing asked for is not in this home), "no_target" (the
-    place to put it is not in this home), "backend" (the language model gave no valid plan), "declined" (the language model refused).
+    place to put it is not in this home), "backend" (the language model gave no valid plan), "declined" (the language model refused),
+    "not_english" (the request is in another language: only English is understood).
     """
 
     def __init__(self, reason: str, message: str):
@@ -53,7 +56,7 @@ class PlanRefusal(UserError):
         self.reason = reason
 
 
-REFUSAL_REASONS = ("empty", "not_a_task", "absent", "no_target", "backend", "declined")
+REFUSAL_REASONS = ("empty", "not_a_task", "absent", "no_target", "backend", "declined", "not_english")
 
 
 @dataclass(frozen=True)
@@ -62,8 +65,8 @@ class Plan:
 
     Attributes:
         variant: "relocate" (to a receptacle) or "deliver" (to the person).
-        object: the goal object's catalogue name (snake_case).
-        receptacle: the target receptacle's catalogue name for "relocate", None for "deliver".
+        object: the goal object's name as the home lists it (canonical snake_case).
+        receptacle: the target receptacle's name for "relocate", None for "deliver".
     """
 
     variant: str
@@ -74,7 +77,7 @@ class Plan:
         if self.variant not in VARIANTS:
             raise InvalidPlan(f"unknown task variant {self.variant!r} (expected relocate or deliver)")
         if not _NAME.match(self.object or ""):
-            raise InvalidPlan(f"object {self.object!r} is not a snake_case catalogue name")
+            raise InvalidPlan(f"object {self.object!r} is not a snake_case name")
         if self.variant == RELOCATE:
             if not self.receptacle or not _NAME.match(self.receptacle):
                 raise InvalidPlan(f"a relocate plan needs a snake_case receptacle, got {self.receptacle!r}")
@@ -128,7 +131,7 @@ def parse_plan(plan_text: str | list[str] | tuple[str, ...]) -> Plan:
             raise InvalidPlan(f"step {i + 1} should be 'Find <name>', got {steps[i]!r}")
         name = steps[i][5:].strip()
         if not _NAME.match(name):
-            raise InvalidPlan(f"step {i + 1}: {name!r} is not a snake_case catalogue name")
+            raise InvalidPlan(f"step {i + 1}: {name!r} is not a snake_case name")
         return name
 
     if len(steps) == 4 and lowered[1:] == ["pick it", "bring it to person", "done"]:
@@ -143,8 +146,8 @@ def parse_plan(plan_text: str | list[str] | tuple[str, ...]) -> Plan:
 
 def validate_plan(plan: Plan, objects, receptacles) -> Plan:
     """``plan`` if every thing it names is present in this home, else ``InvalidPlan`` saying what
-    is missing. ``objects`` / ``receptacles``: names present (O and R)."""
-    objects, receptacles = set(objects), set(receptacles)
+    is missing. ``objects`` / ``receptacles``: names present (O and R), as listed or canonical."""
+    objects, receptacles = {canonical_name(n) for n in objects}, {canonical_name(n) for n in receptacles}
     if plan.object not in objects:
         if plan.object in receptacles:
             raise InvalidPlan(f"{plan.object!r} is a receptacle, not an object that can be picked")

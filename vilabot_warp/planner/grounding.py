@@ -1,0 +1,174 @@
+"""Grounding in a home's own names, by what they mean.
+
+A home lists its objects O and receptacles R under any names. For each listed name the planner
+keeps (``HomeIndex``):
+
+- the surface forms a request may use for it: its words as listed, singular and plural, and,
+  where the name *is* a catalogue thing (its name or synonym: "remote_control" is the
+  catalogue's remote), every surface form of that thing;
+- its embedding (of its singular words), to match what a request says by meaning ("the settee"
+  -> ``couch``, "a chocolate bar" -> ``candy_bar``);
+- its **anchors** (``anchor_similarities``): the catalogue things it is, or is like, each with a
+  likeness: 1 for the thing it names outright, at least ``head_anchor`` for a thing named by
+  its last words ("coffee mug" is a kind of mug, "bread knife" a kind of knife), and else the
+  cosine of its embedding to the thing's names, for its ``num_anchors`` nearest things at
+  cosine ``anchor_similarity`` or more. A request that names no object scores every catalogue
+  thing by need, use and description (the catalogue's knowledge); a listed name takes the best
+  score of its anchors, less ``anchor_penalty`` x (1 - likeness), or, for a name that is no
+  catalogue thing, ``direct_weight`` x the cosine of the request to the name itself if that is
+  more ("something blue" -> ``blueberries``).
+
+Names the catalogue does not know need no catalogue entry: they are matched by their embedding.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from vilabot_warp.planner.lexicon import plural, words
+from vilabot_warp.planner.vocabulary import canonical_name, name_words, singular_words
+
+
+@dataclass(frozen=True)
+class CatalogueSurfaces:
+    """One kind of catalogue thing (objects or receptacles): its surface forms and their vectors.
+
+    Attributes:
+        names: catalogue names, index = thing.
+        table: surface word tuple -> catalogue name (``lexicon.object_surfaces`` and the like).
+        texts: each distinct surface text; owner: (S,) thing index of each; vectors: (S, 384).
+    """
+
+    names: tuple[str, ...]
+    table: dict
+    texts: tuple[str, ...]
+    owner: np.ndarray
+    vectors: np.ndarray
+
+    @staticmethod
+    def texts_of(names, table) -> tuple[tuple[str, ...], np.ndarray]:
+        index = {n: i for i, n in enumerate(names)}
+        texts, owner = [], []
+        for key, name in table.items():
+            text = " ".join(key)
+            if text not in texts:
+                texts.append(text)
+                owner.append(index[name])
+        return tuple(texts), np.array(owner, dtype=int)
+
+    def thing_similarity(self, vector: np.ndarray) -> np.ndarray:
+        """(num_things,) best cosine of ``vector`` to each thing's surface forms."""
+        sims = self.vectors @ vector
+        out = np.full(len(self.names), -1.0)
+        np.maximum.at(out, self.owner, sims)
+        return out
+
+    def vector_of(self, text: str) -> np.ndarray | None:
+        try:
+            return self.vectors[self.texts.index(text)]
+        except ValueError:
+            return None
+
+
+def exact_thing(name: str, catalogue: CatalogueSurfaces) -> str | None:
+    """The catalogue thing ``name`` names outright (its name, a synonym, an alias, a plural)."""
+    for text in (name_words(name), singular_words(name)):
+        found = catalogue.table.get(tuple(text.split()))
+        if found is not None:
+            return found
+    return None
+
+
+def head_thing(name: str, catalogue: CatalogueSurfaces) -> str | None:
+    """The catalogue thing named by the last words of a longer name ("coffee mug" -> mug)."""
+    tokens = singular_words(name).split()
+    for start in range(1, len(tokens)):
+        found = catalogue.table.get(tuple(tokens[start:]))
+        if found is not None:
+            return found
+    return None
+
+
+def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfaces, head_anchor: float,
+                        anchor_similarity: float, num_anchors: int) -> np.ndarray:
+    """(num_things,) likeness of ``name`` to each catalogue thing it anchors to, -1 elsewhere
+    (see the module docstring)."""
+    out = np.full(len(catalogue.names), -1.0)
+    exact = exact_thing(name, catalogue)
+    if exact is not None:
+        out[catalogue.names.index(exact)] = 1.0
+        return out
+    sims = catalogue.thing_similarity(vector)
+    order = np.lexsort((np.arange(len(sims)), -sims))[:num_anchors]
+    keep = order[sims[order] >= anchor_similarity]
+    out[keep] = sims[keep]
+    head = head_thing(name, catalogue)
+    if head is not None:
+        k = catalogue.names.index(head)
+        out[k] = max(sims[k], head_anchor)
+    return out
+
+
+@dataclass(frozen=True)
+class HomeIndex:
+    """One home's names and what the planner knows of them (see the module docstring).
+
+    Attributes:
+        objects, receptacles: canonical names, in the order listed.
+        object_table, receptacle_table: surface word tuple -> name for ``lexicon.find_mentions``;
+            listed names first, then catalogue names the home does not list (so a request for a
+            catalogue thing that is not here is seen, and refused or matched by meaning).
+        object_vectors, receptacle_vectors: (N, 384) embeddings of the names' singular words.
+        object_anchor: (num_objects, num_catalogue_objects) likeness of each listed object to
+            the catalogue objects it anchors to, -1 elsewhere; object_exact: (num_objects,) the
+            name is a catalogue object outright.
+    """
+
+    objects: tuple[str, ...]
+    receptacles: tuple[str, ...]
+    object_table: dict
+    receptacle_table: dict
+    object_vectors: np.ndarray
+    receptacle_vectors: np.ndarray
+    object_anchor: np.ndarray
+    object_exact: np.ndarray
+
+
+def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
+    table: dict[tuple[str, ...], str] = {}
+    for name in names:
+        for text in (name_words(name), singular_words(name), plural(singular_words(name))):
+            table.setdefault(tuple(words(text)), name)
+    # A listed name that is a catalogue thing answers to every word for that thing.
+    by_thing = {exact_thing(n, catalogue): n for n in names}
+    for key, thing in catalogue.table.items():
+        table.setdefault(key, by_thing.get(thing, thing))
+    return table
+
+
+def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
+                     receptacles_catalogue: CatalogueSurfaces, vectors_for, head_anchor: float,
+                     anchor_similarity: float, num_anchors: int) -> HomeIndex:
+    """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts."""
+    objects = tuple(dict.fromkeys(canonical_name(n) for n in objects))
+    receptacles = tuple(dict.fromkeys(canonical_name(n) for n in receptacles))
+    vectors = vectors_for([singular_words(n) for n in objects + receptacles])
+    object_vectors, receptacle_vectors = vectors[:len(objects)], vectors[len(objects):]
+    anchors = np.array([anchor_similarities(n, v, objects_catalogue, head_anchor, anchor_similarity, num_anchors)
+                        for n, v in zip(objects, object_vectors)]).reshape(len(objects), -1)
+    exact = np.array([exact_thing(n, objects_catalogue) is not None for n in objects], bool)
+    return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),
+                     _surface_table(receptacles, receptacles_catalogue), object_vectors,
+                     receptacle_vectors.reshape(len(receptacles), -1), anchors, exact)
+
+
+def best_match(vector: np.ndarray, names: tuple[str, ...], vectors: np.ndarray,
+               least: float) -> str | None:
+    """The name whose vector is nearest ``vector``, if its cosine is at least ``least``."""
+    if len(names) == 0:
+        return None
+    sims = vectors @ vector
+    j = int(np.argmax(sims))
+    return names[j] if sims[j] >= least else None
