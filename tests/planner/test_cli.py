@@ -43,6 +43,8 @@ def test_plan_eval_json(capsys):
     assert summary["overall"]["count"] == 12 and summary["plans_per_second"] > 0
     assert set(summary["per_type"]) == {"structured"}  # the first records are structured
     assert 0.0 <= summary["non_task_refused"] <= 1.0
+    # The open-vocabulary test split is its own row.
+    assert summary["open_vocab"]["overall"]["count"] == 12
 
 
 def test_plan_in_a_usd_home(capsys):

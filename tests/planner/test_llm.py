@@ -30,6 +30,7 @@ class StandIn(BaseHTTPRequestHandler):
         if mode == "slow":
             threading.Event().wait(1.0)
         content = {"good": GOOD, "slow": GOOD, "bad": MALFORMED, "refuse": "REFUSE: no such thing here",
+                   "candy": "1. Find Candy Bar\n2. Pick it\n3. Bring it to person\n4. Done",
                    "flaky": MALFORMED if len(calls) % 2 == 1 else GOOD}[mode]
         payload = json.dumps({"id": "x", "object": "chat.completion", "model": body["model"],
                               "choices": [{"index": 0, "message": {"role": "assistant", "content": content},
@@ -110,9 +111,57 @@ def test_timeout_http_error_and_refusal(server, planner):
 
 
 def test_unreachable_server_fails_clearly():
-    config = LLMConfig(url="http://127.0.0.1:9/v1", model="m", timeout_s=0.5)
-    with pytest.raises(PlanRefusal, match="no reply from"):
+    # A closed port answers at once: the message gives that cause and time, not a time-out.
+    config = LLMConfig(url="http://127.0.0.1:9/v1", model="m", timeout_s=30.0)
+    with pytest.raises(PlanRefusal, match=r"cannot connect to http://127.0.0.1:9/v1: .*refused") as refused:
         LLMPlanner(config, retriever=_NoExamples()).plan("Bring me an apple", HOME_O, HOME_R)
+    assert "within 30" not in str(refused.value)
+
+
+def test_dead_endpoint_is_one_line_exit_2_before_the_run(capsys):
+    from vilabot_warp.cli import main
+
+    argv = ["plan-eval", "--backend", "llm", "--llm-url", "http://127.0.0.1:9/v1", "--llm-model", "x",
+            "--limit", "3"]
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.strip().splitlines()) == 1
+    assert err.startswith("vilabot plan-eval: error: cannot reach the LLM server at http://127.0.0.1:9/v1")
+    # A missing --llm-model or --llm-url is one line too, before anything loads.
+    for flags in (["--llm-url", "http://127.0.0.1:9/v1"], ["--llm-model", "x"]):
+        assert main(["plan-eval", "--backend", "llm", *flags, "--limit", "3"]) == 2
+        err = capsys.readouterr().err
+        assert len(err.strip().splitlines()) == 1 and "--backend llm needs --llm-" in err
+
+
+def test_fallback_says_so_on_stderr(planner, capsys):
+    from vilabot_warp.cli import main
+
+    argv = ["plan", "Put the apple on the couch", "--objects", "apple", "--receptacles", "couch", "--backend", "llm",
+            "--llm-url", "http://127.0.0.1:9/v1", "--llm-model", "x", "--fallback"]
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert out.splitlines()[0] == "1. Find apple"
+    assert len(err.strip().splitlines()) == 1 and "planning offline" in err and "cannot reach" in err
+
+
+def test_any_vocabulary_and_the_same_validation(server, planner):
+    home_o, home_r = ("Candy Bar", "remote_control", "scissors"), ("TV cabinet",)
+    llm = _planner(server, planner, "candy")
+    assert llm.plan("I want something sweet", home_o, home_r) == Plan(DELIVER, "candy_bar")
+    user = server.calls["candy"][-1]["messages"][-1]["content"]
+    assert "Objects (O): candy_bar, remote_control, scissors" in user and "Receptacles (R): tv_cabinet" in user
+    # A reply naming a thing the home does not list is never a plan, whatever its spelling.
+    with pytest.raises(InvalidPlan):
+        read_reply("1. Find chocolate\n2. Pick it\n3. Bring it to person\n4. Done", home_o, home_r)
+
+
+def test_non_english_is_refused_without_calling_the_model(server, planner):
+    before = len(server.calls.get("good", []))
+    with pytest.raises(PlanRefusal) as refused:
+        _planner(server, planner, "good").plan("Tráeme una manzana, por favor", HOME_O, HOME_R)
+    assert refused.value.reason == "not_english" and "only English" in str(refused.value)
+    assert len(server.calls.get("good", [])) == before
 
 
 def test_reply_reading_and_urls():

@@ -43,7 +43,7 @@ def test_numbering_and_case_of_actions_are_forgiven():
     "",
     "Find cookie\nEat it\nDone",                                    # unknown action
     "Find cookie\nPick it\nThrow it\nDone",
-    "Find Cookie Jar\nPick it\nBring it to person\nDone",           # not a snake_case name
+    "Find ?!\nPick it\nBring it to person\nDone",                   # not a name at all
     "Find cookie\nPick it\nDone",                                   # no delivery, no placing
     "Find cookie\nPick it\nFind counter\nDone",                     # Place it missing
     "Pick it\nFind cookie\nBring it to person\nDone",               # wrong order
@@ -75,3 +75,13 @@ def test_validator_requires_things_present():
         validate_plan(Plan(DELIVER, "counter"), objects, receptacles)
     with pytest.raises(InvalidPlan):
         parse_and_validate("Find toaster\nPick it\nBring it to person\nDone", objects, receptacles)
+
+
+def test_names_in_words_are_the_home_s_names():
+    # "Find Cookie Jar" means the home's cookie_jar, however the home spelled it; a name the
+    # home does not list stays invalid.
+    plan = parse_plan("Find Cookie Jar\nPick it\nFind TV cabinet\nPlace it\nDone")
+    assert plan == Plan(RELOCATE, "cookie_jar", "tv_cabinet")
+    assert validate_plan(plan, ("Cookie Jar", "mug"), ("TV Cabinet",)) is plan
+    with pytest.raises(InvalidPlan, match="no 'cookie_jar'"):
+        validate_plan(plan, ("cookie", "jar"), ("tv_cabinet",))

@@ -161,7 +161,7 @@ def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
     exact = np.array([exact_thing(n, objects_catalogue) is not None for n in objects], bool)
     return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),
                      _surface_table(receptacles, receptacles_catalogue), object_vectors,
-                     receptacle_vectors.reshape(len(receptacles), -1), anchors, exact)
+                     receptacle_vectors, anchors, exact)
 
 
 def best_match(vector: np.ndarray, names: tuple[str, ...], vectors: np.ndarray,

@@ -178,6 +178,19 @@ def write_open_splits(out: Path) -> dict[str, int]:
     return counts
 
 
+def load_open_split(split: str, root: Path | str | None = None) -> list[dict]:
+    """The open-vocabulary records beside ``split`` ("test": ``test_open_vocab.jsonl``, "dev"),
+    from ``root`` (default ``data/queries``); empty when the file is missing."""
+    from vilabot_warp.planner.dataset_builder import default_dataset_dir
+
+    stem = SPLITS.get(split)
+    path = (Path(root) if root is not None else default_dataset_dir()) / f"{stem}.jsonl"
+    if stem is None or not path.exists():
+        return []
+    with open(path, encoding="utf-8") as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
 def main(argv: list[str] | None = None) -> int:
     from vilabot_warp.planner.dataset_builder import default_dataset_dir
 

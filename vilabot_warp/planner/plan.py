@@ -8,8 +8,8 @@ Two shapes only, the paper's (Fig. 2b), with the home's names in snake_case::
 ``parse_plan`` reads a plan from text or a list of steps (numbering such as "1.", case and a
 name written in words, "Find Candy Bar" for ``candy_bar``, are forgiven; the vocabulary is not);
 ``validate_plan`` checks it against the objects O and receptacles R of one home, whatever the
-home calls them (compared as ``vocabulary.canonical_name``). A plan that fails either is never returned to be executed: both
-raise ``InvalidPlan`` with the reason.
+home calls them (compared as ``vocabulary.canonical_name``). A plan that fails either is never
+returned to be executed: both raise ``InvalidPlan`` with the reason.
 """
 
 from __future__ import annotations
@@ -129,9 +129,10 @@ def parse_plan(plan_text: str | list[str] | tuple[str, ...]) -> Plan:
     def find_arg(i: int) -> str:
         if not lowered[i].startswith("find "):
             raise InvalidPlan(f"step {i + 1} should be 'Find <name>', got {steps[i]!r}")
-        name = steps[i][5:].strip()
+        written = steps[i][5:].strip()
+        name = canonical_name(written)
         if not _NAME.match(name):
-            raise InvalidPlan(f"step {i + 1}: {name!r} is not a snake_case name")
+            raise InvalidPlan(f"step {i + 1}: {written!r} is not a name")
         return name
 
     if len(steps) == 4 and lowered[1:] == ["pick it", "bring it to person", "done"]:
