@@ -315,7 +315,8 @@ def test_references_and_instanceable_prims(tmp_path):
 
 
 def test_point_instancer(tmp_path):
-    g = load_stage(write_point_instancer(tmp_path))
+    # The reader alone: no roles (a crate offers a top surface and would become a receptacle).
+    g = load_stage(write_point_instancer(tmp_path), roles=False)
     # Points 0 and 2 are crates, 1 the ball, 3 invisible; two rocks; the prototypes themselves
     # are not drawn where they stand under the instancers.
     assert g.num_triangles == 2 * BOX_TRIS + SPHERE_TRIS + 2 * BOX_TRIS
@@ -342,7 +343,7 @@ def test_point_instancer(tmp_path):
 
 
 def test_invisible_and_guide_proxy_prims_are_not_geometry(tmp_path):
-    g = load_stage(write_visibility(tmp_path))
+    g = load_stage(write_visibility(tmp_path), roles=False)  # the reader alone, as labelled
     # Seen, GuideGroup/Render (own purpose render overrides the inherited guide), RenderCube.
     assert g.num_triangles == 3 * BOX_TRIS
     assert [i.class_name for i in g.instances] == ["seen", "render_child"]

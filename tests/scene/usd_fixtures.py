@@ -533,3 +533,81 @@ def write_stage_text(folder: Path, name: str, text: str) -> Path:
     path = folder / name
     path.write_text(text)
     return path
+
+
+def write_outside_living_room(folder: Path) -> Path:
+    """A living room as another tool would write it: Y-up centimetres (metersPerUnit 0.01), its
+    own labels, no viewpoints, no on_receptacle, no human anchors. Sizes are cm (x, height y,
+    depth z); in world Z-up metres x stays, depth z becomes -y.
+
+    /World/LivingRoom
+      Floor            Mesh quad y = 0 over x, z -300..300, label "Floor"
+      Wall_N/S/E/W     Cubes 250 high, label "wall"
+      Table            Xform label "table" at (100, 0, -50): Top 120 x 4 x 80 at height 73..77
+                       and four legs
+      Apple            Sphere r 4 at (100, 81, -50), label "apple" (on the table)
+      Couch            Xform label "couch" at (0, 0, 220): Seat 200 x 45 x 80, Back 200 x 85 x 15
+      RemoteControl    Cube 5 x 2 x 18 at (40, 46, 220), label "remote_control" (on the seat)
+      Shelving         Xform label "horizontal shelving" at (-250, 0, -150): three boards 100 x
+                       2 x 35 at heights 40, 80, 120 and two sides
+      Chair_1, _2      Xform label "chair": Seat 45 x 46 x 45, Back 45 x 90 x 5
+      Person           Capsule axis Y, r 20, height 130 at (-120, 85, 80), label "woman"
+    """
+    path = folder / "outside_living_room.usda"
+    stage, _ = _new_stage(path, "Y", 0.01)
+
+    def box(prim_path, size, centre, name=None):
+        cube = UsdGeom.Cube.Define(stage, prim_path)
+        cube.CreateSizeAttr(1.0)
+        cube.AddTranslateOp().Set(Gf.Vec3d(*centre))
+        cube.AddScaleOp().Set(Gf.Vec3f(*size))
+        if name:
+            label(cube.GetPrim(), name)
+        return cube
+
+    def group(prim_path, name, origin):
+        xform = UsdGeom.Xform.Define(stage, prim_path)
+        xform.AddTranslateOp().Set(Gf.Vec3d(*origin))
+        label(xform.GetPrim(), name)
+
+    room = "/World/LivingRoom"
+    UsdGeom.Xform.Define(stage, room)
+    floor = UsdGeom.Mesh.Define(stage, f"{room}/Floor")
+    floor.CreatePointsAttr([(-300, 0, -300), (300, 0, -300), (300, 0, 300), (-300, 0, 300)])
+    floor.CreateFaceVertexCountsAttr([4])
+    floor.CreateFaceVertexIndicesAttr([0, 3, 2, 1])  # faces +y (up) in a right-handed Y-up stage
+    label(floor.GetPrim(), "Floor")
+    for name, size, centre in (("Wall_N", (600, 250, 10), (0, 125, -305)), ("Wall_S", (600, 250, 10), (0, 125, 305)),
+                               ("Wall_E", (10, 250, 600), (305, 125, 0)), ("Wall_W", (10, 250, 600), (-305, 125, 0))):
+        box(f"{room}/{name}", size, centre, "wall")
+    group(f"{room}/Table", "table", (100, 0, -50))
+    box(f"{room}/Table/Top", (120, 4, 80), (0, 75, 0))
+    for k, (x, z) in enumerate(((-55, -35), (55, -35), (-55, 35), (55, 35))):
+        box(f"{room}/Table/Leg_{k}", (4, 73, 4), (x, 36.5, z))
+    apple = UsdGeom.Sphere.Define(stage, f"{room}/Apple")
+    apple.CreateRadiusAttr(4.0)
+    apple.AddTranslateOp().Set(Gf.Vec3d(100, 81, -50))
+    label(apple.GetPrim(), "apple")
+    group(f"{room}/Couch", "couch", (0, 0, 220))
+    box(f"{room}/Couch/Seat", (200, 45, 80), (0, 22.5, -7.5))
+    box(f"{room}/Couch/Back", (200, 85, 15), (0, 42.5, 40))
+    box(f"{room}/RemoteControl", (5, 2, 18), (40, 46, 210), "remote_control")
+    group(f"{room}/Shelving", "horizontal shelving", (-250, 0, -150))
+    for k, height in enumerate((40, 80, 120)):
+        box(f"{room}/Shelving/Board_{k}", (100, 2, 35), (0, height, 0))
+    for k, x in enumerate((-51, 51)):
+        box(f"{room}/Shelving/Side_{k}", (2, 130, 35), (x, 65, 0))
+    for k, (x, z) in enumerate(((30, -120), (170, -120))):
+        group(f"{room}/Chair_{k + 1}", "chair", (x, 0, z))
+        box(f"{room}/Chair_{k + 1}/Seat", (45, 4, 45), (0, 44, 0))
+        box(f"{room}/Chair_{k + 1}/Back", (45, 46, 4), (0, 69, -22))
+        for j, (lx, lz) in enumerate(((-20, -20), (20, -20), (-20, 20), (20, 20))):
+            box(f"{room}/Chair_{k + 1}/Leg_{j}", (3, 42, 3), (lx, 21, lz))
+    person = UsdGeom.Capsule.Define(stage, f"{room}/Person")
+    person.CreateAxisAttr(UsdGeom.Tokens.y)
+    person.CreateRadiusAttr(20.0)
+    person.CreateHeightAttr(130.0)
+    person.AddTranslateOp().Set(Gf.Vec3d(-120, 85, 80))
+    label(person.GetPrim(), "woman")
+    stage.Save()
+    return path

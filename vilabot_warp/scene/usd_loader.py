@@ -35,6 +35,13 @@ What it reads, and how:
   ``vilabot:human_anchors`` and ``vilabot:robot_start_region`` into ``SceneGeometry``, and all of
   them (``rooms``, ``room_bounds``, ...) into ``SceneGeometry.attributes``. These are
   world Z-up metres as authored (our writer's convention) and are not converted.
+- Homes not written by us (``roles``, on by default with the catalogue's vocabulary and the
+  "class" taxonomy): labelled prims whose labels are not catalogue classes get their roles by
+  geometry and labels (receptacle, object, person; ``scene.roles.assign_roles``), taking the
+  catalogue class of the role nearest in meaning as ``class_name`` (their own label stays in
+  ``attributes["label"]``), and receptacles without authored viewpoints get them from the
+  free-space grid; objects without ``on_receptacle`` get the receptacle they rest on. A home of
+  ours loads unchanged.
 """
 
 from __future__ import annotations
@@ -107,6 +114,7 @@ def load_stage(
     path: str | Path,
     taxonomy: str = "class",
     class_names: tuple[str, ...] = CLASS_NAMES,
+    roles: bool = True,
 ) -> SceneGeometry:
     """Read the USD file at ``path`` into a ``SceneGeometry`` (see the module docstring).
 
@@ -116,13 +124,15 @@ def load_stage(
         class_names: the class vocabulary to take ids from (index = id; must start with
             ``none``, ``unlabeled``). Labels not in it are appended in first-seen order and the
             extended tuple is the result's ``class_names``.
+        roles: give a home not written by us its roles, viewpoints and supports (module
+            docstring); only with the catalogue's ``class_names`` and the "class" taxonomy.
 
     Raises:
         UserError: a missing or unreadable file, no geometry, non-finite points, a malformed
             mesh, or a taxonomy that no prim carries.
     """
     stage = open_stage(path)
-    return stage_to_geometry(stage, name=Path(path).stem, taxonomy=taxonomy, class_names=class_names)
+    return stage_to_geometry(stage, name=Path(path).stem, taxonomy=taxonomy, class_names=class_names, roles=roles)
 
 
 def open_stage(path: str | Path) -> Usd.Stage:
@@ -148,6 +158,7 @@ def stage_to_geometry(
     name: str = "stage",
     taxonomy: str = "class",
     class_names: tuple[str, ...] = CLASS_NAMES,
+    roles: bool = True,
 ) -> SceneGeometry:
     """Convert an open stage (a file or one built in memory) into a ``SceneGeometry``."""
     if tuple(class_names[:2]) != (NONE_CLASS, UNLABELED_CLASS):
@@ -214,7 +225,7 @@ def stage_to_geometry(
     elif start_region.shape != (2, 2):
         raise UserError(f"{where}: vilabot:robot_start_region must be two rows [[xmin, ymin], "
                         f"[xmax, ymax]], got {start_region.shape[0]}")
-    return SceneGeometry(
+    geometry = SceneGeometry(
         name=name,
         vertices_w=vertices_w,
         triangles=triangles,
@@ -228,6 +239,11 @@ def stage_to_geometry(
         meters_per_unit=meters_per_unit,
         attributes=root_attributes,
     )
+    if roles and taxonomy == "class" and tuple(class_names) == CLASS_NAMES:
+        from vilabot_warp.scene.roles import assign_roles
+
+        geometry = assign_roles(geometry)
+    return geometry
 
 
 # ---------------------------------------------------------------------------------- traversal
