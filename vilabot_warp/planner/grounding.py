@@ -9,10 +9,10 @@ keeps (``HomeIndex``):
 - its embedding (of its singular words), to match what a request says by meaning ("the settee"
   -> ``couch``, "a chocolate bar" -> ``candy_bar``);
 - its **anchors** (``anchor_similarities``): the catalogue things it is, or is like, each with a
-  likeness: 1 for the thing it names outright, at least ``head_anchor`` for a thing named by
-  its last words ("coffee mug" is a kind of mug, "bread knife" a kind of knife), and else the
-  cosine of its embedding to the thing's names, for its ``num_anchors`` nearest things at
-  cosine ``anchor_similarity`` or more. A request that names no object scores every catalogue
+  likeness: 1 for the thing it names outright, at least ``head_anchor`` for the one thing named
+  by its last words ("coffee mug" is a kind of mug, "bread knife" a kind of knife, not bread),
+  and else the cosine of its embedding to the things' names and uses, for its ``num_anchors``
+  nearest things at cosine ``anchor_similarity`` or more. A request that names no object scores every catalogue
   thing by need, use and description (the catalogue's knowledge); a listed name takes the best
   score of its anchors, less ``anchor_penalty`` x (1 - likeness), or, for a name that is no
   catalogue thing, ``direct_weight`` x the cosine of the request to the name itself if that is
@@ -101,13 +101,15 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
         out[catalogue.names.index(exact)] = 1.0
         return out
     sims = catalogue.thing_similarity(vector)
+    head = head_thing(name, catalogue)
+    if head is not None:
+        # A kind of the thing its last words name ("bread knife" is a knife, not bread).
+        k = catalogue.names.index(head)
+        out[k] = max(sims[k], head_anchor)
+        return out
     order = np.lexsort((np.arange(len(sims)), -sims))[:num_anchors]
     keep = order[sims[order] >= anchor_similarity]
     out[keep] = sims[keep]
-    head = head_thing(name, catalogue)
-    if head is not None:
-        k = catalogue.names.index(head)
-        out[k] = max(sims[k], head_anchor)
     return out
 
 

@@ -96,6 +96,8 @@ class OfflineConfig:
         head_anchor, anchor_similarity, num_anchors, anchor_penalty, direct_weight: how a listed
             name takes its score from the catalogue things it is like (``grounding``).
         open_absent_margin: ``absent_margin`` for a listed name that is no catalogue thing.
+        The anchor and open-vocabulary settings were chosen on the DEV open-vocabulary split
+        (``planner.validation --open-grid``), never on its test split.
         The weights and the margin were chosen on held-out validation from the train split
         (``planner.validation``: leave-one-wording-and-template-out; ``--grid``).
     """
@@ -113,10 +115,10 @@ class OfflineConfig:
     need_chat_margin: float = 0.05
     same_similarity: float = 0.7
     head_anchor: float = 0.9
-    anchor_similarity: float = 0.4
+    anchor_similarity: float = 0.3
     num_anchors: int = 3
     anchor_penalty: float = 0.5
-    direct_weight: float = 3.0
+    direct_weight: float = 2.0
     open_absent_margin: float = 0.3
     num_threads: int | None = 1
 

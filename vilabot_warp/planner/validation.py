@@ -3,6 +3,7 @@ without looking at the test split.
 
     python -m vilabot_warp.planner.validation            # the figures at the default settings
     python -m vilabot_warp.planner.validation --grid     # the weight/threshold grid behind them
+    python -m vilabot_warp.planner.validation --open-grid  # the open-vocabulary settings, on DEV
 
 Each train record is planned as if E lacked the phrasing it was made from, like a test query:
 
@@ -14,6 +15,11 @@ Each train record is planned as if E lacked the phrasing it was made from, like 
 
 Only train data is read (``validation_records`` takes the train split and the train non-tasks);
 the test split stays untouched until the final figure.
+
+The open-vocabulary settings (how a listed name that is no catalogue thing takes its score)
+are chosen on the DEV open-vocabulary split's implicit records (``open_validation``): each is
+planned with its train need wording hidden from E (as a test wording is new), and again in its
+home without the things that fit, where it must be refused.
 """
 
 from __future__ import annotations
@@ -138,16 +144,65 @@ def best_setting(rows: list[dict]) -> dict:
                                     -sum(r.get(k, 0.0) for k in GRID)))
 
 
+#: The open-vocabulary settings tried on DEV (``OfflineConfig``'s defaults were picked from it).
+OPEN_GRID: dict[str, tuple[float, ...]] = {
+    "num_anchors": (3, 10), "anchor_similarity": (0.3, 0.4), "anchor_penalty": (0.5, 1.0),
+    "direct_weight": (1.0, 2.0, 3.0), "open_absent_margin": (0.2, 0.3),
+}
+
+
+def open_validation(planner: OfflinePlanner, dev: list[dict]) -> dict:
+    """Held-out exact plan on DEV's implicit open-vocabulary records, and the share refused in
+    the same homes without the things that fit."""
+    from vilabot_warp.planner.dataset_builder import NEEDS, train_wordings
+    from vilabot_warp.planner.vocabulary import canonical_name
+
+    wordings = sorted({w for n in NEEDS for w in train_wordings(n)}, key=len, reverse=True)
+    exact, refused = [], []
+    for r in (r for r in dev if r["type"] == "implicit"):
+        hidden = frozenset(w for w in wordings if w.lower() in r["query"].lower())
+        fitting = {canonical_name(n) for n in r["objects"]}
+        without = [n for n in r["home"]["objects"] if canonical_name(n) not in fitting]
+        for objects, outcomes in ((r["home"]["objects"], exact), (without, refused)):
+            try:
+                plan = planner.plan_held_out(r["query"], objects, r["home"]["receptacles"], hidden)
+            except PlanRefusal:
+                plan = None
+            outcomes.append(plan is not None and judge(r, plan)[0] if outcomes is exact else plan is None)
+    return {"exact_plan": float(np.mean(exact)), "nothing_fits_refused": float(np.mean(refused)), "count": len(exact)}
+
+
+def open_grid_search(planner: OfflinePlanner, dev: list[dict], grid=OPEN_GRID) -> list[dict]:
+    start_config = planner.config
+    memoise_embeddings(planner)
+    rows = []
+    try:
+        for values in itertools.product(*grid.values()):
+            with_config(planner, **dict(zip(grid, values)))
+            planner._homes.clear()  # the anchors depend on the settings
+            rows.append({**dict(zip(grid, values)), **open_validation(planner, dev)})
+    finally:
+        planner.config = start_config
+        planner._homes.clear()
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     from vilabot_warp.planner.dataset_builder import load_non_tasks, load_split
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", action="store_true", help="try the settings grid, one JSON line each")
+    parser.add_argument("--open-grid", action="store_true", help="the open-vocabulary grid on DEV, one JSON line each")
     args = parser.parse_args(argv)
     train, non_tasks = load_split("train"), load_non_tasks("train")
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
-    if args.grid:
+    if args.open_grid:
+        from vilabot_warp.planner.open_vocab_dataset import load_open_split
+
+        for row in open_grid_search(planner, load_open_split("dev")):
+            print(json.dumps(row))
+    elif args.grid:
         rows = grid_search(planner, items)
         for row in rows:
             print(json.dumps(row))
