@@ -79,7 +79,7 @@ def check_endpoint(config: LLMConfig, timeout_s: float = 5.0) -> None:
     except OSError as error:
         reason = getattr(error, "strerror", None) or type(error).__name__
         raise UserError(f"cannot reach the LLM server at {config.url}: {reason} "
-                        f"(after {time.monotonic() - start:.1f} s); is it running?") from None
+                        f"(after {time.monotonic() - start:.1f} s, is it running?)") from None
 
 
 def chat(config: LLMConfig, messages: list[dict]) -> str:
