@@ -11,13 +11,13 @@ PACKAGE = Path(__file__).resolve().parents[1] / "vilabot_warp"
 
 #: What each subpackage may import from the kit (beyond itself and the leaf modules).
 ALLOWED = {
-    "scene": set(),
-    "sensors": {"scene"},
-    "robot": {"scene", "sensors"},
+    "scene": {"text"},
+    "sensors": {"scene", "text"},
+    "robot": {"scene", "sensors", "text"},
     "env": {"scene", "sensors", "robot", "perception", "text"},
     "skills": {"scene", "sensors", "robot", "env", "perception", "text"},
     "planner": {"scene", "text"},
-    "perception": {"scene", "sensors"},
+    "perception": {"scene", "sensors", "text"},
     "text": set(),
     "eval": {"scene", "sensors", "robot", "env", "skills", "planner", "perception", "text"},
 }

@@ -332,16 +332,15 @@ def test_skill_eval_trace_writes_a_record_per_episode_and_a_picture_per_failure(
 
 @pytest.mark.parametrize("skill", ["find_per", "find_obj", "find_tar", "gaze_at_obj", "pick_obj", "place_obj"])
 def test_every_skill_has_a_controller_of_the_protocol(skill):
-    """make_controller (the package's and the old module's) gives a Controller that acts on an
-    observation of the skill's shape: (N,) long actions of the skill."""
+    """make_controller gives a Controller that acts on an observation of the skill's shape: (N,)
+    long actions of the skill."""
     from vilabot_warp.skills.classical import Controller, make_controller
-    from vilabot_warp.skills.classical import controllers as old_home
     from vilabot_warp.skills.registry import SKILLS
 
     task = SKILLS[skill]
     intr = CameraIntrinsics(width=16, height=12)
     ctrl = make_controller(skill, 2, task.channels, task.action_names, intr, terminal_action=task.terminal_action)
-    assert isinstance(ctrl, Controller) and old_home.make_controller is make_controller
+    assert isinstance(ctrl, Controller)
     ctrl.reset(torch.arange(2))
     image = torch.zeros(2, 1 + len(task.channels), 12, 16)
     image[:, 0] = 2.0
