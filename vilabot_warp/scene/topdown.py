@@ -41,8 +41,25 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
     fig = Figure(figsize=(min(16.0, 2.0 + span[0] * 0.9), min(14.0, 1.5 + span[1] * 0.9)))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
+    # Layer by layer, bottom up. Where two layers share a zorder, the one added first is drawn
+    # first, so this order is part of the picture.
+    _draw_free_space(ax, grid)
+    _draw_rooms(ax, scene)
+    _draw_walls(ax, scene)
+    people = _draw_instances(ax, scene)
+    _draw_markers(ax, scene, people)
+    _draw_legend(ax)
+    _label_axes(ax, scene, lo, hi, title)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    # "tight" grows the canvas to what is drawn: tight_layout leaves out the legend outside the
+    # axes, which was cut at the right edge, and the y label was clipped at the left.
+    fig.savefig(out, dpi=dpi, bbox_inches="tight", pad_inches=0.1)
+    return out
 
-    # Free space under everything: green where the robot centre may be, grey where blocked.
+
+def _draw_free_space(ax, grid: FreeSpaceGrid) -> None:
+    """Free space under everything: green where the robot centre may be, grey where blocked."""
     h, w = grid.free.shape
     extent = (grid.origin_w[0], grid.origin_w[0] + w * grid.cell_m, grid.origin_w[1], grid.origin_w[1] + h * grid.cell_m)
     rgba = np.zeros((h, w, 4))
@@ -51,6 +68,9 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
         rgba[grid.blocked & ~grid.free] = (0.82, 0.82, 0.82, 1.0)
     ax.imshow(rgba, origin="lower", extent=extent, interpolation="nearest", zorder=0)
 
+
+def _draw_rooms(ax, scene: SceneGeometry) -> None:
+    """Each room's bounds, dotted, with its name in the top-left corner (when the stage says)."""
     rooms = scene.attributes.get("rooms", []) if hasattr(scene, "attributes") else []
     bounds = scene.attributes.get("room_bounds", []) if hasattr(scene, "attributes") else []
     for name, b in zip(rooms, bounds):
@@ -59,7 +79,9 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
         ax.text(b[0] + 0.15, b[3] - 0.15, name, ha="left", va="top", fontsize=8, color=(0.2, 0.2, 0.2), zorder=9,
                 bbox={"fc": (1.0, 1.0, 1.0, 0.7), "lw": 0.0, "pad": 1.0})
 
-    # Walls (and door frames): triangles crossing the 1 m slice, projected.
+
+def _draw_walls(ax, scene: SceneGeometry) -> None:
+    """Walls (and door frames): triangles crossing the 1 m slice, projected."""
     tri = scene.vertices_w[scene.triangles]
     zmin, zmax = tri[:, :, 2].min(1), tri[:, :, 2].max(1)
     structure = {scene.class_names.index(c) for c in ("wall", "door_frame") if c in scene.class_names}
@@ -68,33 +90,51 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
         ax.add_collection(PolyCollection(tri[walls][:, :, :2], facecolors=(0.2, 0.2, 0.2), edgecolors=(0.2, 0.2, 0.2),
                                          linewidths=1.2, zorder=3))
 
-    # Furniture, objects, people: bounding boxes in class colours.
-    seen: dict[str, tuple] = {}
+
+def _draw_instances(ax, scene: SceneGeometry) -> list[tuple[float, float]]:
+    """Furniture, objects, people: bounding boxes in class colours. Returns the people's
+    centres, which ``_draw_markers`` dots on top of everything."""
     people = []
     for inst in scene.instances:
         c = inst.class_name
         if c in STRUCTURE_CLASSES or c == "ceiling":
             continue
-        x0, y0 = inst.aabb_min[:2]
-        x1, y1 = inst.aabb_max[:2]
-        color = class_color(c)
         if c == PERSON_CLASS:
-            people.append(((x0 + x1) / 2, (y0 + y1) / 2))
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=(0.9, 0.3, 0.2, 0.5), ec=(0.7, 0.1, 0.1), lw=1.0,
-                                   zorder=5))
-            continue
-        small = c in OBJECT_BY_NAME
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=(*color, 0.95 if small else 0.8),
-                               ec=(0.1, 0.1, 0.1), lw=0.3 if small else 0.6, zorder=4 if small else 2))
-        if c in RECEPTACLE_BY_NAME or c in FURNITURE_BY_NAME:
-            ax.text((x0 + x1) / 2, (y0 + y1) / 2, c, ha="center", va="center", fontsize=5, zorder=6,
-                    color=(0.05, 0.05, 0.05))
-        if len(inst.viewpoints_w):
-            vp = inst.viewpoints_w
-            ax.quiver(vp[:, 0], vp[:, 1], np.cos(vp[:, 2]), np.sin(vp[:, 2]), color=(0.1, 0.3, 0.9), scale=40,
-                      width=0.002, zorder=5)
-        seen.setdefault("object" if small else "furniture", color)
+            people.append(_draw_person(ax, inst))
+        else:
+            _draw_item(ax, inst)
+    return people
 
+
+def _draw_person(ax, inst) -> tuple[float, float]:
+    """A person's box, translucent red; returns its centre."""
+    x0, y0 = inst.aabb_min[:2]
+    x1, y1 = inst.aabb_max[:2]
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=(0.9, 0.3, 0.2, 0.5), ec=(0.7, 0.1, 0.1), lw=1.0,
+                           zorder=5))
+    return (x0 + x1) / 2, (y0 + y1) / 2
+
+
+def _draw_item(ax, inst) -> None:
+    """One piece of furniture or object: its box (objects on top, finer edged), the furniture's
+    name, and the receptacle's viewpoints as arrows."""
+    c = inst.class_name
+    x0, y0 = inst.aabb_min[:2]
+    x1, y1 = inst.aabb_max[:2]
+    small = c in OBJECT_BY_NAME
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=(*class_color(c), 0.95 if small else 0.8),
+                           ec=(0.1, 0.1, 0.1), lw=0.3 if small else 0.6, zorder=4 if small else 2))
+    if c in RECEPTACLE_BY_NAME or c in FURNITURE_BY_NAME:
+        ax.text((x0 + x1) / 2, (y0 + y1) / 2, c, ha="center", va="center", fontsize=5, zorder=6,
+                color=(0.05, 0.05, 0.05))
+    if len(inst.viewpoints_w):
+        vp = inst.viewpoints_w
+        ax.quiver(vp[:, 0], vp[:, 1], np.cos(vp[:, 2]), np.sin(vp[:, 2]), color=(0.1, 0.3, 0.9), scale=40,
+                  width=0.002, zorder=5)
+
+
+def _draw_markers(ax, scene: SceneGeometry, people: list[tuple[float, float]]) -> None:
+    """Human anchors as stars, people as dots, the robot's start region dashed."""
     anchors = scene.human_anchors_w
     if len(anchors):
         ax.scatter(anchors[:, 0], anchors[:, 1], marker="*", s=40, c=[(0.85, 0.1, 0.6)], zorder=7)
@@ -106,6 +146,9 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
         ax.add_patch(Rectangle(tuple(sr[0]), *(sr[1] - sr[0]), fill=False, ec=(0.0, 0.0, 0.0), lw=1.4, ls="--",
                                zorder=7))
 
+
+def _draw_legend(ax) -> None:
+    """What each colour and marker means, beside the axes rather than over the home."""
     handles = [
         Patch(fc=(0.75, 0.93, 0.75), label="free (robot centre)"),
         Patch(fc=(0.82, 0.82, 0.82), label="blocked / inflated"),
@@ -118,6 +161,10 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
         Patch(fill=False, ec="k", ls="--", label="robot start region"),
     ]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+
+
+def _label_axes(ax, scene: SceneGeometry, lo: np.ndarray, hi: np.ndarray, title: str | None) -> None:
+    """Equal aspect, the home's bounds with a 0.3 m margin, axis labels and title."""
     ax.set_aspect("equal")
     ax.set_xlim(lo[0] - 0.3, hi[0] + 0.3)
     ax.set_ylim(lo[1] - 0.3, hi[1] + 0.3)
@@ -125,9 +172,3 @@ def draw_topdown(scene: SceneGeometry, out: str | Path, grid: FreeSpaceGrid | No
     ax.set_ylabel("y (m)")
     ax.set_title(title or f"{scene.name}: {scene.num_triangles} triangles, {scene.num_instances} instances",
                  fontsize=9)
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # "tight" grows the canvas to what is drawn: tight_layout leaves out the legend outside the
-    # axes, which was cut at the right edge, and the y label was clipped at the left.
-    fig.savefig(out, dpi=dpi, bbox_inches="tight", pad_inches=0.1)
-    return out
