@@ -120,7 +120,7 @@ def peers(scene):
     return out
 
 
-def main(argv=None) -> int:
+def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--json", type=Path, default=SCRATCH / "bench_raycast.json",
                         help="where the JSON goes, the PNG plot beside it (default: out/bench/, a scratch "
@@ -133,74 +133,120 @@ def main(argv=None) -> int:
                              "timed in process CPU seconds: a per-core figure that other load on a "
                              "shared machine disturbs less")
     parser.add_argument("--verbose", action="store_true", help="also show the libraries' banners and warnings")
-    args = parser.parse_args(argv)
+    return parser.parse_args(argv)
+
+
+def start_libraries(args: argparse.Namespace):
+    """Set the process up for the run; returns the clock to time with."""
     configure_process(verbose=args.verbose)
     # Share compiled Warp kernels with the tests and earlier runs (read when Warp starts).
     os.environ.setdefault("WARP_CACHE_PATH", str(ROOT / ".warp_cache"))
-    clock = time.perf_counter
-    if args.single_thread:
-        from vilabot_warp.sensors.taichi_backend import init_taichi
+    if not args.single_thread:
+        return time.perf_counter
+    from vilabot_warp.sensors.taichi_backend import init_taichi
 
-        init_taichi("cpu", cpu_threads=1)
-        args.backends = ",".join(b for b in args.backends.split(",") if b != "warp")
-        clock = time.process_time
-    load_start = os.getloadavg()[0]
-    home, home_source = bench_home()
+    init_taichi("cpu", cpu_threads=1)
+    # CPU seconds of this process: with one thread each, the work done, whatever else runs.
+    return time.process_time
+
+
+def backends_to_time(args: argparse.Namespace) -> list[str]:
+    """Our casters from ``--backends``; one thread each drops "warp" (a thread per core)."""
+    names = args.backends
+    if args.single_thread:
+        names = ",".join(b for b in names.split(",") if b != "warp")
+    return names.split(",")
+
+
+def build_ours(label: str, scene, backends: list[str]) -> dict:
+    """name -> RayCaster on ``scene``, printing how long each took to build."""
+    ours = {}
+    for name in backends:
+        t0 = time.perf_counter()
+        if name == "warp-1launch":
+            caster = RayCaster([scene], INTRINSICS, backend="warp")
+            caster._impl.num_threads, caster._impl._pool = 1, None
+        else:
+            caster = RayCaster([scene], INTRINSICS, backend=name)
+        print(f"{label}: {name} built in {time.perf_counter() - t0:.1f} s", flush=True)
+        ours[name] = caster
+    return ours
+
+
+def time_batch(label: str, scene, spots_scene, b: int, ours: dict, peer: dict, rounds: int, clock) -> list[dict]:
+    """One result row per caster for B = ``b`` cameras on ``scene``, posed in ``spots_scene``."""
+    poses = bench_poses(spots_scene, b)
+    rays = b * INTRINSICS.width * INTRINSICS.height
+    o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
+    d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
+    fns = {n: (lambda c=c, p=poses: c.render(p)) for n, c in ours.items()}
+    fns.update({n: (lambda f=f, o=o, d=d: f(o, d)) for n, f in peer.items()})
+    rows = []
+    for name, sec in timed_round_robin(fns, rounds, clock).items():
+        row = {"backend": name, "kind": "ours" if name in ours else "peer", "triangles": scene.num_triangles,
+               "batch": b, "mrays_per_s": rays / sec / 1e6, "fps": b / sec}
+        rows.append(row)
+        print(f"{label:6s} T={scene.num_triangles:7d} B={b:3d} {name:24s} "
+              f"{row['mrays_per_s']:6.2f} Mrays/s {row['fps']:8.1f} frames/s", flush=True)
+    return rows
+
+
+def sweep(home, backends: list[str], quick: bool, single_thread: bool, clock) -> list[dict]:
+    """Every caster on the home and its tiled copies, at each batch size: the result rows."""
     sizes = [(f"~{home.num_triangles // 1000}k", home)]
-    if not args.quick:
+    if not quick:
         sizes += [("~100k", tile_scene(home, 3)), ("~400k", tile_scene(home, 7, 2))]
-    batches = [16] if args.quick else [1, 4, 16, 64]
-    rounds = 3 if args.quick else 7
+    batches = [16] if quick else [1, 4, 16, 64]
+    rounds = 3 if quick else 7
     results = []
-    spots_scene = home
     for label, scene in sizes:
-        ours = {}
-        for name in args.backends.split(","):
-            t0 = time.perf_counter()
-            if name == "warp-1launch":
-                caster = RayCaster([scene], INTRINSICS, backend="warp")
-                caster._impl.num_threads, caster._impl._pool = 1, None
-            else:
-                caster = RayCaster([scene], INTRINSICS, backend=name)
-            print(f"{label}: {name} built in {time.perf_counter() - t0:.1f} s", flush=True)
-            ours[name] = caster
+        ours = build_ours(label, scene, backends)
         peer = peers(scene)
-        if args.single_thread:
+        if single_thread:
             peer = {n: f for n, f in peer.items() if "1 thread" in n}
         for b in batches:
-            poses = bench_poses(spots_scene, b)  # in the first copy of the home
-            rays = b * INTRINSICS.width * INTRINSICS.height
-            o = np.repeat(poses.eye_w, INTRINSICS.width * INTRINSICS.height, axis=0).astype(np.float32)
-            d = np.ascontiguousarray(world_rays(INTRINSICS, poses).reshape(-1, 3))
-            fns = {n: (lambda c=c, p=poses: c.render(p)) for n, c in ours.items()}
-            fns.update({n: (lambda f=f, o=o, d=d: f(o, d)) for n, f in peer.items()})
-            best = timed_round_robin(fns, rounds, clock)
-            for name, sec in best.items():
-                row = {"backend": name, "kind": "ours" if name in ours else "peer", "triangles": scene.num_triangles,
-                           "batch": b, "mrays_per_s": rays / sec / 1e6, "fps": b / sec}
-                results.append(row)
-                print(f"{label:6s} T={scene.num_triangles:7d} B={b:3d} {name:24s} "
-                      f"{row['mrays_per_s']:6.2f} Mrays/s {row['fps']:8.1f} frames/s", flush=True)
+            # Cameras in the first copy of the home, so every size sees the same views.
+            results += time_batch(label, scene, home, b, ours, peer, rounds, clock)
+    return results
+
+
+def make_report(results: list[dict], home, home_source: str, single_thread: bool, load_start: float) -> dict:
+    """The JSON report: the rows, the headline ratio at the target, and what ran where."""
     target = [r for r in results if r["triangles"] == home.num_triangles and r["batch"] == 16]
     best_ours = max((r["mrays_per_s"] for r in target if r["kind"] == "ours"), default=float("nan"))
     best_peer = max((r["mrays_per_s"] for r in target if r["kind"] == "peer"), default=float("nan"))
-    report = {
+    return {
         "results": results,
         "ratio_best_ours_vs_best_peer": best_ours / best_peer,
         "target": f"160x120, B=16, the {home.num_triangles}-triangle home",
-        "timing": "process CPU seconds, one thread each" if args.single_thread else "wall clock",
+        "timing": "process CPU seconds, one thread each" if single_thread else "wall clock",
         "home": home_source,
         "image": [INTRINSICS.width, INTRINSICS.height],
         "machine": {"platform": platform.platform(), "processor": _cpu_model(), "cpu_count": os.cpu_count(),
-                     "python": platform.python_version(),
-                     # Other work on the machine during the run (1-minute load average, start and end).
-                     "load_average": [round(load_start, 2), round(os.getloadavg()[0], 2)]},
+                    "python": platform.python_version(),
+                    # Other work on the machine during the run (1-minute load average, start and end).
+                    "load_average": [round(load_start, 2), round(os.getloadavg()[0], 2)]},
     }
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps(report, indent=1))
-    print(f"ratio best ours / best peer at B=16 on {home.num_triangles} triangles: "
-          f"{report['ratio_best_ours_vs_best_peer']:.2f}  -> {args.json}")
-    plot(report, args.json.with_suffix(".png"))
+
+
+def write_results(report: dict, path: Path, triangles: int) -> None:
+    """The JSON at ``path`` and the plot beside it, and the headline ratio printed."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(report, indent=1))
+    print(f"ratio best ours / best peer at B=16 on {triangles} triangles: "
+          f"{report['ratio_best_ours_vs_best_peer']:.2f}  -> {path}")
+    plot(report, path.with_suffix(".png"))
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    clock = start_libraries(args)
+    backends = backends_to_time(args)
+    load_start = os.getloadavg()[0]
+    home, home_source = bench_home()
+    results = sweep(home, backends, args.quick, args.single_thread, clock)
+    report = make_report(results, home, home_source, args.single_thread, load_start)
+    write_results(report, args.json, home.num_triangles)
     return 0
 
 
