@@ -77,9 +77,12 @@ def run_processes(settings, episodes, plans, trace_keys, trace_dir, emit, worker
                 raise UserError(f"a worker failed: {payload.splitlines()[0]}")
     finally:
         for p in procs:
-            if p.is_alive():
-                p.terminate()
             p.join(timeout=5)
+            if p.is_alive():  # only after an error: a worker still running is stopped
+                p.terminate()
+                p.join(timeout=5)
+        out.close()
+        out.join_thread()
 
 
 def _ray_chunk(settings, episodes, plans, trace_keys, trace_dir):
