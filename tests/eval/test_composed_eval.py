@@ -186,3 +186,16 @@ def test_a_checkpoint_of_another_skill_is_refused(tmp_path):
     (ckpt / "model_1.pt").write_bytes(b"junk")
     assert main(["eval", "--skills", f"find_per={ckpt}", "--out", str(tmp_path / "run")]) == 2
     assert not (tmp_path / "run").exists()
+
+
+def test_a_rerun_may_extend_the_run_but_not_change_what_an_episode_is(tmp_path):
+    from vilabot_warp.errors import UserError
+    from vilabot_warp.eval.composed_eval import write_config
+
+    base = {"seg": "gt", "seed": 0, "code": "abc", "episodes_per_scene": 10, "tasks": ["V1.1"], "workers": 2}
+    write_config(tmp_path, base)
+    write_config(tmp_path, {**base, "episodes_per_scene": 100, "tasks": ["V1.1", "V2.1"], "workers": 1})
+    assert json.loads((tmp_path / "config.json").read_text())["episodes_per_scene"] == 100
+    for changed in ({"seed": 1}, {"code": "def"}, {"seg": "pred"}):
+        with pytest.raises(UserError, match=next(iter(changed))):
+            write_config(tmp_path, {**base, **changed})

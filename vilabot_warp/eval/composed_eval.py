@@ -156,18 +156,26 @@ def plan_all(episodes, planner) -> dict:
     return plans
 
 
+#: Settings a rerun on the same DIR may change: how it runs, what it pictures, and how far it goes
+#: (more episodes per home, more tasks extend the run; an episode's line does not depend on them).
+RUN_ONLY = ("workers", "ray_address", "video", "figures", "episodes_per_scene", "tasks")
+
+
 def write_config(out: Path, config: dict) -> None:
-    """Write the resolved config; a DIR holding a run with other settings is refused (untouched)."""
+    """Write the resolved config; a DIR holding a run with other settings is refused (untouched).
+
+    A rerun that only extends the run (more episodes per home, more tasks) or runs it differently
+    (workers, Ray, pictures) goes on in the same DIR; the config then says the latest settings.
+    """
     path = out / "config.json"
     config = json.loads(json.dumps(config))  # tuples as lists, as the file holds them
     if path.is_file():
         old = json.loads(path.read_text())
-        same = {k: v for k, v in old.items() if k not in ("workers", "ray_address", "video", "figures")}
-        new = {k: v for k, v in config.items() if k not in ("workers", "ray_address", "video", "figures")}
+        same = {k: v for k, v in old.items() if k not in RUN_ONLY}
+        new = {k: v for k, v in config.items() if k not in RUN_ONLY}
         if same != new:
             diff = sorted(k for k in set(same) | set(new) if same.get(k) != new.get(k))
             raise UserError(f"{out} holds a run with other settings ({', '.join(diff)}); use another --out")
-        return
     path.write_text(json.dumps(config, indent=2) + "\n")
 
 
