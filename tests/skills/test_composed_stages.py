@@ -88,3 +88,25 @@ def test_envs_of_one_batch_step_different_skills_with_their_own_actions(world):
     # Env 1 grasps (its terminal action); env 0 keeps going.
     _, _, dones, _ = env.step(torch.tensor([1, env.action_index("grasp", 1)]))
     assert dones.tolist() == [False, True]
+
+
+def test_an_untold_start_receptacle_marks_every_receptacle(world):
+    """V1.2 / V2.2: FindObj's start-receptacle channel marks every receptacle (the candidates)."""
+    cfg = EnvConfig(num_envs=1, scenes=("box_home",), auto_reset=False, caster_backend="warp")
+    env = make_env(cfg, world=world, skills=("find_per", "find_obj"))
+    s, scene = env.state, env.scenes[0]
+    obj = make_skill("find_obj")
+    spec = obj.stage_goal(scene, StageGoal(object_category="cup", start_receptacle=None),
+                          s.base_xy[0].numpy(), s.human_xy[0].numpy())
+    s.base_xy[0] = torch.tensor([3.0, 2.5])
+    s.base_yaw[0] = float(np.pi)  # facing the table and the counter
+    env.refresh()
+    view = env.view_for(env.begin_stage(0, "find_obj", spec), obj)
+    names = env.world.caster.class_names
+    cls = env.class_image[0]
+    receptacles = torch.zeros_like(cls, dtype=torch.bool)
+    for name in ("counter", "dining_table", "couch"):
+        receptacles |= cls == names.index(name)
+    assert receptacles.any()
+    assert torch.equal(view["image"][0, 2].bool(), receptacles)
+    assert len(spec.viewpoints) > 0  # the cup's table viewpoints count

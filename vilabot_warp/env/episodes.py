@@ -14,7 +14,7 @@ from vilabot_warp.conventions import wrap_angle
 from vilabot_warp.env.humans import own_anchor, set_walk
 from vilabot_warp.env.scene_index import SceneIndex
 from vilabot_warp.env.state import EnvState, EpisodeState
-from vilabot_warp.env.task import EpisodeSpec
+from vilabot_warp.env.task import ANY_RECEPTACLE_CLASS, ANY_RECEPTACLE_ID, EpisodeSpec
 from vilabot_warp.robot import arm
 from vilabot_warp.robot.base import GridBatch
 
@@ -74,7 +74,8 @@ def write_goal(episode: EpisodeState, i: int, spec: EpisodeSpec, channel_names: 
     ep.to_person[i] = bool(spec.to_person)
     for k, ch in enumerate(channel_names):
         name = spec.classes.get(ch)
-        ep.channel_class[i, k] = class_ids.get(name, -1) if name else -1
+        code = ANY_RECEPTACLE_ID if name == ANY_RECEPTACLE_CLASS else class_ids.get(name, -1)
+        ep.channel_class[i, k] = code if name else -1
     ep.goal_embedding[i] = 0.0
     if embeddings and spec.embed_names:
         from vilabot_warp.text.embedding import category_embedding

@@ -14,6 +14,7 @@ import torch
 from tensordict import TensorDict
 
 from vilabot_warp.conventions import wrap_angle
+from vilabot_warp.env.task import ANY_RECEPTACLE_ID
 from vilabot_warp.errors import UserError
 from vilabot_warp.robot import arm
 from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
@@ -60,7 +61,12 @@ def observations(env) -> TensorDict:
     image = torch.empty(n, 1 + len(env.channel_names), h, w, device=env.device)
     image[:, 0] = env.depth
     for k in range(len(env.channel_names)):
-        image[:, 1 + k] = env.class_image == ep.channel_class[:, k, None, None]
+        code = ep.channel_class[:, k]
+        image[:, 1 + k] = env.class_image == code[:, None, None]
+        if (code == ANY_RECEPTACLE_ID).any():  # every receptacle class: the candidate start receptacles
+            table = env.tables.receptacle_class
+            any_rec = table[env.class_image.long().clamp(0, len(table) - 1)]
+            image[:, 1 + k] = torch.where((code == ANY_RECEPTACLE_ID)[:, None, None], any_rec, image[:, 1 + k].bool())
     if "person" in env.channel_names and env.cfg.segmentation == "gt":
         # "The person" is the episode's person (the one who asks), not anyone in view: a home
         # has up to three people and nothing else in the observation says which one to find.

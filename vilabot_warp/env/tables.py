@@ -14,6 +14,7 @@ import torch
 from vilabot_warp.env.scene_index import SceneIndex
 from vilabot_warp.errors import UserError
 from vilabot_warp.robot.base import GridBatch
+from vilabot_warp.scene.catalog import RECEPTACLE_BY_NAME
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,8 @@ class WorldTables:
         arm_boxes: (S, K, 2, 3) float32 the boxes the gripper point may not enter: furniture by
             its box, people by their body parts' boxes (padding empty).
         class_ids: class name -> class id in the caster's images.
+        receptacle_class: (K,) bool, class id k is a receptacle class (what a channel of
+            ``ANY_RECEPTACLE_CLASS`` marks).
     """
 
     grids: GridBatch
@@ -35,6 +38,7 @@ class WorldTables:
     arm_blocking: torch.Tensor
     arm_boxes: torch.Tensor
     class_ids: dict
+    receptacle_class: torch.Tensor
 
 
 def _empty_boxes(*shape: int) -> np.ndarray:
@@ -67,5 +71,7 @@ def build_world_tables(scenes: tuple[SceneIndex, ...], class_names: tuple[str, .
     for k, sc in enumerate(scenes):
         arm_boxes[k, : len(sc.arm_boxes)] = sc.arm_boxes
     t = lambda a: torch.from_numpy(a).to(device)
+    receptacle = np.array([name in RECEPTACLE_BY_NAME for name in class_names], bool)
     return WorldTables(grids=grids, inst_center=t(center), inst_aabb=t(aabb), arm_blocking=t(blocking),
-                       arm_boxes=t(arm_boxes), class_ids={name: k for k, name in enumerate(class_names)})
+                       arm_boxes=t(arm_boxes), class_ids={name: k for k, name in enumerate(class_names)},
+                       receptacle_class=t(receptacle))

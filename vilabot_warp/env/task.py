@@ -53,6 +53,12 @@ NAV_ACTIONS: tuple[str, ...] = ("stop", "move_forward", "turn_left", "turn_right
 #: batch runs several skills observes the union of theirs, in this order.
 CHANNELS: tuple[str, ...] = ("goal_object", "start_receptacle", "target_receptacle", "person")
 
+#: The class a channel marks when it marks every receptacle class: FindObj's candidate start
+#: receptacles when the task does not say which (V1.2, V2.2).
+ANY_RECEPTACLE_CLASS = "*receptacle"
+#: Its code in ``EpisodeState.channel_class``.
+ANY_RECEPTACLE_ID = -2
+
 #: Width of one category embedding in the ``goal`` observation (MiniLM).
 EMBEDDING_DIM = 384
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from vilabot_warp.env.task import ANY_RECEPTACLE_CLASS
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
 from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, facing, near_any
 
@@ -78,7 +79,8 @@ class FindObj(SkillTask):
     def stage_goal(self, scene, goal, robot_xy, person_xy):
         category, rec_cat = goal.object_category, goal.start_receptacle
         vps, faces, ids = object_viewpoints(scene, category, rec_cat)
-        classes = {"goal_object": category, **({"start_receptacle": rec_cat} if rec_cat else {})}
+        # Not told (V1.2, V2.2): every receptacle is a candidate start receptacle.
+        classes = {"goal_object": category, "start_receptacle": rec_cat or ANY_RECEPTACLE_CLASS}
         return EpisodeSpec(start_xy=robot_xy, start_yaw=0.0, person=goal.person, classes=classes,
                            embed_names=(category, rec_cat or ANY_RECEPTACLE), viewpoints=vps, face=faces,
                            instances=ids, geo_goals=vps, geo_key=f"{category}@{rec_cat or '*'}")
