@@ -1,16 +1,30 @@
 """Train one skill with rsl-rl PPO on the batched home env.
 
-    python train/rsl_train.py --skill find_per --num-envs 16 --iterations 200 --out runs/find_per
+    python train/rsl_train.py --skill find_per --num-envs 64 --iterations 200 --out runs/find_per
+    python train/rsl_train.py --skill find_per --iterations 400 --resume runs/find_per   # go on to 400
+    torchrun --nproc-per-node 2 train/rsl_train.py --skill find_per ...                  # 2 processes
 
-A CNN (rsl-rl's CNNModel) reads the ``image`` group (depth + the skill's semantic channels);
-``proprio`` (and ``goal`` for skills with category embeddings) join the latent. Actions are drawn
-from ``vilabot_warp.env.categorical.CategoricalDistribution``. Tensorboard logs and checkpoints
-(``model_<iteration>.pt``) go to ``--out``, with the resolved configs in ``config.json``: ``env``
-(``EnvConfig``), ``train`` (``train.config.TrainConfig``, the rsl-rl runner config), the action
-and channel names, and this command's other settings under ``run``.
+The actor (``vilabot_warp.env.image_model.ImageCNNModel``, rsl-rl's CNNModel) reads the
+``image`` group (depth + the skill's semantic channels, rendered at ``--image``, by default
+small for throughput) with ``proprio`` (and ``goal`` for skills with category embeddings)
+joining the latent; actions are drawn from ``vilabot_warp.env.categorical.CategoricalDistribution``.
+The critic is an MLP on ``proprio`` and the ``privileged`` group (``vilabot_warp.env.vec_env``:
+geodesic distance, where the goal is), which only the simulator knows. TensorBoard logs and
+checkpoints (``model_<iteration>.pt``, rsl-rl's format) go to ``--out``, with the resolved
+configs in ``config.json``: ``env`` (``EnvConfig``), ``train`` (``train.config.TrainConfig``, the
+rsl-rl runner config), the action and channel names, and this command's other settings under
+``run``. Each iteration prints one line (``train.runner.progress_line``).
 
-Bad input (an unknown skill or home, a count out of range, an ``--out`` that cannot be written)
-is one line on stderr and exit status 2, answered before torch loads and before ``--out`` exists.
+``--resume`` (a run folder: its newest ``model_*.pt``; or a ``.pt``) loads the models, the
+optimizer and the iteration count through rsl-rl's ``OnPolicyRunner.load`` and trains on until
+``--iterations`` iterations are done in all; the run's own ``config.json`` gives the networks.
+Under ``torchrun`` (``WORLD_SIZE`` > 1) each process steps its own ``--num-envs`` envs, seeded
+``--seed + RANK``; rsl-rl averages the gradients (gloo on the CPU, nccl on CUDA) and rank 0 logs
+and saves.
+
+Bad input (an unknown skill or home, a count out of range, an ``--out`` that cannot be written,
+a ``--resume`` that is not a run of this skill) is one line on stderr and exit status 2,
+answered before torch loads and before ``--out`` exists.
 """
 
 from __future__ import annotations
@@ -18,6 +32,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -25,7 +40,7 @@ from pathlib import Path
 if not __package__:  # run as `python train/rsl_train.py`: import `train` and the package from this checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from train.config import PPOConfig, TrainConfig
+from train.config import TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH, PPOConfig, TrainConfig
 from vilabot_warp.cli import CommandParser, UsageError
 from vilabot_warp.errors import UserError
 from vilabot_warp.runtime import configure_process, stdout_banners_hidden
@@ -35,6 +50,7 @@ PROG = "rsl_train.py"
 #: tests/test_cli_contract.py keeps the two the same).
 SKILL_NAMES = ("find_per", "find_obj", "gaze_at_obj", "pick_obj", "find_tar", "place_obj")
 DEFAULT_SCENES_DIR = "scenes_usd/homes"
+DEFAULT_IMAGE = f"{TRAIN_IMAGE_WIDTH}x{TRAIN_IMAGE_HEIGHT}"
 
 
 def train_config(num_categories: int, steps_per_env: int, save_interval: int, has_goal: bool) -> dict:
@@ -46,9 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = CommandParser(prog=PROG, description=__doc__.split("\n")[0],
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--skill", default="find_per", choices=SKILL_NAMES, help="the skill to train")
-    parser.add_argument("--num-envs", type=int, default=16, help="robots stepped at once")
+    parser.add_argument("--num-envs", type=int, default=64, help="robots stepped at once (per process)")
     parser.add_argument("--iterations", type=int, default=100,
-                        help="PPO iterations (each: a rollout of --steps-per-env steps per env, then updates)")
+                        help="PPO iterations in all (each: a rollout of --steps-per-env steps per env, then "
+                             "updates); with --resume, those already done count")
     parser.add_argument("--steps-per-env", type=int, default=32,
                         help="rollout length per env and iteration; num-envs x steps-per-env transitions "
                              f"are split into {PPOConfig.num_mini_batches} mini-batches, so it must be at least that")
@@ -57,13 +74,22 @@ def build_parser() -> argparse.ArgumentParser:
                              "in --scenes-dir, or box_home; env i lives in home i mod len(scenes)")
     parser.add_argument("--scenes-dir", default=DEFAULT_SCENES_DIR, metavar="DIR",
                         help="where <HOME>.usda files are looked for first")
+    parser.add_argument("--image", default=None, metavar="WxH",
+                        help=f"render size while training (default {DEFAULT_IMAGE}, or the resumed run's); the "
+                             "actor resamples any render to the size it was trained at, so evaluations at "
+                             "160x120 load it as it is")
     parser.add_argument("--max-episode-steps", type=int, default=500, help="episode time-out, steps")
-    parser.add_argument("--seed", type=int, default=0, help="seeds torch and every (home, episode) draw")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="seeds torch and every (home, episode) draw (process RANK adds RANK)")
     parser.add_argument("--save-interval", type=int, default=50, help="a checkpoint every this many iterations")
     parser.add_argument("--device", default="cpu", choices=("cpu", "cuda"),
-                        help="torch device of the env's state, the ray caster and the networks")
-    parser.add_argument("--out", default="runs/train", metavar="DIR",
-                        help="run folder: checkpoints, tensorboard logs, config.json (made if missing)")
+                        help="torch device of the env's state, the ray caster and the networks "
+                             "(under torchrun, cuda means cuda:LOCAL_RANK)")
+    parser.add_argument("--resume", default=None, metavar="PATH",
+                        help="go on from a checkpoint: a run folder (its newest model_*.pt) or a model_*.pt")
+    parser.add_argument("--out", default=None, metavar="DIR",
+                        help="run folder: checkpoints, tensorboard logs, config.json (made if missing; "
+                             "default: the --resume run's folder, else runs/<skill>)")
     parser.add_argument("--torch-threads", type=int, default=1,
                         help="torch intra-op threads (0: torch's default); 1 leaves the cores to the ray caster "
                              "and avoids thread contention on small CPUs")
@@ -84,6 +110,46 @@ def known_home(name: str, scenes_dir: str) -> bool:
     return any(name in splits[s] for s in ("train", "test"))
 
 
+def parse_image(text: str) -> tuple[int, int]:
+    """``"WxH"`` -> (width, height); UserError otherwise."""
+    m = re.fullmatch(r"(\d+)x(\d+)", text.strip().lower())
+    if not m or not (8 <= int(m[1]) <= 640 and 8 <= int(m[2]) <= 480):
+        raise UserError(f"--image must be WIDTHxHEIGHT within 8x8 .. 640x480, e.g. {DEFAULT_IMAGE}; got {text!r}")
+    return int(m[1]), int(m[2])
+
+
+def checkpoint_of(resume: str) -> Path:
+    """The ``.pt`` that ``--resume`` names (a run folder: its highest ``model_<it>.pt``); UserError if none."""
+    path = Path(resume)
+    if path.is_dir():
+        models = [p for p in path.glob("model_*.pt") if p.stem.split("_")[-1].isdigit()]
+        if not models:
+            raise UserError(f"--resume {resume}: no model_*.pt in that folder")
+        return max(models, key=lambda p: int(p.stem.split("_")[-1]))
+    if not path.is_file():
+        raise UserError(f"--resume {resume}: no such file or folder")
+    return path
+
+
+def resumed_config(args) -> dict | None:
+    """The ``config.json`` of the run ``--resume`` names (checked to be of ``--skill``), or None."""
+    if args.resume is None:
+        return None
+    ckpt = checkpoint_of(args.resume)
+    conf_path = ckpt.parent / "config.json"
+    try:
+        conf = json.loads(conf_path.read_text())
+        skill, train = conf["env"]["skill"], conf["train"]
+        train["actor"], train["critic"], train["obs_groups"]
+    except FileNotFoundError as error:
+        raise UserError(f"--resume {args.resume}: no config.json beside {ckpt.name}") from error
+    except (ValueError, KeyError, TypeError) as error:
+        raise UserError(f"--resume {args.resume}: {conf_path} is not a {PROG} config ({error})") from error
+    if skill != args.skill:
+        raise UserError(f"--resume {args.resume} is a run of skill {skill!r}, not --skill {args.skill}")
+    return conf
+
+
 def check_args(args) -> None:
     """UserError on the first bad setting; cheap (no torch, no homes loaded, nothing written)."""
     from vilabot_warp.paths import check_output_dir
@@ -93,6 +159,8 @@ def check_args(args) -> None:
                                ("--max-episode-steps", args.max_episode_steps, 1), ("--torch-threads", args.torch_threads, 0)):
         if value < low:
             raise UserError(f"{option} must be at least {low}, got {value}")
+    if args.image is not None:
+        parse_image(args.image)
     batch, mini = args.num_envs * args.steps_per_env, PPOConfig.num_mini_batches
     if batch < mini:
         raise UserError(f"--num-envs x --steps-per-env is {batch} transitions a rollout, fewer than PPO's "
@@ -103,7 +171,16 @@ def check_args(args) -> None:
     if unknown:
         raise UserError(f"--scenes: unknown home {unknown[0]!r}: name a home of scenes_usd/splits.json "
                         f"(train_000 ..., test_000 ...), a .usda in {args.scenes_dir}, or box_home")
-    check_output_dir(args.out)
+    resumed_config(args)
+    check_output_dir(out_dir(args))
+
+
+def out_dir(args) -> str:
+    if args.out is not None:
+        return args.out
+    if args.resume is not None:
+        return str(checkpoint_of(args.resume).parent)
+    return f"runs/{args.skill}"
 
 
 def main(argv=None) -> int:
@@ -130,30 +207,55 @@ def train(args) -> int:
     if args.device == "cuda" and not torch.cuda.is_available():
         raise UserError("--device cuda: torch sees no CUDA device here (this torch is "
                         f"{torch.__version__}); use --device cpu")
-    from rsl_rl.runners import OnPolicyRunner
-
+    from train.runner import HomeRunner
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.vec_env import HomeVecEnv
     from vilabot_warp.skills import make_env
 
-    torch.manual_seed(args.seed)
+    # torchrun's variables (rsl-rl reads the same ones in OnPolicyRunner._configure_multi_gpu).
+    rank, local_rank = int(os.getenv("RANK", "0")), int(os.getenv("LOCAL_RANK", "0"))
+    distributed = int(os.getenv("WORLD_SIZE", "1")) > 1
+    device = f"cuda:{local_rank}" if args.device == "cuda" and distributed else args.device
+    torch.manual_seed(args.seed + rank)
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
+    resumed = resumed_config(args)
+    if args.image is not None:
+        width, height = parse_image(args.image)
+    elif resumed is not None:
+        width, height = resumed["env"]["image_width"], resumed["env"]["image_height"]
+    else:
+        width, height = TRAIN_IMAGE_WIDTH, TRAIN_IMAGE_HEIGHT
     cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill, scenes_dir=args.scenes_dir,
-                    max_episode_steps=args.max_episode_steps, seed=args.seed, device=args.device)
+                    image_width=width, image_height=height, max_episode_steps=args.max_episode_steps,
+                    seed=args.seed + rank, device=device)
     env = HomeVecEnv(make_env(cfg))
-    train_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
-                                      args.steps_per_env, args.save_interval)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    run = {"iterations": args.iterations, "torch_threads": args.torch_threads, "device": args.device}
-    (out / "config.json").write_text(json.dumps({"env": dataclasses.asdict(cfg), "train": train_cfg.runner_dict(),
-                                                 "action_names": list(env.env.action_names),
-                                                 "channels": list(env.env.channel_names), "run": run}, indent=2))
+    if resumed is not None:  # the run's networks and PPO settings; this command's rollout and saving
+        runner_cfg = {**resumed["train"], "num_steps_per_env": args.steps_per_env,
+                      "save_interval": args.save_interval}
+    else:
+        runner_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
+                                           args.steps_per_env, args.save_interval, (height, width)).runner_dict()
+    out = Path(out_dir(args))
+    if rank == 0:
+        out.mkdir(parents=True, exist_ok=True)
+        run = {"iterations": args.iterations, "torch_threads": args.torch_threads, "device": device,
+               "steps_per_env": args.steps_per_env, "world_size": int(os.getenv("WORLD_SIZE", "1")),
+               "resumed_from": str(checkpoint_of(args.resume)) if args.resume else None}
+        (out / "config.json").write_text(json.dumps({"env": dataclasses.asdict(cfg), "train": runner_cfg,
+                                                     "action_names": list(env.env.action_names),
+                                                     "channels": list(env.env.channel_names), "run": run}, indent=2))
     with stdout_banners_hidden():  # rsl-rl prints both models' layers as it builds them
-        runner = OnPolicyRunner(env, train_cfg.runner_dict(), log_dir=str(out), device=cfg.device)
-    runner.learn(num_learning_iterations=args.iterations)
-    print(f"{PROG}: checkpoints and logs in {out}")
+        runner = HomeRunner(env, json.loads(json.dumps(runner_cfg)), log_dir=str(out) if rank == 0 else None,
+                            device=device)
+    done = runner.resume(str(checkpoint_of(args.resume))) if args.resume else 0
+    if done >= args.iterations:
+        if rank == 0:
+            print(f"{PROG}: {out} has {done} iterations already (--iterations {args.iterations}); nothing to do")
+        return 0
+    runner.learn(num_learning_iterations=args.iterations - done)
+    if rank == 0:
+        print(f"{PROG}: checkpoints and logs in {out}")
     return 0
 
 
