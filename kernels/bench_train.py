@@ -31,8 +31,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from train.config import TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH, PPOConfig, TrainConfig  # noqa: E402
-from vilabot_warp.runtime import configure_process  # noqa: E402
+from train.config import TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH, PPOConfig, TrainConfig
+from vilabot_warp.runtime import configure_process
 
 TRAIN_IMAGE = f"{TRAIN_IMAGE_WIDTH}x{TRAIN_IMAGE_HEIGHT}"
 

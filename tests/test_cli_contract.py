@@ -289,6 +289,11 @@ BAD_INPUT = [
     row(T, ["--max-episode-steps", "0", "--out", "{tmp}/run"], "--max-episode-steps", id="train-episode-steps-0"),
     row(T, ["--torch-threads", "-1", "--out", "{tmp}/run"], "--torch-threads", id="train-torch-threads-negative"),
     row(T, ["--skill", "nope", "--out", "{tmp}/run"], "invalid choice", id="train-unknown-skill"),
+    row(T, ["--image", "64by48", "--out", "{tmp}/run"], "--image", id="train-image-not-wxh"),
+    row(T, ["--image", "4x3", "--out", "{tmp}/run"], "--image", id="train-image-too-small"),
+    row(T, ["--resume", "{tmp}/nosuchrun", "--out", "{tmp}/run"], "--resume", id="train-resume-missing"),
+    row(T, ["--resume", "{tmp}", "--out", "{tmp}/run"], "no model_", id="train-resume-folder-without-models"),
+    row(T, ["--resume", "{file}", "--out", "{tmp}/run"], "config.json", id="train-resume-file-without-config"),
     row(T, ["--device", "tpu", "--out", "{tmp}/run"], "invalid choice", id="train-device-tpu"),
     row(T, ["--out", "{file}/run"], "is a file", id="train-out-under-a-file"),
     row(T, ["--out", "{file}"], "not a folder", id="train-out-a-file"),
@@ -461,7 +466,8 @@ def test_tables_kept_beside_their_sources_agree():
     assert CLI_BACKENDS == BACKENDS
 
 
-def test_train_config_is_the_runner_dict_rsl_rl_was_given_before():
+def test_the_landed_train_config_is_the_runner_dict_rsl_rl_was_given_before():
+    # TrainConfig.landed is the benchmark's baseline (kernels/bench_train.py): the config as it was.
     from train.config import TrainConfig
     from train.rsl_train import train_config
 
@@ -482,9 +488,9 @@ def test_train_config_is_the_runner_dict_rsl_rl_was_given_before():
                       "desired_kl": 0.01, "schedule": "adaptive"},
         "check_for_nan": True,
     }
-    config = TrainConfig.for_skill(7, has_goal=True, steps_per_env=16, save_interval=10)
+    config = TrainConfig.landed(7, has_goal=True, steps_per_env=16, save_interval=10)
     assert json.dumps(config.runner_dict()) == json.dumps(before)  # the same keys, in the same order
-    assert train_config(7, 16, 10, True) == before
+    assert train_config(7, 16, 10, True) == TrainConfig.for_skill(7, True, 16, 10).runner_dict()
     assert config.runner_dict() == json.loads(json.dumps(dataclasses.asdict(config)))
     assert TrainConfig.for_skill(4, has_goal=False).obs_groups["actor"] == ["image", "proprio"]
     with pytest.raises(dataclasses.FrozenInstanceError):

@@ -7,6 +7,10 @@ names them. ``reset(seed=s)`` restarts the episode stream of seed ``s`` at episo
 ``reset(options={"episode": k})`` jumps to episode ``k``. Episodes end with ``terminated`` (the
 skill's terminal action) or ``truncated`` (the time limit); ``info["success"]`` says whether the
 success test passed.
+
+Registered with Gymnasium as ``vilabot/FindPer-v0`` ... ``vilabot/PlaceObj-v0`` by
+``vilabot_warp.gym``; ``gymnasium.make(id, **fields)`` passes ``EnvConfig`` fields (``scenes``,
+``image_width``, ``seed``, ...) or a whole ``cfg`` through to this class.
 """
 
 from __future__ import annotations
@@ -23,12 +27,21 @@ from vilabot_warp.skills.registry import make_env
 
 
 class HomeGymEnv(gym.Env):
-    """Args: cfg: the env config (``num_envs`` is forced to 1); world: optional prebuilt world."""
+    """Args: cfg: the env config (``num_envs`` is forced to 1; default ``EnvConfig()``); world:
+    optional prebuilt world; segmenter: for predicted segmentation; fields: ``EnvConfig`` fields
+    that replace the config's (``skill="find_obj"``, ``scenes=("box_home",)``, ...), as
+    ``gymnasium.make`` passes them."""
 
     metadata = {"render_modes": []}  # noqa: RUF012 (gymnasium reads it as a class attribute)
 
-    def __init__(self, cfg: EnvConfig, world=None, segmenter=None):
-        cfg = dataclasses.replace(cfg, num_envs=1, auto_reset=False)
+    def __init__(self, cfg: EnvConfig | None = None, world=None, segmenter=None, **fields):
+        known = {f.name for f in dataclasses.fields(EnvConfig)}
+        unknown = sorted(set(fields) - known)
+        if unknown:
+            raise UserError(f"HomeGymEnv: unknown EnvConfig field(s) {', '.join(unknown)}")
+        if "scenes" in fields:
+            fields["scenes"] = (fields["scenes"],) if isinstance(fields["scenes"], str) else tuple(fields["scenes"])
+        cfg = dataclasses.replace(cfg or EnvConfig(), **{**fields, "num_envs": 1, "auto_reset": False})
         self.env = make_env(cfg, world=world, segmenter=segmenter)
         obs = self.env.get_observations()
         spaces = {}
