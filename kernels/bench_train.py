@@ -5,8 +5,8 @@
 Each variant is a (render size, train config, torch threads) triple, run as ``train/rsl_train.py``
 runs it: ``HomeRunner.learn`` (rsl-rl's rollout, GAE and PPO update) one iteration at a time,
 ``--steps-per-env`` steps per env each, timed on the wall clock; its ``alg.update`` is timed too,
-so the learning share is known. ``env@WxH`` rows step the env alone with random navigation
-actions, as many steps as an iteration. Every variant runs once per round, round robin, for
+so the learning share is known. ``env@WxH`` rows step the env alone with random actions drawn uniformly (the terminal action too, as an untrained policy: as many episode resets),
+as many steps as an iteration. Every variant runs once per round, round robin, for
 ``--repeats`` rounds after one warm-up round, and keeps its best round and its median: the
 machine may be shared, and load from elsewhere should fall on every row alike, so compare rows
 of one run with each other (``load_average`` says how busy the machine was).
@@ -115,7 +115,9 @@ def main(argv=None) -> int:
         g = torch.Generator().manual_seed(0)
 
         def run(env=env, g=g):
-            actions = torch.randint(1, env.num_actions, (args.steps_per_env, env.num_envs), generator=g)
+            # Uniform over every action, the terminal one too, as the untrained policy acts: its
+            # episodes end (and reset, which costs) as often as in the first iterations of training.
+            actions = torch.randint(0, env.num_actions, (args.steps_per_env, env.num_envs), generator=g)
             t = time.perf_counter()
             for a in actions:
                 env.step(a)

@@ -51,6 +51,7 @@ PROG = "rsl_train.py"
 SKILL_NAMES = ("find_per", "find_obj", "gaze_at_obj", "pick_obj", "find_tar", "place_obj")
 DEFAULT_SCENES_DIR = "scenes_usd/homes"
 DEFAULT_IMAGE = f"{TRAIN_IMAGE_WIDTH}x{TRAIN_IMAGE_HEIGHT}"
+MIN_IMAGE = 36
 
 
 def train_config(num_categories: int, steps_per_env: int, save_interval: int, has_goal: bool) -> dict:
@@ -113,8 +114,10 @@ def known_home(name: str, scenes_dir: str) -> bool:
 def parse_image(text: str) -> tuple[int, int]:
     """``"WxH"`` -> (width, height); UserError otherwise."""
     m = re.fullmatch(r"(\d+)x(\d+)", text.strip().lower())
-    if not m or not (8 <= int(m[1]) <= 640 and 8 <= int(m[2]) <= 480):
-        raise UserError(f"--image must be WIDTHxHEIGHT within 8x8 .. 640x480, e.g. {DEFAULT_IMAGE}; got {text!r}")
+    # 36: the fewest pixels the actor's three strided layers (train.config.CNNConfig) can read.
+    if not m or not (MIN_IMAGE <= int(m[1]) <= 640 and MIN_IMAGE <= int(m[2]) <= 480):
+        raise UserError(f"--image must be WIDTHxHEIGHT within {MIN_IMAGE}x{MIN_IMAGE} .. 640x480, "
+                        f"e.g. {DEFAULT_IMAGE}; got {text!r}")
     return int(m[1]), int(m[2])
 
 

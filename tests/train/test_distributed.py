@@ -36,7 +36,7 @@ def test_torchrun_two_cpu_processes_average_their_updates(tmp_path):
     torchrun = Path(sys.executable).with_name("torchrun")
     cmd = [str(torchrun), "--nproc-per-node", "2", "--master-port", "29517", str(script),
            "--skill", "find_per", "--scenes", "box_home", "--num-envs", "2", "--steps-per-env", "4",
-           "--iterations", "2", "--image", "32x24", "--out", str(out)]
+           "--iterations", "2", "--image", "48x36", "--out", str(out)]
     env = {**os.environ, "PYTHONPATH": str(REPO), "OMP_NUM_THREADS": "1"}
     ran = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env, timeout=300, cwd=REPO)
     assert ran.returncode == 0, ran.stderr[-3000:]

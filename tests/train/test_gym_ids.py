@@ -23,7 +23,7 @@ def test_every_skill_has_an_id_and_importing_the_ids_builds_nothing():
 
 
 def test_a_torch_policy_trains_through_the_gymnasium_id():
-    env = gymnasium.make("vilabot/FindPer-v0", scenes=("box_home",), image_width=32, image_height=24,
+    env = gymnasium.make("vilabot/FindPer-v0", scenes=("box_home",), image_width=48, image_height=36,
                          max_episode_steps=8)
     assert env.unwrapped.env.task.name == "find_per"
     obs, info = env.reset(seed=3)

@@ -19,17 +19,17 @@ from vilabot_warp.env.world import build_world
 from vilabot_warp.runtime import stdout_banners_hidden
 from vilabot_warp.skills import make_env
 
-TINY = ["--skill", "find_per", "--scenes", "box_home", "--num-envs", "2", "--steps-per-env", "4", "--image", "32x24"]
+TINY = ["--skill", "find_per", "--scenes", "box_home", "--num-envs", "2", "--steps-per-env", "4", "--image", "48x36"]
 
 
 @pytest.fixture(scope="module")
 def world():
-    return build_world(EnvConfig(num_envs=1, scenes=("box_home",), image_width=32, image_height=24))
+    return build_world(EnvConfig(num_envs=1, scenes=("box_home",), image_width=48, image_height=36))
 
 
 def vec(world, n=2, skill="find_per"):
-    return HomeVecEnv(make_env(EnvConfig(num_envs=n, scenes=("box_home",), skill=skill, image_width=32,
-                                         image_height=24), world=world))
+    return HomeVecEnv(make_env(EnvConfig(num_envs=n, scenes=("box_home",), skill=skill, image_width=48,
+                                         image_height=36), world=world))
 
 
 def test_resume_goes_on_to_the_total_and_loads_models_optimizer_and_iteration(world, tmp_path, capsys):
@@ -111,13 +111,14 @@ def test_the_actor_resamples_any_render_to_its_training_size():
     from rsl_rl.utils import resolve_class
     from tensordict import TensorDict
 
-    conf = TrainConfig.for_skill(4, has_goal=False, image_hw=(24, 32)).runner_dict()
-    small = TensorDict({"image": torch.rand(3, 2, 24, 32), "proprio": torch.rand(3, 10)}, batch_size=[3])
+    conf = TrainConfig.for_skill(4, has_goal=False, image_hw=(40, 40)).runner_dict()
+    small = TensorDict({"image": torch.rand(3, 2, 40, 40), "proprio": torch.rand(3, 10)}, batch_size=[3])
     cls, kw = resolve_class(conf["actor"])
     torch.manual_seed(0)
     actor = cls(small, conf["obs_groups"], "actor", 1, **kw)
     # A 160x120 frame whose nearest-exact samples are the small frame: same latent, same action.
-    big = small["image"].repeat_interleave(5, dim=2).repeat_interleave(5, dim=3)
+    big = small["image"].repeat_interleave(3, dim=2).repeat_interleave(4, dim=3)
+    assert big.shape[-2:] == (120, 160)
     big_obs = TensorDict({"image": big, "proprio": small["proprio"]}, batch_size=[3])
     assert torch.allclose(actor.get_latent(big_obs), actor.get_latent(small))
     rebuilt = cls(big_obs, conf["obs_groups"], "actor", 1, **kw)  # built from an eval-size example
