@@ -282,7 +282,7 @@ BAD_INPUT = [
     row(T, ["--iterations", "-3", "--out", "{tmp}/run"], "--iterations", id="train-iterations-negative"),
     row(T, ["--iterations", "many", "--out", "{tmp}/run"], "invalid int", id="train-iterations-not-a-number"),
     row(T, ["--steps-per-env", "0", "--out", "{tmp}/run"], "--steps-per-env", id="train-steps-per-env-0"),
-    row(T, ["--num-envs", "1", "--steps-per-env", "2", "--out", "{tmp}/run"], "mini-batches",
+    row(T, ["--num-envs", "1", "--steps-per-env", "1", "--out", "{tmp}/run"], "mini-batches",
         id="train-rollout-smaller-than-mini-batches"),
     row(T, ["--num-envs", "0", "--out", "{tmp}/run"], "--num-envs", id="train-num-envs-0"),
     row(T, ["--save-interval", "0", "--out", "{tmp}/run"], "--save-interval", id="train-save-interval-0"),
