@@ -34,6 +34,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(PY) kernels/bench_raycast.py --json kernels/results/bench_raycast.json
 	$(PY) kernels/bench_env.py --json kernels/results/env.json
+	$(PY) kernels/bench_train.py --json kernels/results/train.json
 
 clean:
 	rm -rf $(VENV) out .warp_cache
