@@ -16,6 +16,7 @@ import datetime
 import io
 import os
 import statistics
+from pathlib import Path
 
 import torch
 from rsl_rl.runners import OnPolicyRunner
@@ -36,9 +37,15 @@ def progress_line(it: int, total_it: int, steps: int, collect_s: float, learn_s:
 
 class OneLineLogger(Logger):
     """rsl-rl's ``Logger`` (TensorBoard scalars, rank 0 only) that prints ``progress_line`` instead
-    of its block, and keeps its other chatter (the git-state notes) off the console."""
+    of its block, and keeps its other chatter (the git-state notes) off the console.
+
+    rsl-rl stores the git state of the repository its own files lie in (``git/<repo>.diff`` in the
+    run folder); here that would be whatever checkout holds the virtual environment, so it stores
+    this kit's instead: the commit and diff that reproduce the run.
+    """
 
     def init_logging_writer(self) -> None:
+        self.git_status_repos = [str(Path(__file__).resolve())]
         with contextlib.redirect_stdout(io.StringIO()):
             super().init_logging_writer()
 
