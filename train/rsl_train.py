@@ -35,6 +35,7 @@ import json
 import os
 import re
 import sys
+import zipfile
 from pathlib import Path
 
 if not __package__:  # run as `python train/rsl_train.py`: import `train` and the package from this checkout
@@ -128,9 +129,11 @@ def checkpoint_of(resume: str) -> Path:
         models = [p for p in path.glob("model_*.pt") if p.stem.split("_")[-1].isdigit()]
         if not models:
             raise UserError(f"--resume {resume}: no model_*.pt in that folder")
-        return max(models, key=lambda p: int(p.stem.split("_")[-1]))
+        path = max(models, key=lambda p: int(p.stem.split("_")[-1]))
     if not path.is_file():
         raise UserError(f"--resume {resume}: no such file or folder")
+    if not zipfile.is_zipfile(path):  # what torch.save writes; checked without loading torch
+        raise UserError(f"--resume {resume}: not a torch checkpoint (model_*.pt as rsl_train.py saves them)")
     return path
 
 
@@ -251,7 +254,11 @@ def train(args) -> int:
     with stdout_banners_hidden():  # rsl-rl prints both models' layers as it builds them
         runner = HomeRunner(env, json.loads(json.dumps(runner_cfg)), log_dir=str(out) if rank == 0 else None,
                             device=device)
-    done = runner.resume(str(checkpoint_of(args.resume))) if args.resume else 0
+    try:
+        done = runner.resume(str(checkpoint_of(args.resume))) if args.resume else 0
+    except (RuntimeError, KeyError, ValueError) as error:  # a checkpoint of other networks, or damaged
+        raise UserError(f"--resume {args.resume}: cannot load it into this run's networks: "
+                        f"{type(error).__name__}: {error}") from error
     if done >= args.iterations:
         if rank == 0:
             print(f"{PROG}: {out} has {done} iterations already (--iterations {args.iterations}); nothing to do")

@@ -48,6 +48,15 @@ def test_resume_goes_on_to_the_total_and_loads_models_optimizer_and_iteration(wo
     assert torch.load(out / "model_3.pt", weights_only=False)["iter"] == 3
     assert json.loads((out / "config.json").read_text())["run"]["resumed_from"].endswith("model_1.pt")
 
+    # A checkpoint of another skill, or one without its config.json: one line, exit 2, nothing written.
+    assert main([*TINY[2:], "--skill", "find_tar", "--iterations", "4", "--resume", str(out)]) == 2
+    assert "run of skill 'find_per'" in capsys.readouterr().err
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    shutil.copy(out / "model_1.pt", lone / "model_1.pt")
+    assert main([*TINY, "--iterations", "4", "--resume", str(lone)]) == 2
+    assert "no config.json" in capsys.readouterr().err and sorted(p.name for p in lone.iterdir()) == ["model_1.pt"]
+
     # HomeRunner.resume puts the saved actor, critic and optimizer state in place.
     env = vec(world)
     conf = json.loads((out / "config.json").read_text())
