@@ -5,7 +5,9 @@ An object after "this"/"these"/"that" is what the person is holding ("to open th
 so is one inside a purpose after an indefinite head ("something to cut the bread", "anything
 for my soup"): the thing asked for is what serves the purpose, not what the purpose mentions. A
 receptacle after "from"/"off"/"out of" is where the object is, not where it goes; a receptacle
-word governed by a time preposition ("before bed", "until bed time") names a time.
+word governed by a time preposition ("before bed", "until bed time") names a time, and one
+inside such a purpose ("something to wipe the table") is what the purpose acts on: neither is
+where the object goes.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ OBJECT_SLOT = "thing"
 RECEPTACLE_SLOT = "place"
 #: Heads that stand for a thing not named ("something to ...", "anything for ...").
 _INDEFINITE = {"something", "anything", "somethin", "thing", "stuff", "tool"}
+#: Words that end a purpose ("something to eat and then put it ...").
+_PURPOSE_END = {"and", "then", "or", "but"}
 #: Words that open a purpose after such a head.
 _PURPOSE_WORDS = {"to", "for", "with", "so"}
 #: Words that end an object phrase ("the red mug on the shelf" -> "red mug").
@@ -58,6 +62,9 @@ class QueryAnalysis:
         delexicalised: the query with goal -> "thing" and receptacles -> "place".
         times: receptacle words that name a time ("before bed"): neither target nor source, and
             left as they are in ``delexicalised``.
+        acted_on: receptacle words inside a purpose after an indefinite head ("something to
+            wipe the table"): what the purpose acts on, neither target nor source, left as they
+            are in ``delexicalised``.
         object_phrase: the words the request asks for ("bring me the red fruit" -> "red fruit"),
             None when it asks for "something" or names nothing after its verb.
     """
@@ -71,6 +78,7 @@ class QueryAnalysis:
     delexicalised: tuple[str, ...]
     times: tuple[Mention, ...] = ()
     object_phrase: str | None = None
+    acted_on: tuple[Mention, ...] = ()
 
     def window(self, mention: Mention, before: int = 5, after: int = 3) -> str:
         """The delexicalised words around ``mention`` within its clause."""
@@ -108,7 +116,7 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
         tokens += ws
         clause_of += [c] * len(ws)
     mentions = find_mentions(tokens, object_table, receptacle_table)
-    goals, contexts, places, sources, times = [], [], [], [], []
+    goals, contexts, places, sources, times, acted_on = [], [], [], [], [], []
     for m in mentions:
         before = tokens[max(0, m.start - 3):m.start]
         if m.kind == "object":
@@ -116,25 +124,29 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
             (contexts if held or _in_a_purpose(tokens, clause_of, m) else goals).append(m)
         elif _names_a_time(tokens, clause_of, m):
             times.append(m)
+        elif _in_a_purpose(tokens, clause_of, m):
+            acted_on.append(m)
         else:
             (sources if _SOURCE_WORDS & set(before[-2:]) else places).append(m)
     delex = list(tokens)
     for m in mentions:
-        if m in contexts or m in times:
+        if m in contexts or m in times or m in acted_on:
             continue
         delex[m.start] = OBJECT_SLOT if m.kind == "object" else RECEPTACLE_SLOT
         for i in range(m.start + 1, m.end):
             delex[i] = ""
     return QueryAnalysis(tuple(tokens), tuple(clause_of), tuple(goals), tuple(contexts), tuple(places),
-                         tuple(sources), tuple(delex), tuple(times), _object_phrase(tokens, clause_of))
+                         tuple(sources), tuple(delex), tuple(times), _object_phrase(tokens, clause_of),
+                         tuple(acted_on))
 
 
 def _in_a_purpose(tokens: list[str], clause_of: list[int], m: Mention) -> bool:
     """``m`` lies in a purpose after an indefinite head of its clause ("something to cut the
-    bread", "anything for my soup"): what the purpose mentions, not what serves it."""
+    bread", "anything for my soup"): what the purpose mentions, not what serves it. The purpose
+    ends at a coordinating word ("something to eat and put it on the desk")."""
     head = None
     for i in range(m.start - 1, -1, -1):
-        if clause_of[i] != clause_of[m.start]:
+        if clause_of[i] != clause_of[m.start] or (head is None and tokens[i] in _PURPOSE_END):
             break
         if tokens[i] in _INDEFINITE:
             head = i

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
+from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has
 from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
@@ -116,6 +117,9 @@ class OfflineConfig:
     anchor_penalty: float = 0.5
     direct_weight: float = 2.0
     open_absent_margin: float = 0.3
+    hub_weight: float = 0.0
+    known_attribute_weight: float = 0.3
+    task_neighbours: int = 1
     num_threads: int | None = 1
 
 
@@ -310,12 +314,19 @@ class OfflinePlanner:
         examples = self.example_vectors[kept.examples]
         needs = self.need_vectors[kept.needs]
         chat = self.non_task_vectors[kept.non_tasks]
-        task_like = np.maximum((examples @ clause_vectors.T).max(axis=0, initial=-1.0),
-                               (needs @ clause_vectors.T).max(axis=0, initial=-1.0))
-        chat_like = (chat @ clause_vectors.T).max(axis=0, initial=-1.0)
+        k = self.config.task_neighbours
+        task_like = _top_mean(np.concatenate([examples, needs]) @ clause_vectors.T, k)
+        chat_like = _top_mean(chat @ clause_vectors.T, k)
+        # "Get me something yellow": a request for a thing by what it is like is a task, however
+        # little its words resemble the examples.
+        if _asks_by_attribute(a) and _REQUEST_WORDS & set(a.tokens):
+            if a.is_question():
+                raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
+                                  "an object")
+            return
         refused = a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like))
-        if not refused and not (a.goals or a.contexts or a.places or a.sources or _REQUEST_WORDS & set(a.tokens)):
-            need_like = (needs @ clause_vectors.T).max(axis=0, initial=-1.0)
+        if not refused and not (a.goals or a.contexts or a.places or a.sources or a.acted_on or _REQUEST_WORDS & set(a.tokens)):
+            need_like = _top_mean(needs @ clause_vectors.T, k)
             refused = not np.any((need_like >= self.config.need_similarity)
                                  & (need_like >= chat_like + self.config.need_chat_margin))
         if refused:
@@ -335,11 +346,17 @@ class OfflinePlanner:
         best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
                             float(need_sims.max(initial=-1.0)))
         # "Something ..." never names a thing, so it is no request for an unknown one.
-        indefinite = bool(_INDEFINITE & set(a.tokens))
+        indefinite = bool(_INDEFINITE & set(a.tokens)) or _asks_by_attribute(a)
         if (best_explicit > best_implicit + self.config.unknown_margin and not indefinite) or not kept.needs.any():
             raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
                               f"objects ({_listing(objects)})")
         catalogue = self.object_scores(need_sims, clause_vectors, kept.needs)
+        if _asks_by_attribute(a):
+            # "Something cold" is a cold thing, not the remedy for being cold: what the catalogue
+            # knows of its things' colours, tastes and temperatures counts beside the needs.
+            asked = asked_attributes(a.tokens)
+            catalogue = catalogue + self.config.known_attribute_weight * np.array(
+                [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
         scores, fits = self.home_scores(catalogue, clause_vectors, home)
         # What the purpose acts on ("something to cut the bread") is not what serves it.
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
@@ -347,11 +364,23 @@ class OfflinePlanner:
             scores[held] = -np.inf
         j = int(np.argmax(scores))
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
+        # What a name is like (its colour, its taste) is the request's whole point: the needs the
+        # catalogue knows say little of whether it fits.
         if fits[j] < catalogue.max() - margin:
             wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
+
+    def hubness(self, home: HomeIndex) -> np.ndarray:
+        """(num_listed_objects,) how much more each name resembles requests in general than the
+        home's names do on average: its mean cosine to the need wordings of E, less the
+        home's mean of that. Some names sit near every sentence ("throat lozenges"); without
+        this they win requests they have nothing to do with."""
+        if home.object_vectors.shape[0] == 0:
+            return np.zeros(0)
+        background = (home.object_vectors @ self.need_vectors.T).mean(axis=1)
+        return background - background.mean()
 
     def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex):
         """(scores, fits), each (num_listed_objects,): how well each listed object answers an
@@ -366,7 +395,8 @@ class OfflinePlanner:
         rows = np.arange(len(home.objects))
         scores = discounted[rows, best]
         fits = np.where(anchored[rows, best], catalogue[best], -np.inf)
-        direct = self.config.direct_weight * (home.object_vectors @ clause_vectors.T).max(axis=1)
+        direct = self.config.direct_weight * ((home.object_vectors @ clause_vectors.T).max(axis=1)
+                                              - self.config.hub_weight * self.hubness(home))
         use_direct = ~home.object_exact & (direct > scores)
         return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
 
@@ -428,7 +458,7 @@ class OfflinePlanner:
                 raise PlanRefusal("no_target", f"this home has no {mention.name.replace('_', ' ')} to put it on "
                                   f"(receptacles here: {_listing(receptacles)})")
             return name
-        if a.places or a.times:
+        if a.places or a.times or a.acted_on:
             return None
         phrase = _target_phrase(list(a.tokens))
         if phrase is None or query_vote < 0.5:
@@ -468,6 +498,31 @@ class _Kept:
     needs: np.ndarray
     windows: np.ndarray
     non_tasks: np.ndarray
+
+
+def _top_mean(sims: np.ndarray, k: int) -> np.ndarray:
+    """(num_columns,) mean of the ``k`` largest entries of each column of ``sims`` (-1 when it
+    has no rows): with k > 1 a large set of examples is not favoured over a small one merely
+    for holding one lucky neighbour."""
+    if sims.shape[0] == 0:
+        return np.full(sims.shape[1], -1.0)
+    k = min(k, sims.shape[0])
+    return np.sort(sims, axis=0)[-k:].mean(axis=0)
+
+
+def _asks_by_attribute(a: QueryAnalysis) -> bool:
+    """The request asks for a thing by an attribute: one right after an indefinite head
+    ("something yellow", "anything nice and cold") or before "one" ("the cold one")."""
+    if a.goals:
+        return False
+    t = a.tokens
+    for i, word in enumerate(t):
+        if word in FAMILY:
+            after_head = any(t[j] in _INDEFINITE for j in range(max(0, i - 3), i))
+            before_one = i + 1 < len(t) and t[i + 1] in ("one", "ones")
+            if after_head or before_one:
+                return True
+    return False
 
 
 def _listing(names, limit: int = 12) -> str:

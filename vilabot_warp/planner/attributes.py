@@ -1,0 +1,46 @@
+"""Attributes a request may ask for ("something yellow", "something salty", "the cold one").
+
+A request for a thing by what it is like is a task however little its words resemble the
+examples, it is no request for an unknown named thing, and its answer is a thing *having* the
+attribute ("something cold" is a cold drink, not the blanket that the need "I'm cold" calls
+for): what the catalogue knows of its things (usual colours, taste and temperature tags) counts
+beside the needs (``offline.OfflineConfig.known_attribute_weight``).
+
+Whether a name the catalogue does not know has a colour or a taste is left to how it is like
+catalogue things (its anchors). Reading it off the sentence model directly was measured and
+dropped: on the DEV vocabulary's colours and traits and the catalogue's usual colours (homes of
+one thing with the value and five without), the best direct reading (the name's cosine to the
+colour word less its mean cosine to every colour; for tastes and temperatures, the cosine of
+"<value> <name>" to "<name>") picks the right thing 38% of the time, and added to the planner's
+scores it lowered the DEV figures at every weight tried (0.1 to 20).
+
+The families are plain English word lists, general knowledge, not taken from any request.
+"""
+
+from __future__ import annotations
+
+COLOURS = ("red", "orange", "yellow", "green", "blue", "purple", "pink", "brown", "black", "white",
+           "grey", "gray", "silver", "gold")
+TASTES = ("sweet", "sour", "salty", "bitter", "spicy", "savoury", "savory")
+TEMPERATURES = ("hot", "cold", "warm", "chilled", "iced", "frozen")
+#: family of each attribute word
+FAMILY: dict[str, str] = {**{c: "colour" for c in COLOURS}, **{t: "taste" for t in TASTES},
+                          **{t: "temperature" for t in TEMPERATURES}}
+
+
+def asked_attributes(tokens) -> tuple[str, ...]:
+    """The attribute words of a request, in order, each once."""
+    return tuple(dict.fromkeys(t for t in tokens if t in FAMILY))
+
+
+def catalogue_has(value: str, thing) -> bool:
+    """The catalogue knows ``thing`` (a ``catalog.ObjectClass``) to have ``value``."""
+    from vilabot_warp.planner.object_uses import OBJECT_COLOURS
+
+    if FAMILY[value] == "colour":
+        return ("grey" if value == "gray" else value) in OBJECT_COLOURS.get(thing.name, ())
+    return value in thing.tags or any(value in words and tag in thing.tags for tag, words in _TAG_WORDS.items())
+
+
+#: Catalogue tags and the attribute words that mean them.
+_TAG_WORDS = {"cold": ("chilled", "iced", "frozen"), "warm": ("hot",), "salty": ("savoury", "savory")}
