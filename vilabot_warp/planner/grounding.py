@@ -91,10 +91,26 @@ def head_thing(name: str, catalogue: CatalogueSurfaces) -> str | None:
     return None
 
 
+def thing_hubness(catalogue: CatalogueSurfaces, k: int = 5) -> np.ndarray:
+    """(num_things,) how near each catalogue thing is to things in general: the mean of its
+    ``k`` best cosines to the other things (by their names' surface forms and uses). Short,
+    generic words ("pan", "cup", "knife") sit near many names that have nothing to do with
+    them ("muffins" -> pan, "jigsaw puzzle" -> knife)."""
+    out = np.zeros(len(catalogue.names))
+    for i in range(len(catalogue.names)):
+        rows = catalogue.vectors[catalogue.owner == i]
+        sims = np.max([catalogue.thing_similarity(v) for v in rows], axis=0)
+        sims[i] = -1.0
+        out[i] = np.sort(sims)[-k:].mean()
+    return out
+
+
 def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfaces, head_anchor: float,
-                        anchor_similarity: float, num_anchors: int) -> np.ndarray:
+                        anchor_similarity: float, num_anchors: int, hubness: np.ndarray | None = None,
+                        hub_weight: float = 0.0) -> np.ndarray:
     """(num_things,) likeness of ``name`` to each catalogue thing it anchors to, -1 elsewhere
-    (see the module docstring)."""
+    (see the module docstring). The nearest things are ranked by their cosine less
+    ``hub_weight`` x their ``hubness`` (``thing_hubness``); the likeness kept is the cosine."""
     out = np.full(len(catalogue.names), -1.0)
     exact = exact_thing(name, catalogue)
     if exact is not None:
@@ -107,7 +123,8 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
         k = catalogue.names.index(head)
         out[k] = max(sims[k], head_anchor)
         return out
-    order = np.lexsort((np.arange(len(sims)), -sims))[:num_anchors]
+    ranked = sims - hub_weight * hubness if hubness is not None else sims
+    order = np.lexsort((np.arange(len(sims)), -ranked))[:num_anchors]
     keep = order[sims[order] >= anchor_similarity]
     out[keep] = sims[keep]
     return out
@@ -152,13 +169,15 @@ def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
 
 def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
                      receptacles_catalogue: CatalogueSurfaces, vectors_for, head_anchor: float,
-                     anchor_similarity: float, num_anchors: int) -> HomeIndex:
+                     anchor_similarity: float, num_anchors: int, hubness: np.ndarray | None = None,
+                     hub_weight: float = 0.0) -> HomeIndex:
     """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts."""
     objects = tuple(dict.fromkeys(canonical_name(n) for n in objects))
     receptacles = tuple(dict.fromkeys(canonical_name(n) for n in receptacles))
     vectors = vectors_for([singular_words(n) for n in objects + receptacles])
     object_vectors, receptacle_vectors = vectors[:len(objects)], vectors[len(objects):]
-    anchors = np.array([anchor_similarities(n, v, objects_catalogue, head_anchor, anchor_similarity, num_anchors)
+    anchors = np.array([anchor_similarities(n, v, objects_catalogue, head_anchor, anchor_similarity, num_anchors,
+                                            hubness, hub_weight)
                         for n, v in zip(objects, object_vectors)]).reshape(len(objects), -1)
     exact = np.array([exact_thing(n, objects_catalogue) is not None for n in objects], bool)
     return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),

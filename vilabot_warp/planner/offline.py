@@ -49,7 +49,7 @@ import numpy as np
 
 from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
 from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has
-from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index
+from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index, thing_hubness
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import use_phrases
@@ -109,7 +109,7 @@ class OfflineConfig:
     absent_target_vote: float = 0.8
     use_weight: float = 0.5
     need_similarity: float = 0.35
-    need_chat_margin: float = 0.05
+    need_chat_margin: float = 0.075
     same_similarity: float = 0.7
     head_anchor: float = 0.9
     anchor_similarity: float = 0.3
@@ -119,7 +119,8 @@ class OfflineConfig:
     open_absent_margin: float = 0.3
     hub_weight: float = 0.0
     known_attribute_weight: float = 0.3
-    task_neighbours: int = 1
+    task_neighbours: int = 8
+    anchor_hub_weight: float = 0.5
     num_threads: int | None = 1
 
 
@@ -201,6 +202,7 @@ class OfflinePlanner:
         self._all_kept: _Kept | None = None
         self.catalogue_objects = _catalogue(self.object_names, self.object_table, uses)
         self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
+        self.thing_hubness = thing_hubness(self.catalogue_objects)
         self._name_vectors: dict[str, np.ndarray] = {}
         self._homes: dict[tuple, HomeIndex] = {}
 
@@ -225,7 +227,7 @@ class OfflinePlanner:
             self._homes[key] = build_home_index(
                 vocabulary.objects, vocabulary.receptacles, self.catalogue_objects, self.catalogue_receptacles,
                 self._vectors_for, self.config.head_anchor, self.config.anchor_similarity,
-                self.config.num_anchors)
+                self.config.num_anchors, self.thing_hubness, self.config.anchor_hub_weight)
         return self._homes[key]
 
     def _vectors_for(self, texts: list[str]) -> np.ndarray:
