@@ -313,12 +313,15 @@ class OfflinePlanner:
         wordings than the non-task examples; and one with no intent at all (names no object or
         receptacle, uses no request word, and fits no need wording clearly better than it fits
         the non-task examples: "Nice to meet you", "See you later")."""
-        examples = self.example_vectors[kept.examples]
-        needs = self.need_vectors[kept.needs]
-        chat = self.non_task_vectors[kept.non_tasks]
+        # Similarities of every example, need wording and non-task to each clause; the hidden
+        # ones (held-out validation) at -2, below any cosine (no copies of the vectors: fast).
+        need_sims = np.where(kept.needs[:, None], self.need_vectors @ clause_vectors.T, -2.0)
+        task_sims = np.concatenate([np.where(kept.examples[:, None], self.example_vectors @ clause_vectors.T, -2.0),
+                                    need_sims])
+        chat_sims = np.where(kept.non_tasks[:, None], self.non_task_vectors @ clause_vectors.T, -2.0)
         k = self.config.task_neighbours
-        task_like = _top_mean(np.concatenate([examples, needs]) @ clause_vectors.T, k)
-        chat_like = _top_mean(chat @ clause_vectors.T, k)
+        task_like = _top_mean(task_sims, k)
+        chat_like = _top_mean(chat_sims, k)
         # "Get me something yellow": a request for a thing by what it is like is a task, however
         # little its words resemble the examples.
         if _asks_by_attribute(a) and _REQUEST_WORDS & set(a.tokens):
@@ -328,7 +331,7 @@ class OfflinePlanner:
             return
         refused = a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like))
         if not refused and not (a.goals or a.contexts or a.places or a.sources or a.acted_on or _REQUEST_WORDS & set(a.tokens)):
-            need_like = _top_mean(needs @ clause_vectors.T, k)
+            need_like = _top_mean(need_sims, k)
             refused = not np.any((need_like >= self.config.need_similarity)
                                  & (need_like >= chat_like + self.config.need_chat_margin))
         if refused:
@@ -509,7 +512,7 @@ def _top_mean(sims: np.ndarray, k: int) -> np.ndarray:
     if sims.shape[0] == 0:
         return np.full(sims.shape[1], -1.0)
     k = min(k, sims.shape[0])
-    return np.sort(sims, axis=0)[-k:].mean(axis=0)
+    return np.partition(sims, sims.shape[0] - k, axis=0)[-k:].mean(axis=0)
 
 
 def _asks_by_attribute(a: QueryAnalysis) -> bool:
