@@ -140,17 +140,22 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
                          tuple(acted_on))
 
 
-def _in_a_purpose(tokens: list[str], clause_of: list[int], m: Mention) -> bool:
+def _in_a_purpose(tokens, clause_of, m: Mention) -> bool:
     """``m`` lies in a purpose after an indefinite head of its clause ("something to cut the
     bread", "anything for my soup"): what the purpose mentions, not what serves it. The purpose
     ends at a coordinating word ("something to eat and put it on the desk")."""
+    return _position_in_purpose(tokens, clause_of, m.start)
+
+
+def _position_in_purpose(tokens, clause_of, start: int) -> bool:
+    """The word at ``start`` lies in a purpose after an indefinite head (``_in_a_purpose``)."""
     head = None
-    for i in range(m.start - 1, -1, -1):
-        if clause_of[i] != clause_of[m.start] or (head is None and tokens[i] in _PURPOSE_END):
+    for i in range(start - 1, -1, -1):
+        if clause_of[i] != clause_of[start] or (head is None and tokens[i] in _PURPOSE_END):
             break
         if tokens[i] in _INDEFINITE:
             head = i
-    return head is not None and bool(_PURPOSE_WORDS & set(tokens[head + 1:m.start]))
+    return head is not None and bool(_PURPOSE_WORDS & set(tokens[head + 1:start]))
 
 
 def _object_phrase(tokens: list[str], clause_of: list[int]) -> str | None:
@@ -187,10 +192,14 @@ def _names_a_time(tokens: list[str], clause_of: list[int], m: Mention) -> bool:
 
 
 
-def _target_phrase(tokens: list[str]) -> str | None:
+def _target_phrase(tokens: list[str], clause_of: list[int] | None = None) -> str | None:
     """The words after the last placement preposition and a determiner ("... on the settee
-    please" -> "settee"); None when there is none ("bring it to me")."""
+    please" -> "settee"); None when there is none ("bring it to me"). With ``clause_of``, one
+    inside a purpose ("something to light the way to the garden") is what the purpose is about,
+    not where the object goes, and is passed over."""
     for i in range(len(tokens) - 2, -1, -1):
+        if clause_of is not None and _position_in_purpose(tokens, clause_of, i):
+            continue
         if tokens[i] in _PLACE_WORDS and tokens[i + 1] in _DETERMINERS:
             phrase = []
             for tok in tokens[i + 2:]:

@@ -465,7 +465,7 @@ class OfflinePlanner:
             return name
         if a.places or a.times or a.acted_on:
             return None
-        phrase = _target_phrase(list(a.tokens))
+        phrase = _target_phrase(list(a.tokens), list(a.clause_of))
         if phrase is None or query_vote < 0.5:
             return None
         # An unknown phrase ("the settee"): the listed receptacle nearest in meaning; else, if it
