@@ -113,3 +113,19 @@ def test_hubness_reranks_anchors_but_keeps_the_cosine():
     reranked = anchor_similarities("zzz", name, cat, 0.9, -1.0, 1, hub, 10.0)
     assert reranked.argmax() == 0
     np.testing.assert_allclose(reranked[0], cat.vectors[0] @ name)
+
+
+def test_a_name_that_says_its_attribute():
+    from vilabot_warp.planner.attributes import names_attribute
+
+    assert names_attribute("black_umbrella", ("black",)) == 1.0
+    assert names_attribute("Black Umbrella", ("yellow",)) == -1.0
+    assert names_attribute("iced_tea", ("cold",)) == 1.0  # the same temperature, another word
+    assert names_attribute("iced_tea", ("yellow",)) == 0.0  # says nothing of its colour
+    assert names_attribute("stapler", ("yellow",)) == 0.0
+
+
+def test_something_yellow_is_not_the_black_thing(planner):
+    plan = planner.plan("Could you get me something yellow?", ["black_umbrella", "Yellow Raincoat", "stapler"],
+                        ["couch"])
+    assert plan.object == "yellow_raincoat"

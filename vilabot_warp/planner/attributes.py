@@ -33,6 +33,27 @@ def asked_attributes(tokens) -> tuple[str, ...]:
     return tuple(dict.fromkeys(t for t in tokens if t in FAMILY))
 
 
+def names_attribute(name: str, asked: tuple[str, ...]) -> float:
+    """+1 when a listed name's own words give an asked attribute ("black umbrella" for "black"),
+    -1 when they give only another value of its family ("black umbrella" for "yellow"), else 0."""
+    from vilabot_warp.planner.vocabulary import name_words
+
+    own = [w for w in name_words(name).split() if w in FAMILY]
+    if not own or not asked:
+        return 0.0
+    total = 0.0
+    for value in asked:
+        same = [_canonical(w) for w in own if FAMILY[w] == FAMILY[value]]
+        total += 1.0 if _canonical(value) in same else (-1.0 if same else 0.0)
+    return total / len(asked)
+
+
+def _canonical(value: str) -> str:
+    """One word for the values that are the same for this purpose ("iced tea" is cold)."""
+    return {"gray": "grey", "savory": "salty", "savoury": "salty", "chilled": "cold", "iced": "cold",
+            "frozen": "cold", "warm": "hot"}.get(value, value)
+
+
 def catalogue_has(value: str, thing) -> bool:
     """The catalogue knows ``thing`` (a ``catalog.ObjectClass``) to have ``value``."""
     from vilabot_warp.planner.object_uses import OBJECT_COLOURS

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
-from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has
+from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, names_attribute
 from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index, thing_hubness
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
@@ -363,6 +363,12 @@ class OfflinePlanner:
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
         scores, fits = self.home_scores(catalogue, clause_vectors, home)
+        if _asks_by_attribute(a):
+            # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
+            # or, naming another value of the same family, not to.
+            says = np.array([names_attribute(n, asked_attributes(a.tokens)) for n in objects])
+            scores = scores + says
+            fits = np.where(says > 0, np.maximum(fits, catalogue.max()), fits)
         # What the purpose acts on ("something to cut the bread") is not what serves it.
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
         if len(held) < len(objects):
