@@ -16,7 +16,8 @@ or is like, a catalogue thing.
    the words around each receptacle mention and the request's object phrase, in one batch.
 3. Task check: a query that only asks questions ("what's the weather like?"), or no part of
    which is nearer the examples than the non-task examples (greetings, farewells, thanks and
-   chat among them), is refused as not a task; so is one with no intent at all (no object, no
+   chat among them; each side by the mean of its ``task_neighbours`` nearest), is refused as
+   not a task; a request for a thing by an attribute ("get me something blue") is a task; so is one with no intent at all (no object, no
    receptacle, no request word) whose best need wording fits it by less than
    ``need_chat_margin`` better than the non-task examples ("See you later").
 4. Target: each receptacle mention is voted target-or-location by the nearest examples (half on
@@ -93,6 +94,17 @@ class OfflineConfig:
         head_anchor, anchor_similarity, num_anchors, anchor_penalty, direct_weight: how a listed
             name takes its score from the catalogue things it is like (``grounding``).
         open_absent_margin: ``absent_margin`` for a listed name that is no catalogue thing.
+        known_attribute_weight: for a request by attribute ("something cold"), weight of what
+            the catalogue knows of a thing's colours, tastes and temperatures (``attributes``).
+        task_neighbours: the task check compares the mean cosine of the ``task_neighbours``
+            nearest examples and need wordings with that of the nearest non-task examples (1:
+            the single nearest, which favours the larger set).
+        anchor_hub_weight: a name's nearest catalogue things are ranked by cosine less this
+            times the thing's hubness (``grounding.thing_hubness``).
+        task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
+        validation (``validation``: best implicit, then non-tasks refused); the other two on
+        DEV (held-out implicit records, the nothing-fits variants and attribute requests
+        made from the DEV vocabulary), never on a test split.
         The anchor and open-vocabulary settings were chosen on the DEV open-vocabulary split
         (``planner.validation --open-grid``), never on its test split.
         The weights and the margin were chosen on held-out validation from the train split
