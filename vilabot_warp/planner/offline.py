@@ -129,7 +129,6 @@ class OfflineConfig:
     anchor_penalty: float = 0.5
     direct_weight: float = 2.0
     open_absent_margin: float = 0.3
-    hub_weight: float = 0.0
     known_attribute_weight: float = 0.3
     task_neighbours: int = 8
     anchor_hub_weight: float = 0.5
@@ -395,16 +394,6 @@ class OfflinePlanner:
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
 
-    def hubness(self, home: HomeIndex) -> np.ndarray:
-        """(num_listed_objects,) how much more each name resembles requests in general than the
-        home's names do on average: its mean cosine to the need wordings of E, less the
-        home's mean of that. Some names sit near every sentence ("throat lozenges"); without
-        this they win requests they have nothing to do with."""
-        if home.object_vectors.shape[0] == 0:
-            return np.zeros(0)
-        background = (home.object_vectors @ self.need_vectors.T).mean(axis=1)
-        return background - background.mean()
-
     def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex):
         """(scores, fits), each (num_listed_objects,): how well each listed object answers an
         implicit request whose catalogue objects score ``catalogue``. A name scores its best
@@ -418,8 +407,7 @@ class OfflinePlanner:
         rows = np.arange(len(home.objects))
         scores = discounted[rows, best]
         fits = np.where(anchored[rows, best], catalogue[best], -np.inf)
-        direct = self.config.direct_weight * ((home.object_vectors @ clause_vectors.T).max(axis=1)
-                                              - self.config.hub_weight * self.hubness(home))
+        direct = self.config.direct_weight * (home.object_vectors @ clause_vectors.T).max(axis=1)
         use_direct = ~home.object_exact & (direct > scores)
         return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
 
