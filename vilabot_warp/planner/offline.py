@@ -50,7 +50,13 @@ import numpy as np
 
 from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
 from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, names_attribute
-from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index, thing_hubness
+from vilabot_warp.planner.grounding import (
+    CatalogueSurfaces,
+    HomeIndex,
+    best_match,
+    build_home_index,
+    thing_hubness,
+)
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import use_phrases
