@@ -16,7 +16,8 @@ or is like, a catalogue thing.
    the words around each receptacle mention and the request's object phrase, in one batch.
 3. Task check: a query that only asks questions ("what's the weather like?"), or no part of
    which is nearer the examples than the non-task examples (greetings, farewells, thanks and
-   chat among them), is refused as not a task; so is one with no intent at all (no object, no
+   chat among them; each side by the mean of its ``task_neighbours`` nearest), is refused as
+   not a task; a request for a thing by an attribute ("get me something blue") is a task; so is one with no intent at all (no object, no
    receptacle, no request word) whose best need wording fits it by less than
    ``need_chat_margin`` better than the non-task examples ("See you later").
 4. Target: each receptacle mention is voted target-or-location by the nearest examples (half on
@@ -48,7 +49,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
-from vilabot_warp.planner.grounding import CatalogueSurfaces, HomeIndex, best_match, build_home_index
+from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, names_attribute
+from vilabot_warp.planner.grounding import (
+    CatalogueSurfaces,
+    HomeIndex,
+    best_match,
+    build_home_index,
+    thing_hubness,
+)
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import use_phrases
@@ -92,6 +100,17 @@ class OfflineConfig:
         head_anchor, anchor_similarity, num_anchors, anchor_penalty, direct_weight: how a listed
             name takes its score from the catalogue things it is like (``grounding``).
         open_absent_margin: ``absent_margin`` for a listed name that is no catalogue thing.
+        known_attribute_weight: for a request by attribute ("something cold"), weight of what
+            the catalogue knows of a thing's colours, tastes and temperatures (``attributes``).
+        task_neighbours: the task check compares the mean cosine of the ``task_neighbours``
+            nearest examples and need wordings with that of the nearest non-task examples (1:
+            the single nearest, which favours the larger set).
+        anchor_hub_weight: a name's nearest catalogue things are ranked by cosine less this
+            times the thing's hubness (``grounding.thing_hubness``).
+        task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
+        validation (``validation``: best implicit, then non-tasks refused); the other two on
+        DEV (held-out implicit records, the nothing-fits variants and attribute requests
+        made from the DEV vocabulary), never on a test split.
         The anchor and open-vocabulary settings were chosen on the DEV open-vocabulary split
         (``planner.validation --open-grid``), never on its test split.
         The weights and the margin were chosen on held-out validation from the train split
@@ -108,7 +127,7 @@ class OfflineConfig:
     absent_target_vote: float = 0.8
     use_weight: float = 0.5
     need_similarity: float = 0.35
-    need_chat_margin: float = 0.05
+    need_chat_margin: float = 0.075
     same_similarity: float = 0.7
     head_anchor: float = 0.9
     anchor_similarity: float = 0.3
@@ -116,6 +135,9 @@ class OfflineConfig:
     anchor_penalty: float = 0.5
     direct_weight: float = 2.0
     open_absent_margin: float = 0.3
+    known_attribute_weight: float = 0.3
+    task_neighbours: int = 8
+    anchor_hub_weight: float = 0.5
     num_threads: int | None = 1
 
 
@@ -197,6 +219,7 @@ class OfflinePlanner:
         self._all_kept: _Kept | None = None
         self.catalogue_objects = _catalogue(self.object_names, self.object_table, uses)
         self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
+        self.thing_hubness = thing_hubness(self.catalogue_objects)
         self._name_vectors: dict[str, np.ndarray] = {}
         self._homes: dict[tuple, HomeIndex] = {}
 
@@ -221,7 +244,7 @@ class OfflinePlanner:
             self._homes[key] = build_home_index(
                 vocabulary.objects, vocabulary.receptacles, self.catalogue_objects, self.catalogue_receptacles,
                 self._vectors_for, self.config.head_anchor, self.config.anchor_similarity,
-                self.config.num_anchors)
+                self.config.num_anchors, self.thing_hubness, self.config.anchor_hub_weight)
         return self._homes[key]
 
     def _vectors_for(self, texts: list[str]) -> np.ndarray:
@@ -307,15 +330,25 @@ class OfflinePlanner:
         wordings than the non-task examples; and one with no intent at all (names no object or
         receptacle, uses no request word, and fits no need wording clearly better than it fits
         the non-task examples: "Nice to meet you", "See you later")."""
-        examples = self.example_vectors[kept.examples]
-        needs = self.need_vectors[kept.needs]
-        chat = self.non_task_vectors[kept.non_tasks]
-        task_like = np.maximum((examples @ clause_vectors.T).max(axis=0, initial=-1.0),
-                               (needs @ clause_vectors.T).max(axis=0, initial=-1.0))
-        chat_like = (chat @ clause_vectors.T).max(axis=0, initial=-1.0)
+        # Similarities of every example, need wording and non-task to each clause; the hidden
+        # ones (held-out validation) at -2, below any cosine (no copies of the vectors: fast).
+        need_sims = np.where(kept.needs[:, None], self.need_vectors @ clause_vectors.T, -2.0)
+        task_sims = np.concatenate([np.where(kept.examples[:, None], self.example_vectors @ clause_vectors.T, -2.0),
+                                    need_sims])
+        chat_sims = np.where(kept.non_tasks[:, None], self.non_task_vectors @ clause_vectors.T, -2.0)
+        k = self.config.task_neighbours
+        task_like = _top_mean(task_sims, k)
+        chat_like = _top_mean(chat_sims, k)
+        # "Get me something yellow": a request for a thing by what it is like is a task, however
+        # little its words resemble the examples.
+        if _asks_by_attribute(a) and _REQUEST_WORDS & set(a.tokens):
+            if a.is_question():
+                raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
+                                  "an object")
+            return
         refused = a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like))
-        if not refused and not (a.goals or a.contexts or a.places or a.sources or _REQUEST_WORDS & set(a.tokens)):
-            need_like = (needs @ clause_vectors.T).max(axis=0, initial=-1.0)
+        if not refused and not (a.goals or a.contexts or a.places or a.sources or a.acted_on or _REQUEST_WORDS & set(a.tokens)):
+            need_like = _top_mean(need_sims, k)
             refused = not np.any((need_like >= self.config.need_similarity)
                                  & (need_like >= chat_like + self.config.need_chat_margin))
         if refused:
@@ -335,18 +368,32 @@ class OfflinePlanner:
         best_implicit = max(float(example_sims[self.example_implicit].max(initial=-1.0)),
                             float(need_sims.max(initial=-1.0)))
         # "Something ..." never names a thing, so it is no request for an unknown one.
-        indefinite = bool(_INDEFINITE & set(a.tokens))
+        indefinite = bool(_INDEFINITE & set(a.tokens)) or _asks_by_attribute(a)
         if (best_explicit > best_implicit + self.config.unknown_margin and not indefinite) or not kept.needs.any():
             raise PlanRefusal("absent", f"{query.strip()!r} asks for something that is not among this home's "
                               f"objects ({_listing(objects)})")
         catalogue = self.object_scores(need_sims, clause_vectors, kept.needs)
+        if _asks_by_attribute(a):
+            # "Something cold" is a cold thing, not the remedy for being cold: what the catalogue
+            # knows of its things' colours, tastes and temperatures counts beside the needs.
+            asked = asked_attributes(a.tokens)
+            catalogue = catalogue + self.config.known_attribute_weight * np.array(
+                [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
         scores, fits = self.home_scores(catalogue, clause_vectors, home)
+        if _asks_by_attribute(a):
+            # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
+            # or, naming another value of the same family, not to.
+            says = np.array([names_attribute(n, asked_attributes(a.tokens)) for n in objects])
+            scores = scores + says
+            fits = np.where(says > 0, np.maximum(fits, catalogue.max()), fits)
         # What the purpose acts on ("something to cut the bread") is not what serves it.
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
         if len(held) < len(objects):
             scores[held] = -np.inf
         j = int(np.argmax(scores))
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
+        # What a name is like (its colour, its taste) is the request's whole point: the needs the
+        # catalogue knows say little of whether it fits.
         if fits[j] < catalogue.max() - margin:
             wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
@@ -428,9 +475,9 @@ class OfflinePlanner:
                 raise PlanRefusal("no_target", f"this home has no {mention.name.replace('_', ' ')} to put it on "
                                   f"(receptacles here: {_listing(receptacles)})")
             return name
-        if a.places or a.times:
+        if a.places or a.times or a.acted_on:
             return None
-        phrase = _target_phrase(list(a.tokens))
+        phrase = _target_phrase(list(a.tokens), list(a.clause_of))
         if phrase is None or query_vote < 0.5:
             return None
         # An unknown phrase ("the settee"): the listed receptacle nearest in meaning; else, if it
@@ -468,6 +515,31 @@ class _Kept:
     needs: np.ndarray
     windows: np.ndarray
     non_tasks: np.ndarray
+
+
+def _top_mean(sims: np.ndarray, k: int) -> np.ndarray:
+    """(num_columns,) mean of the ``k`` largest entries of each column of ``sims`` (-1 when it
+    has no rows): with k > 1 a large set of examples is not favoured over a small one merely
+    for holding one lucky neighbour."""
+    if sims.shape[0] == 0:
+        return np.full(sims.shape[1], -1.0)
+    k = min(k, sims.shape[0])
+    return np.partition(sims, sims.shape[0] - k, axis=0)[-k:].mean(axis=0)
+
+
+def _asks_by_attribute(a: QueryAnalysis) -> bool:
+    """The request asks for a thing by an attribute: one right after an indefinite head
+    ("something yellow", "anything nice and cold") or before "one" ("the cold one")."""
+    if a.goals:
+        return False
+    t = a.tokens
+    for i, word in enumerate(t):
+        if word in FAMILY:
+            after_head = any(t[j] in _INDEFINITE for j in range(max(0, i - 3), i))
+            before_one = i + 1 < len(t) and t[i + 1] in ("one", "ones")
+            if after_head or before_one:
+                return True
+    return False
 
 
 def _listing(names, limit: int = 12) -> str:
