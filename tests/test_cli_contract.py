@@ -261,6 +261,8 @@ BAD_INPUT = [
         allow=("torch",), id="skill-eval-predicted-no-model"),
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--policy", "{junkpt}"], "checkpoint",
         allow=("torch",), id="skill-eval-junk-checkpoint"),
+    row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--policy", "do_nothing"], "do-nothing",
+        allow=("torch",), id="skill-eval-unknown-named-policy"),
     # --- vilabot eval (the lead's composed evaluation)
     row(V, ["eval", "--task", "V9", "--out", "{tmp}/e"], "V9", allow=("torch",), id="eval-unknown-task"),
     row(V, ["eval", "--episodes-per-scene", "0", "--out", "{tmp}/e"], "--episodes-per-scene", allow=("torch",),

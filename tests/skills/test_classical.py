@@ -227,10 +227,11 @@ def test_find_per_controller_reaches_the_person_in_box_home():
     assert all(steps < 150 for _, steps in outcomes), outcomes
 
 
-@pytest.mark.parametrize("skill", ["gaze_at_obj", "place_obj"])
-def test_scripted_gaze_and_place_controllers_succeed_in_box_home(skill):
-    """GazeAtObj and PlaceObj heuristics on the real env (box_home): every episode of a batch of
-    six (place: both onto the counter and handed to the person) ends in success."""
+@pytest.mark.parametrize("skill", ["gaze_at_obj", "pick_obj", "place_obj"])
+def test_scripted_gaze_pick_and_place_controllers_succeed_in_box_home(skill):
+    """GazeAtObj, PickObj and PlaceObj heuristics on the real env (box_home): every episode of a
+    batch of six (pick: from beyond arm's reach; place: both onto the counter and handed to the
+    person) ends in success."""
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import intrinsics_of
     from vilabot_warp.skills import make_env

@@ -2,7 +2,9 @@
 
 Episodes are spread evenly over the homes (11 test homes: episode k runs in home k mod 11, seeded
 from (home, episode) by the env). ``policy="heuristic"`` runs the classical controller
-(``vilabot_warp.skills.classical``); a path runs an rsl-rl checkpoint (``eval.checkpoints``).
+(``vilabot_warp.skills.classical``); ``policy="do-nothing"`` takes the skill's terminal action at
+step 0 (the baseline a skill's starts must defeat); a path runs an rsl-rl checkpoint
+(``eval.checkpoints``).
 Everything a user can get wrong is checked before the homes are built (``check_request``).
 """
 
@@ -11,12 +13,16 @@ from __future__ import annotations
 import inspect
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
+
+#: Policies named by a word instead of a checkpoint path.
+NAMED_POLICIES = ("heuristic", "do-nothing")
 
 #: Spellings of the segmentation source; ``pred`` is the learned segmenter's.
 SEG_MODES = {"gt": "gt", "pred": "predicted", "predicted": "predicted"}
@@ -35,8 +41,10 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         raise UserError(f"--seg must be gt or pred, got {segmentation!r}")
     if SEG_MODES[segmentation] == "predicted":
         raise UserError("--seg pred needs a trained segmentation model and none ships yet; use --seg gt")
-    if policy == "heuristic":
+    if policy in NAMED_POLICIES:
         return None
+    if "/" not in policy and not policy.endswith(".pt") and not Path(policy).exists():
+        raise UserError(f"unknown policy {policy!r}; choose {' or '.join(NAMED_POLICIES)}, or give a checkpoint path")
     from vilabot_warp.eval.checkpoints import read_checkpoint
 
     return read_checkpoint(policy, skill)
@@ -65,8 +73,10 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
 
 
 def make_policy(policy, env, skill: str | None = None):
-    """(act(obs[, active]) -> actions, reset(env_ids)) for 'heuristic' or a (checked) checkpoint."""
+    """(act(obs[, active]) -> actions, reset(env_ids)) for a named policy or a (checked) checkpoint."""
     task = env.tasks[env.task_index(skill)] if skill else env.task
+    if policy == "do-nothing":
+        return do_nothing_policy(task, env.num_envs)
     if policy == "heuristic":
         from vilabot_warp.env.world import intrinsics_of
         from vilabot_warp.skills.classical import make_controller
@@ -78,6 +88,12 @@ def make_policy(policy, env, skill: str | None = None):
 
     act = load_policy(policy, env, task.name)
     return act, lambda env_ids: None
+
+
+def do_nothing_policy(task, num_envs: int):
+    """(act, reset) that takes ``task``'s terminal action (stop, grasp, release) in every env at once."""
+    terminal = torch.full((num_envs,), task.action_names.index(task.terminal_action), dtype=torch.long)
+    return (lambda obs: terminal.clone()), (lambda env_ids: None)
 
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",

@@ -46,6 +46,20 @@ def near_any(base_xy: torch.Tensor, points: torch.Tensor, valid: torch.Tensor, r
     return hit.any(dim=1)
 
 
+def far_start(scene, rng: np.random.Generator, geo: np.ndarray, min_distance_m: float) -> tuple[np.ndarray, float]:
+    """A start pose (xy (2,), yaw) at least ``min_distance_m`` of geodesic distance from the goal of
+    ``geo``; ``NoEpisode`` (the env draws again) when the start region offers none.
+
+    ``SceneIndex.sample_start`` falls back to a nearer start after its tries; a navigation episode
+    must not take it: a start within the success radius lets ``stop`` at step 0 succeed (it did in
+    3 of 110 FindTar episodes on the test homes).
+    """
+    xy, yaw = scene.sample_start(rng, geo, min_distance_m=min_distance_m)
+    if not scene.distance_at(geo, xy) >= min_distance_m:
+        raise NoEpisode(f"no start {min_distance_m} m or more from the goal")
+    return xy, yaw
+
+
 def ring_points(center_xy: np.ndarray, radii=(0.6, 0.9), num: int = 16) -> np.ndarray:
     """(len(radii) * num, 2) points on circles around ``center_xy``, m."""
     a = np.linspace(0.0, 2 * np.pi, num, endpoint=False)

@@ -25,7 +25,16 @@ import numpy as np
 
 from vilabot_warp.env.task import ANY_RECEPTACLE_CLASS
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, facing, near_any
+from vilabot_warp.skills.base import (
+    NAV_ACTIONS,
+    EpisodeSpec,
+    NoEpisode,
+    Outcome,
+    SkillTask,
+    facing,
+    far_start,
+    near_any,
+)
 
 VIEWPOINT_RADIUS_M = 0.1
 
@@ -70,7 +79,7 @@ class FindObj(SkillTask):
         rec_cat = scene.class_name(scene.object_on[oid])
         vps, faces, ids = object_viewpoints(scene, category, rec_cat)
         geo = scene.geodesic(vps, f"{category}@{rec_cat}")
-        xy, yaw = scene.sample_start(rng, geo, min_distance_m=1.0)
+        xy, yaw = far_start(scene, rng, geo, min_distance_m=1.0)
         return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M,
                            classes={"goal_object": category, "start_receptacle": rec_cat},
                            embed_names=(category, rec_cat), viewpoints=vps, face=faces, instances=ids,

@@ -8,8 +8,8 @@ Description:
 
 Randomizations:
     Which person of the home (when it has several); the start cell (uniform over free cells of
-    the home's robot start region, at least 1 m of geodesic distance from the goal) and heading
-    (uniform). In V2 (``EnvConfig.humans_walk``) the person walks to another activity spot.
+    the home's robot start region, at least 1 m of geodesic distance from the goal, never
+    nearer: a draw without such a cell is drawn again) and heading (uniform). In V2 (``EnvConfig.humans_walk``) the person walks to another activity spot.
 
 Success:
     On ``stop``: the horizontal distance from the base centre to the person's centre is at most
@@ -29,6 +29,7 @@ from vilabot_warp.skills.base import (
     Outcome,
     SkillTask,
     facing,
+    far_start,
     ring_points,
 )
 
@@ -52,7 +53,7 @@ class FindPer(SkillTask):
         if len(goals) == 0:
             raise NoEpisode("no free cell within 1 m of the person")
         geo = scene.geodesic(goals, f"person:{pid}")
-        xy, yaw = scene.sample_start(rng, geo, min_distance_m=1.0)
+        xy, yaw = far_start(scene, rng, geo, min_distance_m=1.0)
         return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M,
                            person=pid, classes={"person": "person"}, geo_goals=goals, geo_key=str(pid))
 

@@ -22,7 +22,15 @@ from __future__ import annotations
 import numpy as np
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import NAV_ACTIONS, EpisodeSpec, NoEpisode, Outcome, SkillTask, near_any
+from vilabot_warp.skills.base import (
+    NAV_ACTIONS,
+    EpisodeSpec,
+    NoEpisode,
+    Outcome,
+    SkillTask,
+    far_start,
+    near_any,
+)
 
 VIEWPOINT_RADIUS_M = 0.1
 
@@ -56,7 +64,7 @@ class FindTar(SkillTask):
         category = pick_target_category(scene, rng, exclude)
         vps = category_viewpoints(scene, category)
         geo = scene.geodesic(vps, category)
-        xy, yaw = scene.sample_start(rng, geo, min_distance_m=1.0)
+        xy, yaw = far_start(scene, rng, geo, min_distance_m=1.0)
         return EpisodeSpec(start_xy=xy, start_yaw=yaw, head_tilt=STOW_TILT_RAD, lift=STOW_LIFT_M, held=held,
                            classes={"target_receptacle": category}, embed_names=(category,),
                            viewpoints=vps, face=np.full_like(vps, np.nan), geo_goals=vps, geo_key=category)

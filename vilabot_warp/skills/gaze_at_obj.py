@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from vilabot_warp.robot.arm import STOW_LIFT_M, STOW_TILT_RAD
-from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, Outcome, SkillTask, ring_points
+from vilabot_warp.skills.base import EpisodeSpec, NoEpisode, Outcome, SkillTask
 
 GAZE_DISTANCE_M = 0.8
 
@@ -41,18 +41,6 @@ def start_near_object(scene, rng, oid: int, radius_m: float, yaw_error_rad: floa
             yaw = float(np.arctan2(d[1], d[0]) + rng.uniform(-yaw_error_rad, yaw_error_rad))
             return xy, yaw
     raise NoEpisode("no free start near the object's viewpoints")
-
-
-def start_facing_object(scene, rng, oid: int, radii, yaw_error_rad: float):
-    """A free pose at one of ``radii`` (m) from the object's centre, heading at it (plus error)."""
-    target = scene.center[oid, :2]
-    ring = ring_points(target, radii=radii, num=24)
-    ring = ring[scene.is_free(ring)]
-    if len(ring) == 0:
-        raise NoEpisode("no free cell within reach of the object")
-    xy = ring[int(rng.integers(len(ring)))]
-    d = target - xy
-    return xy.astype(np.float32), float(np.arctan2(d[1], d[0]) + rng.uniform(-yaw_error_rad, yaw_error_rad))
 
 
 def goal_instances(scene, category: str) -> np.ndarray:

@@ -14,7 +14,12 @@ Randomizations:
     Receptacle or person (half each when the home has a person); the target category (uniform
     over receptacle categories whose top is reachable, <= 1.05 m) and instance; the start: a free
     cell within 0.05 m of a viewpoint of that instance heading at it (plus up to 15 deg), or a free
-    cell 0.6..0.9 m from the person heading at them; the held object (uniform).
+    cell 0.8, 0.9 or 1.0 m from the person's centre heading at them (plus up to 15 deg), where a
+    successful FindPer leaves the robot (within 1 m, facing them); the held object (uniform).
+    No nearer than 0.8 m on purpose: the retracted gripper point is 0.28 m ahead of the base, so
+    from 0.6 m a ``release`` at step 0 was a hand-over (it succeeded in 39 of 64 hand-over
+    episodes on the test homes); from 0.8 m it is at least 0.52 m from their centre, past
+    HANDOVER_RADIUS_M, and the arm must be extended towards them.
 
 Success:
     On ``release``, with no collision during the episode: onto a receptacle, the gripper point
@@ -36,6 +41,8 @@ from vilabot_warp.skills.find_tar import pick_target_category
 MAX_ABOVE_TOP_M = 0.35
 HANDOVER_RADIUS_M = 0.5
 HANDOVER_Z_M = (0.5, 1.3)
+#: A hand-over episode starts on these rings around the person's centre, m.
+HANDOVER_START_RADII_M = (0.8, 0.9, 1.0)
 
 
 class PlaceObj(SkillTask):
@@ -54,7 +61,7 @@ class PlaceObj(SkillTask):
         if to_person:
             pid = int(rng.choice(scene.people))
             target = scene.center[pid, :2]
-            ring = ring_points(target, radii=(0.6, 0.75, 0.9))
+            ring = ring_points(target, radii=HANDOVER_START_RADII_M)
             ring = ring[scene.is_free(ring)]
             if len(ring) == 0:
                 raise NoEpisode("no free cell near the person")

@@ -29,10 +29,13 @@ class PlaceConfig:
     arm_line_slack_m: ... or, when none is, those within this of the nearest sideways, m.
     handover_lift_m: the lift for a hand-over: chest height, m.
     person_behind_m: a person's centre is estimated this far behind the centroid of what is seen
-        of them, m.
+        of them (about half a person's depth: their front is what is seen), m.
     handover_radius_m: hand over within this of the person's centre, reaching no farther ...
     handover_gap_m: ... and stopping this short of the nearest surface of them on the arm's line
-        (their box reaches out past the surface seen at that height: arms, knees), m.
+        (their box reaches out past the surface seen at that height: arms, knees), m ...
+    handover_band_m: ... among their points within this of the hand-over height (knees below
+        a chest-height arm do not stop it; from 0.8 m or more, where hand-overs start, they
+        would keep the gripper out of reach), m; all their points when none is.
     lift_clearance_m: onto a receptacle, lift this above the highest point seen of it (a
         backrest, a rim), m (at most the lift's top).
     past_edge_m: ... and reach this past its near edge on the arm's line, at most to the middle of
@@ -53,9 +56,10 @@ class PlaceConfig:
     arm_line_half_width_m: float = 0.1
     arm_line_slack_m: float = 0.05
     handover_lift_m: float = 0.9
-    person_behind_m: float = 0.1
+    person_behind_m: float = 0.2
     handover_radius_m: float = 0.4
     handover_gap_m: float = 0.08
+    handover_band_m: float = 0.2
     lift_clearance_m: float = 0.12
     past_edge_m: float = 0.15
     step_obstacle_max_m: float = 1.45
@@ -123,7 +127,8 @@ class PlaceController:
         flipped = set(self.last_turns[e]) == {_LEFT, _RIGHT}
         if act != pp.STOP and ob.extension[e] < cfg.arm_in_m and not flipped:
             return A[NAV_NAMES[act]]  # turn only with the arm in: a turn sweeps it sideways
-        near, far = self._arm_line_span(blob, xy, fwd, left)
+        level = np.abs(blob[:, 2] - cfg.handover_lift_m) <= cfg.handover_band_m
+        near, far = self._arm_line_span(blob[level] if to_person and level.any() else blob, xy, fwd, left)
         lift, ext = float(ob.lift[e]), float(ob.extension[e])
         want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person)
         # Too far for the arm: step closer, but only with a step and a margin free ahead.
