@@ -16,20 +16,25 @@ from vilabot_warp.skills.classical.protocol import env_id_array, require_actions
 @dataclass(frozen=True)
 class PickConfig:
     """Attributes:
-    reach_m: walk closer while the target's nearest point is farther than this horizontally, m.
+    reach_m: walk closer while the target's nearest point is farther than this horizontally, m ...
+    centre_reach_m: ... or the centroid of its seen points is (the grasp test measures the
+        object's centre: a towel's or a backpack's near edge can be within reach while its
+        centre is not), m.
     search_tilt_rad: while the target is not in view, tilt down to this before turning, rad.
     blocked_move_m: a forward step that moved the base less than this was blocked by furniture:
         no more forward steps this episode (that is as close as it gets), m.
     """
 
     reach_m: float = 0.7
+    centre_reach_m: float = 0.7
     search_tilt_rad: float = float(np.deg2rad(-45.0))
     blocked_move_m: float = 0.05
 
 
 class PickController:
     """PickObj: centre the target channel's pixels with base turns, walk closer while the target
-    is farther than ``reach_m`` (horizontal, from its depth), then take the skill's terminal
+    is farther than ``reach_m`` (its nearest point) or ``centre_reach_m`` (its seen points'
+    centroid; horizontal, from its depth), then take the skill's terminal
     action (``grasp``). While the target is not visible: tilt down to look at the surfaces,
     then turn. Centred means within half a turn step: a 10-degree turn moves the image by about
     a quarter of its width.
@@ -79,8 +84,10 @@ class PickController:
         pts = ob.points[e][sel]
         pts = pts[np.isfinite(pts[:, 0])]
         horiz = np.linalg.norm(pts[:, :2] - ob.xy[e], axis=1).min() if len(pts) else np.inf
+        centre = np.linalg.norm(pts[:, :2].mean(axis=0) - ob.xy[e]) if len(pts) else np.inf
         half_step = 0.5 * np.rad2deg(TURN_STEP_RAD) / self.intrinsics.hfov_deg
         turn = A["turn_left" if du < 0 else "turn_right"]
-        if horiz > cfg.reach_m and "move_forward" in A and not self.blocked[e]:
+        far = horiz > cfg.reach_m or centre > cfg.centre_reach_m
+        if far and "move_forward" in A and not self.blocked[e]:
             return turn if abs(du) > half_step else A["move_forward"]
         return turn if abs(du) > half_step else A[self.terminal]
