@@ -62,6 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--save-interval", type=int, default=50, help="a checkpoint every this many iterations")
     parser.add_argument("--device", default="cpu", choices=("cpu", "cuda"),
                         help="torch device of the env's state, the ray caster and the networks")
+    parser.add_argument("--seg", default="gt", choices=("gt", "pred"),
+                        help="segmentation the skill sees: gt (ray-cast labels) or pred (checkpoints/perception/)")
     parser.add_argument("--out", default="runs/train", metavar="DIR",
                         help="run folder: checkpoints, tensorboard logs, config.json (made if missing)")
     parser.add_argument("--torch-threads", type=int, default=1,
@@ -104,6 +106,9 @@ def check_args(args) -> None:
         raise UserError(f"--scenes: unknown home {unknown[0]!r}: name a home of scenes_usd/splits.json "
                         f"(train_000 ..., test_000 ...), a .usda in {args.scenes_dir}, or box_home")
     check_output_dir(args.out)
+    if args.seg == "pred":
+        from vilabot_warp.perception.segmenter import check_checkpoint
+        check_checkpoint()
 
 
 def main(argv=None) -> int:
@@ -140,7 +145,8 @@ def train(args) -> int:
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
     cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill, scenes_dir=args.scenes_dir,
-                    max_episode_steps=args.max_episode_steps, seed=args.seed, device=args.device)
+                    max_episode_steps=args.max_episode_steps, seed=args.seed, device=args.device,
+                    segmentation=args.seg)
     env = HomeVecEnv(make_env(cfg))
     train_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
                                       args.steps_per_env, args.save_interval)

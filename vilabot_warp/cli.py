@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "vilabot_warp.sensors.cli",
     "vilabot_warp.planner.cli",
     "vilabot_warp.eval.cli",
+    "vilabot_warp.eval.perception_cli",
     "vilabot_warp.demo",
 )
 
@@ -37,6 +38,7 @@ COMMANDS = {
     "plan-eval": "vilabot_warp.planner.cli",
     "skill-eval": "vilabot_warp.eval.cli",
     "eval": "vilabot_warp.eval.cli",
+    "perception": "vilabot_warp.eval.perception_cli",
     "demo": "vilabot_warp.demo",
 }
 

@@ -99,9 +99,9 @@ def test_driving_into_walls_never_puts_the_base_inside_an_obstacle(world):
     assert env.state.collisions.sum() > 0
 
 
-def test_predicted_segmentation_without_a_model_is_a_user_error(world):
-    with pytest.raises(UserError, match="segmentation"):
-        make(world, segmentation="predicted")
+def test_predicted_segmentation_without_a_model_is_a_user_error(world, tmp_path):
+    with pytest.raises(UserError, match="no segmenter checkpoint"):
+        make(world, segmentation="pred", segmenter_path=str(tmp_path / "none"))
 
 
 def test_predicted_segmentation_seam_uses_the_segmenter(world):
@@ -109,7 +109,7 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
         assert rgb.shape[-1] == 3
         return np.full(depth.shape, world.caster.class_names.index("person"), np.int64)
 
-    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="predicted"), world=world,
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="pred"), world=world,
                   segmenter=all_person)
     assert (env.get_observations()["image"][:, 1] == 1).all()
 

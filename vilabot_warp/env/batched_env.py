@@ -77,7 +77,8 @@ class HomeEnv:
         tasks: the skill tasks the envs run (``vilabot_warp.skills.make_env`` builds them from
             ``cfg.skill``); every env starts in ``tasks[0]``.
         world: prebuilt homes, grids and caster (``vilabot_warp.env.world.build_world(cfg)`` if None).
-        segmenter: the class-id predictor used when ``cfg.segmentation == "predicted"``.
+        segmenter: the class-id predictor used when ``cfg.segmentation == "pred"`` (None: the
+            checkpoint ``cfg.segmenter_path``, or the shipped one, is loaded).
     """
 
     def __init__(self, cfg: EnvConfig, tasks: Sequence[SkillTask], world=None, segmenter: Segmenter | None = None):
@@ -88,14 +89,17 @@ class HomeEnv:
         self.seed = int(cfg.seed)
         self.tasks = tuple(tasks)
         self.skill = self.tasks[0]
-        if cfg.segmentation == "predicted" and segmenter is None:
-            raise UserError("segmentation='predicted' needs a segmentation model and none is available yet; "
-                            "use segmentation='gt'")
-        self.segmenter = segmenter
+        if cfg.segmentation == "pred" and segmenter is None:
+            from vilabot_warp.perception.segmenter import check_checkpoint
+            check_checkpoint(cfg.segmenter_path)  # a missing model fails before the homes are built
         if world is None:
             from vilabot_warp.env.world import build_world
             world = build_world(cfg)
         self.world = world
+        if cfg.segmentation == "pred" and segmenter is None:
+            from vilabot_warp.perception.segmenter import load_segmenter
+            segmenter = load_segmenter(cfg.segmenter_path, tuple(world.caster.class_names), cfg.device)
+        self.segmenter = segmenter
         self.device = cfg.device
         self.num_envs = n = int(cfg.num_envs)
         self.action_names = self.skill.action_names

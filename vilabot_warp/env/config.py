@@ -15,7 +15,8 @@ from vilabot_warp.conventions import (
 )
 from vilabot_warp.errors import UserError
 
-SEGMENTATION_MODES = ("gt", "predicted")
+#: Where the class image comes from: the ray cast's labels, or the learned segmenter on the RGB.
+SEGMENTATION_MODES = ("gt", "pred")
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,10 @@ class EnvConfig:
             ``scenes_dir/<name>.usda`` when that file exists, else generated from the name.
         skill: a registered skill name (``vilabot_warp.skills.registry.SKILLS``).
         image_width, image_height, hfov_deg, max_range_m: the head camera at policy resolution.
-        segmentation: "gt" (ray-cast labels) or "predicted" (a segmenter on the rendered RGB).
+        segmentation: "gt" (ray-cast labels) or "pred" (a segmenter on the rendered RGB: the one
+            passed to the env, else the checkpoint folder ``segmenter_path``).
+        segmenter_path: with ``segmentation="pred"`` and no segmenter given, the checkpoint folder
+            to load (None: the shipped ``checkpoints/perception/``).
         max_episode_steps: time-out, steps (the paper's 2050 for a whole plan).
         seed: mixed into every (home, episode) seed, so two seeds give two episode streams.
         humans_walk: V2 behaviour: a person may walk to another activity spot after the request.
@@ -69,6 +73,7 @@ class EnvConfig:
     hfov_deg: float = CAMERA_HFOV_DEG
     max_range_m: float = 10.0
     segmentation: str = "gt"
+    segmenter_path: str | None = None
     max_episode_steps: int = 500
     seed: int = 0
     humans_walk: bool = False
@@ -87,7 +92,7 @@ class EnvConfig:
         if not self.scenes:
             raise UserError("EnvConfig.scenes is empty: name at least one home")
         if self.segmentation not in SEGMENTATION_MODES:
-            raise UserError(f"segmentation must be one of {SEGMENTATION_MODES}, got {self.segmentation!r}")
+            raise UserError(f"segmentation (--seg) must be gt or pred, got {self.segmentation!r}")
         if not 1 <= self.max_episode_steps <= 100 * MAX_EPISODE_STEPS:
             raise UserError(f"max_episode_steps out of range: {self.max_episode_steps}")
         if not 0.0 <= self.human_walk_prob <= 1.0:

@@ -3,21 +3,36 @@
 ``render_batch`` places the cameras (eye over the base, yaw = base yaw + head pan, pitch = head
 tilt) and the moving instances (the held or placed object, a walking person), and asks the world's
 ``RayCaster`` for depth, classes and instances in one call; with predicted segmentation it renders
-RGB too and replaces the classes by the segmenter's. ``observations`` turns that into the
+RGB too (one light per episode, ``episode_lighting``) and replaces the classes by the segmenter's. ``observations`` turns that into the
 ``image`` / ``proprio`` / ``goal`` groups described in ``vilabot_warp.env.task``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import torch
 from tensordict import TensorDict
 
-from vilabot_warp.conventions import wrap_angle
+from vilabot_warp.conventions import seed_for, wrap_angle
 from vilabot_warp.env.task import ANY_RECEPTACLE_ID
 from vilabot_warp.errors import UserError
+from vilabot_warp.perception.dataset import SENSOR_NOISE_STD
 from vilabot_warp.robot import arm
+from vilabot_warp.sensors.shading import Lighting, draw_lighting
 from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
+
+
+def episode_lighting(env) -> Lighting:
+    """Each env's light, drawn from (seed, home, episode number), and sensor noise drawn anew each
+    step from (seed, home, episode number, clock): a rerun sees the same pictures on any batch."""
+    names = [sc.scene.name for sc in env.scenes]
+    scene, episode, clock = (t.cpu().tolist() for t in (env.state.scene, env.state.episode, env.state.clock))
+    keys = [(env.seed, names[h], e) for h, e in zip(scene, episode)]
+    light = draw_lighting(keys, noise_std=SENSOR_NOISE_STD)
+    seeds = np.array([seed_for("noise", *k, c) & 0x7FFFFFFFFFFFFFFF for k, c in zip(keys, clock)], np.int64)
+    return dataclasses.replace(light, noise_seed=seeds)
 
 
 def render_batch(env):
@@ -38,8 +53,8 @@ def render_batch(env):
     motion[:, 1, 3] = s.human_dyaw
     dyn = DynamicInstances(instance_id=ids.cpu().numpy().astype(np.int32),
                            motion=motion.cpu().numpy().astype(np.float32))
-    predicted = env.cfg.segmentation == "predicted"
-    images = env.world.caster.render(poses, dyn, rgb=predicted)
+    predicted = env.cfg.segmentation == "pred"
+    images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)
     if predicted:
         cls = np.asarray(env.segmenter(images.rgb, images.depth))

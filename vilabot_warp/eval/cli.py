@@ -23,8 +23,9 @@ def register(subparsers) -> None:
     p.add_argument("--split", default="test", help="which homes (default: test, the 11 unseen homes)")
     p.add_argument("--episodes", type=int, default=110, help="episodes in all, spread over the homes (default 110)")
     p.add_argument("--num-envs", type=int, default=None, help="robots stepped at once (default: one per home)")
-    p.add_argument("--seg", "--segmentation", dest="seg", default="gt", metavar="{gt,pred}",
-                   help="segmentation: gt (ray-cast labels, default) or pred (the learned segmenter)")
+    p.add_argument("--seg", default="gt", metavar="{gt,pred}",
+                   help="segmentation: gt (ray-cast labels, default) or pred (the learned segmenter of "
+                        "checkpoints/perception/)")
     p.add_argument("--scenes", default=None, help="a directory of .usda homes instead of generated ones")
     p.add_argument("--max-steps", type=int, default=None, help="episode time-out, steps (default: the env's 500)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
@@ -44,7 +45,8 @@ def register_eval(subparsers) -> None:
                     "the skills never saw; writes DIR/episodes.jsonl (resumable), DIR/table.{md,csv,json}, "
                     "Fig. 1 pictures and videos.")
     p.add_argument("--task", default="V1.1", help="V1.1, V1.2, V2.1, V2.2, a comma list, or all (default V1.1)")
-    p.add_argument("--seg", default="gt", metavar="{gt,pred}", help="segmentation: gt (default) or pred")
+    p.add_argument("--seg", default="gt", metavar="{gt,pred}",
+                   help="segmentation: gt (default) or pred (the learned segmenter of checkpoints/perception/)")
     p.add_argument("--skills", default="heuristic",
                    help="heuristic (default), rl (the shipped checkpoints where they exist), or "
                         "skill=heuristic|rl|PATH,... per skill")
@@ -100,7 +102,9 @@ def run_eval_cli(args) -> int:
     if args.seg not in ("gt", "pred"):
         raise UserError(f"--seg must be gt or pred, got {args.seg!r}")
     if args.seg == "pred":
-        raise UserError("--seg pred needs a trained segmentation model and none ships yet; use --seg gt")
+        from vilabot_warp.perception.segmenter import check_checkpoint
+
+        check_checkpoint()
     for name in ("episodes_per_scene", "workers", "envs_per_home"):
         if getattr(args, name) < 1:
             raise UserError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")

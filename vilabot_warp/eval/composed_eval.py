@@ -92,7 +92,7 @@ def build_homes(settings: EvalSettings, progress: bool = False):
 
     kw = {"scenes_dir": settings.scenes_dir} if settings.scenes_dir else {}
     cfg = EnvConfig(num_envs=len(settings.scenes) * settings.envs_per_home, scenes=settings.scenes,
-                    skill="find_per", segmentation="gt" if settings.seg == "gt" else "predicted",
+                    skill="find_per", segmentation=settings.seg,
                     max_episode_steps=MAX_STEPS, seed=settings.seed, caster_backend=settings.caster_backend,
                     auto_reset=False, **kw)
     homes = None

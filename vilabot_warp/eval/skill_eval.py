@@ -18,8 +18,8 @@ from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
 
-#: Spellings of the segmentation source; ``pred`` is the learned segmenter's.
-SEG_MODES = {"gt": "gt", "pred": "predicted", "predicted": "predicted"}
+#: The segmentation sources (``--seg``): the ray cast's labels, or the learned segmenter's.
+SEG_MODES = ("gt", "pred")
 
 
 def check_request(skill: str, policy: str, segmentation: str, caster_backend: str):
@@ -31,10 +31,12 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
     if caster_backend not in BACKENDS:
         raise UserError(f"unknown ray-cast backend {caster_backend!r}; choose one of {', '.join(BACKENDS)}")
-    if SEG_MODES.get(segmentation) is None:
+    if segmentation not in SEG_MODES:
         raise UserError(f"--seg must be gt or pred, got {segmentation!r}")
-    if SEG_MODES[segmentation] == "predicted":
-        raise UserError("--seg pred needs a trained segmentation model and none ships yet; use --seg gt")
+    if segmentation == "pred":
+        from vilabot_warp.perception.segmenter import check_checkpoint
+
+        check_checkpoint()
     if policy == "heuristic":
         return None
     from vilabot_warp.eval.checkpoints import read_checkpoint
@@ -48,7 +50,7 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.skills.registry import make_env
 
-    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": SEG_MODES[segmentation],
+    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": segmentation,
           "seed": seed, "caster_backend": caster_backend, **cfg_kw}
     if scenes_dir is not None:
         kw["scenes_dir"] = scenes_dir

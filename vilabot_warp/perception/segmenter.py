@@ -1,17 +1,93 @@
-"""The segmenter protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int.
+"""The segmenter protocol, and the learned one that ships in ``checkpoints/perception/``.
 
-The ids index the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated
-homes). The env calls it once per step on the whole batch, so a model batches over the envs.
+Protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int. The ids index
+the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes). The env
+calls it once per step on the whole batch, so a model batches over the envs.
+
+A checkpoint folder holds ``segmenter.pt`` (the network's state dict) and ``config.json`` (the
+class vocabulary, the network's width and inputs, the image size it was trained at).
 """
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
+
+from vilabot_warp.errors import UserError
+
+#: Where ``--seg pred`` finds its model when nothing else is said (the repository's own folder).
+DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "checkpoints" / "perception"
+WEIGHTS, CONFIG = "segmenter.pt", "config.json"
 
 
 class Segmenter(Protocol):
     def __call__(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
         """(N, H, W) int class ids of the N images."""
         ...
+
+
+class NetSegmenter:
+    """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
+
+    def __init__(self, net, config: dict, device: str = "cpu"):
+        self.net = net.to(device).eval()
+        self.config = config
+        self.device = device
+        self.class_names = tuple(config["class_names"])
+        self.use_depth = bool(config.get("use_depth", True))
+
+    def __call__(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
+        import torch
+
+        from vilabot_warp.perception.unet import to_input
+
+        with torch.inference_mode():
+            x = to_input(torch.from_numpy(np.ascontiguousarray(rgb)).to(self.device),
+                         torch.from_numpy(np.ascontiguousarray(depth, np.float32)).to(self.device), self.use_depth)
+            pred = self.net(x).argmax(1).to(torch.int32)
+        pred = pred.cpu().numpy()
+        return np.where(np.asarray(depth) > 0, pred, 0)  # no return is class 0, as the caster says
+
+
+def check_checkpoint(path: str | Path | None = None) -> Path:
+    """The checkpoint folder (``DEFAULT_CHECKPOINT`` when None), or UserError when it lacks a model."""
+    folder = Path(path) if path is not None else DEFAULT_CHECKPOINT
+    if folder.is_file():
+        folder = folder.parent
+    for name in (WEIGHTS, CONFIG):
+        if not (folder / name).is_file():
+            raise UserError(f"--seg pred: no segmenter checkpoint at {folder} (missing {name}); "
+                            "train one with `vilabot perception train`")
+    try:
+        config = json.loads((folder / CONFIG).read_text())
+        tuple(config["class_names"]), int(config["width"])
+    except (ValueError, KeyError, TypeError) as error:
+        raise UserError(f"--seg pred: {folder / CONFIG} is not a segmenter config ({error})") from error
+    return folder
+
+
+def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] | None = None,
+                   device: str = "cpu") -> NetSegmenter:
+    """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
+    model was trained on (a mismatch is a UserError, not a silent relabelling)."""
+    import torch
+
+    from vilabot_warp.perception.unet import CompactUNet
+
+    folder = check_checkpoint(path)
+    config = json.loads((folder / CONFIG).read_text())
+    names = tuple(config["class_names"])
+    if class_names is not None and tuple(class_names) != names:
+        raise UserError(f"--seg pred: the segmenter at {folder} was trained on {len(names)} classes that are not "
+                        f"these homes' {len(class_names)}; retrain it with `vilabot perception train`")
+    net = CompactUNet(len(names), int(config["width"]), 4 if config.get("use_depth", True) else 3)
+    try:
+        state = torch.load(folder / WEIGHTS, map_location="cpu", weights_only=True)
+        net.load_state_dict({k: v.float() for k, v in state.items()})
+    except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
+        raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
+                        f"({str(error).splitlines()[0][:120]})") from error
+    return NetSegmenter(net, config, device)

@@ -14,7 +14,7 @@ from vilabot_warp.errors import UserError
 from vilabot_warp.scene.geometry import SceneGeometry
 from vilabot_warp.sensors.camera import pixel_rays_c, validate_intrinsics, validate_poses
 from vilabot_warp.sensors.scene_set import build_scene_set
-from vilabot_warp.sensors.shading import Shader
+from vilabot_warp.sensors.shading import Lighting, Shader
 from vilabot_warp.sensors.types import CameraIntrinsics, CameraPoses, DynamicInstances, SensorImages
 
 BACKENDS = ("auto", "warp", "taichi")
@@ -58,19 +58,27 @@ class RayCaster:
         else:
             from vilabot_warp.sensors.taichi_backend import TaichiBackend
             self._impl = TaichiBackend(self.scene_set, rays_c, intrinsics.max_range_m, device)
-        self._shader = Shader(self.class_names)
+        homes = [(s.name, [(i.id, i.class_name) for i in s.instances]) for s in scenes]
+        self._shader = Shader(self.class_names, homes, rays_c)
 
     @property
     def class_names(self) -> tuple[str, ...]:
         return self.scene_set.class_names
 
     def render(self, poses: CameraPoses, dynamic: DynamicInstances | None = None,
-               rgb: bool = False) -> SensorImages:
-        """Cast every camera of ``poses``; ``dynamic`` moves people and objects per camera."""
+               rgb: bool = False, lighting: Lighting | None = None) -> SensorImages:
+        """Cast every camera of ``poses``; ``dynamic`` moves people and objects per camera.
+
+        ``rgb`` also shades the colour image (``sensors.shading``), under ``lighting`` (one light
+        and noise level per camera; the fixed default light without noise when None).
+        """
         poses = validate_poses(poses, self.scene_set.num_scenes)
         slot_ids, slot_mesh, slot_motion = self.scene_set.resolve_dynamic(
             dynamic, poses.scene_index, self.max_dynamic)
         depth, cls, inst, normal = self._impl.cast(
             poses.eye_w, poses.yaw, poses.pitch, poses.scene_index, slot_ids, slot_mesh, slot_motion)
-        image = self._shader.shade(cls, inst, normal) if rgb else None
+        image = None
+        if rgb:
+            image = self._shader.shade(cls, inst, normal, depth, poses.eye_w, poses.yaw, poses.pitch,
+                                       poses.scene_index, lighting)
         return SensorImages(depth=depth, class_id=cls, instance_id=inst, rgb=image)

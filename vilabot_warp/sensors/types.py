@@ -81,7 +81,7 @@ class SensorImages:
         depth: (B, H, W) float32 z-depth along the optical axis, m; 0 = no return.
         class_id: (B, H, W) int32 class ids (index into the scenes' shared ``class_names``); 0 = none.
         instance_id: (B, H, W) int32 instance ids of the camera's home; 0 = none / unlabeled.
-        rgb: (B, H, W, 3) uint8 shaded colour (albedo x (ambient + Lambert)), or None when not asked.
+        rgb: (B, H, W, 3) uint8 shaded colour (``sensors.shading``: materials, texture, light), or None when not asked.
     """
 
     depth: np.ndarray

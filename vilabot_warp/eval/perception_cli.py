@@ -1,0 +1,140 @@
+"""``vilabot perception train|eval``: the learned segmenter's training and its score on unseen homes.
+
+    vilabot perception train [--out checkpoints/perception]
+    vilabot perception eval --split test --json
+
+Both render their views once (``perception.dataset``, cached under ``--cache``, default
+``out/perception``) from the split's generated homes. ``eval`` prints ``miou`` (over the classes
+with a true pixel), ``per_class_iou``, ``goal_object_recall`` (the pixels of the pickable objects,
+every one of which is some episode's goal, labelled as their own class) and
+``color_baseline_miou`` (the per-pixel colour classifier fitted on the training renders, shipped
+beside the model).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+from vilabot_warp.errors import UserError
+
+TRAIN_VIEWS_PER_HOME = 120
+EVAL_VIEWS_PER_HOME = 60
+#: The view seeds of the two sets (different draws even where a home were in both).
+TRAIN_SEED, EVAL_SEED = 0, 1
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("perception", help="train or score the learned segmenter (--seg pred)",
+                              description="The segmenter behind --seg pred: RGB + depth -> class ids.")
+    sub = p.add_subparsers(dest="perception_command", required=True, metavar="{train,eval}")
+    t = sub.add_parser("train", help="render the training homes and train the segmenter",
+                       description="Render views of the 38 training homes (cached) and train the compact U-Net.")
+    t.add_argument("--out", default=None, metavar="DIR",
+                   help="checkpoint folder (default: checkpoints/perception, what --seg pred loads)")
+    t.add_argument("--split", default="train", help="homes to train on (default train)")
+    t.add_argument("--views-per-home", type=int, default=TRAIN_VIEWS_PER_HOME,
+                   help=f"rendered views per home (default {TRAIN_VIEWS_PER_HOME})")
+    t.add_argument("--steps", type=int, default=None, help="optimiser steps (default 1300)")
+    t.add_argument("--batch", type=int, default=None, help="images a step (default 16)")
+    t.add_argument("--width", type=int, default=None, help="the U-Net's first-level channels (default 16)")
+    t.add_argument("--no-depth", action="store_true", help="RGB only (default: RGB + depth)")
+    t.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    t.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    t.set_defaults(func=run_train)
+    e = sub.add_parser("eval", help="score the segmenter and the colour baseline on a split's homes",
+                       description="mIoU, per-class IoU and goal-object recall on the split's homes.")
+    e.add_argument("--split", default="test", help="homes to score on (default: test, the 11 unseen homes)")
+    e.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
+    e.add_argument("--views-per-home", type=int, default=EVAL_VIEWS_PER_HOME,
+                   help=f"rendered views per home (default {EVAL_VIEWS_PER_HOME})")
+    e.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    e.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    e.set_defaults(func=run_eval)
+
+
+def _homes(split: str, progress: bool = True):
+    from vilabot_warp.eval.homes import generated_homes, split_scenes
+
+    names, seed = split_scenes(split)
+    return generated_homes(names, seed, progress=progress)
+
+
+def _check_count(name: str, value, lo: int = 1, hi: int = 100_000) -> None:
+    if value is not None and not lo <= value <= hi:
+        raise UserError(f"--{name} must be in {lo}..{hi}, got {value}")
+
+
+def run_train(args) -> int:
+    from vilabot_warp.paths import check_output_dir
+    from vilabot_warp.perception.segmenter import DEFAULT_CHECKPOINT
+
+    for name in ("views_per_home", "steps", "batch", "width", "threads"):
+        _check_count(name.replace("_", "-"), getattr(args, name), hi=64 if name == "threads" else 100_000)
+    out = check_output_dir(args.out or str(DEFAULT_CHECKPOINT))
+    from vilabot_warp.perception.dataset import cached_set
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+
+    t0 = time.time()
+    data = cached_set(_homes(args.split), args.views_per_home, TRAIN_SEED, args.cache)
+    render_s = time.time() - t0
+    kw = {k: getattr(args, k) for k in ("steps", "batch", "width") if getattr(args, k) is not None}
+    settings = TrainSettings(use_depth=not args.no_depth, threads=args.threads, **kw)
+    command = "vilabot perception train " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["perception"] else None
+    config = train_segmenter(data, CLASS_NAMES, out, settings, goal_classes=tuple(OBJECT_BY_NAME),
+                             extra_config={"views_per_home": args.views_per_home, "view_seed": TRAIN_SEED,
+                                           "split": args.split, "command": command})
+    print(f"perception train: {len(data)} views of {len(data.homes)} homes (render or cache {render_s:.0f} s), "
+          f"{settings.steps} steps in {config['train_wall_s']:.0f} s -> {out}")
+    return 0
+
+
+def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEWS_PER_HOME,
+                    cache: str = "out/perception", progress: bool = True) -> dict:
+    """The segmenter's and the colour baseline's scores on ``split``'s homes (the dict ``--json`` prints)."""
+    import numpy as np
+
+    from vilabot_warp.perception.color_baseline import ColorBaseline
+    from vilabot_warp.perception.dataset import cached_set
+    from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
+    from vilabot_warp.perception.train import evaluate
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+
+    folder = check_checkpoint(checkpoint)
+    segmenter = load_segmenter(folder, CLASS_NAMES)
+    base_path = folder / "color_baseline.npy"
+    if not base_path.is_file():
+        raise UserError(f"{folder} has no color_baseline.npy; train the segmenter again")
+    baseline = ColorBaseline(table=np.load(base_path).astype(np.int64))
+    data = cached_set(_homes(split, progress), views_per_home, EVAL_SEED, cache, progress=progress)
+    goal = tuple(OBJECT_BY_NAME)
+    t0 = time.time()
+    ours = evaluate(segmenter, data, CLASS_NAMES, goal)
+    seg_s = time.time() - t0
+    base = evaluate(baseline, data, CLASS_NAMES, goal)
+    return {"split": split, "homes": len(data.homes), "views": len(data), "checkpoint": str(folder),
+            "miou": ours["miou"], "goal_object_recall": ours["goal_object_recall"],
+            "pixel_accuracy": ours["pixel_accuracy"], "color_baseline_miou": base["miou"],
+            "color_baseline_goal_object_recall": base["goal_object_recall"],
+            "color_baseline_pixel_accuracy": base["pixel_accuracy"],
+            "segmenter_ms_per_image": round(1000 * seg_s / max(len(data), 1), 2),
+            "per_class_iou": ours["per_class_iou"]}
+
+
+def run_eval(args) -> int:
+    from vilabot_warp.perception.segmenter import check_checkpoint
+
+    _check_count("views-per-home", args.views_per_home)
+    check_checkpoint(args.checkpoint)  # before any home is built
+    result = perception_eval(args.split, args.checkpoint, args.views_per_home, args.cache)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for k, v in result.items():
+            if k != "per_class_iou":
+                print(f"{k:>34}: {v}")
+        worst = sorted(result["per_class_iou"].items(), key=lambda kv: kv[1])[:10]
+        print(f"{'lowest per-class IoU':>34}: " + ", ".join(f"{k} {v:.2f}" for k, v in worst))
+    return 0

@@ -1,0 +1,206 @@
+"""Training the segmenter on a ``SegmentationSet``, and scoring a segmenter on one.
+
+``train_segmenter`` writes a checkpoint folder: ``segmenter.pt`` and ``config.json`` (what
+``segmenter.load_segmenter`` reads), ``color_baseline.npy`` (the colour-only baseline fitted on the
+same renders), ``curve.png`` and ``train_log.json`` (loss and held-out mIoU by step). It saves
+``resume.pt`` every ``save_every`` steps and picks it up when started again with the same
+arguments, so a killed run loses at most that many steps; the file is removed at the end.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vilabot_warp.perception.color_baseline import fit_color_baseline
+from vilabot_warp.perception.metrics import confusion, scores
+from vilabot_warp.perception.segmenter import CONFIG, WEIGHTS
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    """Attributes:
+        steps: optimiser steps (batches).
+        batch: images a step.
+        width: the U-Net's first-level channels.
+        lr: AdamW's peak learning rate (one-cycle schedule).
+        use_depth: feed depth as a fourth channel.
+        val_fraction: views held out of training for the curve's mIoU.
+        eval_every, save_every: steps between held-out scores and between resume files.
+        seed: torch's seed and the batch order's.
+        threads: torch threads.
+    """
+
+    steps: int = 1300
+    batch: int = 16
+    width: int = 16
+    lr: float = 3e-3
+    use_depth: bool = True
+    val_fraction: float = 0.05
+    eval_every: int = 100
+    save_every: int = 50
+    seed: int = 0
+    threads: int = 1
+
+
+def class_weights(label: np.ndarray, num_classes: int) -> np.ndarray:
+    """(C,) float32 cross-entropy weights ~ 1 / sqrt(pixel frequency), mean 1 over the present
+    classes, at most 10: small objects count without drowning the walls."""
+    freq = np.bincount(np.asarray(label).ravel(), minlength=num_classes).astype(np.float64)
+    freq /= max(freq.sum(), 1.0)
+    w = np.zeros(num_classes)
+    present = freq > 0
+    w[present] = 1.0 / np.sqrt(freq[present])
+    w[present] /= w[present].mean()
+    w[0] = 0.0  # no return: nothing to learn (the segmenter reads depth 0 as class 0)
+    return np.minimum(w, 10.0).astype(np.float32)
+
+
+def predict(segmenter, data, batch: int = 32) -> np.ndarray:
+    """(N, H, W) class ids of every view of ``data`` (a ``SegmentationSet``)."""
+    out = np.zeros(data.label.shape, np.int64)
+    for a in range(0, len(data), batch):
+        out[a:a + batch] = segmenter(data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32))
+    return out
+
+
+def evaluate(segmenter, data, class_names, goal_classes, batch: int = 32) -> dict:
+    """``metrics.scores`` of ``segmenter`` on ``data``, accumulated batch by batch."""
+    conf = np.zeros((len(class_names),) * 2, np.int64)
+    for a in range(0, len(data), batch):
+        pred = segmenter(data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32))
+        conf += confusion(data.label[a:a + batch], pred, len(class_names))
+    return scores(conf, tuple(class_names), tuple(goal_classes))
+
+
+def _plot_curve(log: list, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    steps = [r["step"] for r in log if "loss" in r]
+    loss = [r["loss"] for r in log if "loss" in r]
+    vsteps = [r["step"] for r in log if "val_miou" in r]
+    vmiou = [r["val_miou"] for r in log if "val_miou" in r]
+    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
+    ax.plot(steps, loss, color="tab:blue", lw=1, label="train loss (mean of 10 steps)")
+    ax.set_xlabel("step")
+    ax.set_ylabel("weighted cross-entropy", color="tab:blue")
+    ax2 = ax.twinx()
+    ax2.plot(vsteps, vmiou, "o-", color="tab:red", label="held-out views mIoU")
+    ax2.set_ylabel("mIoU (held-out train views)", color="tab:red")
+    ax2.set_ylim(0, 1)
+    ax.set_title("segmenter training")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: TrainSettings = TrainSettings(),
+                    goal_classes: tuple[str, ...] = (), progress: bool = True, extra_config: dict | None = None) -> dict:
+    """Train on ``data`` (a ``SegmentationSet``), write the checkpoint folder ``out_dir``; its config."""
+    import torch
+    from torch.nn import functional as F
+    from tqdm import tqdm
+
+    from vilabot_warp.perception.segmenter import NetSegmenter
+    from vilabot_warp.perception.unet import CompactUNet, to_input
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(settings.threads)
+    torch.manual_seed(settings.seed)
+    c = len(class_names)
+    rng = np.random.default_rng(settings.seed)
+    order = rng.permutation(len(data))
+    n_val = int(round(settings.val_fraction * len(data)))
+    val_idx, train_idx = np.sort(order[:n_val]), np.sort(order[n_val:])
+    rgb = torch.from_numpy(data.rgb)
+    depth = torch.from_numpy(data.depth)
+    label = torch.from_numpy(data.label)
+    weights = torch.from_numpy(class_weights(data.label[train_idx], c))
+    baseline = fit_color_baseline(data.rgb[train_idx], data.label[train_idx], c)
+
+    net = CompactUNet(c, settings.width, 4 if settings.use_depth else 3)
+    opt = torch.optim.AdamW(net.parameters(), lr=settings.lr, weight_decay=1e-4)
+    sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=settings.lr, total_steps=settings.steps, pct_start=0.1)
+    config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
+              "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
+              "train_homes": list(data.homes), "train_views": int(len(train_idx)), "held_out_views": int(n_val),
+              "settings": asdict(settings), **(extra_config or {})}
+    log, step, wall = [], 0, 0.0
+    resume = out / "resume.pt"
+    if resume.is_file():
+        state = torch.load(resume, map_location="cpu", weights_only=False)
+        if state["config"] == config:
+            net.load_state_dict(state["net"])
+            opt.load_state_dict(state["opt"])
+            sched.load_state_dict(state["sched"])
+            torch.set_rng_state(state["torch_rng"])
+            rng.bit_generator.state = state["np_rng"]
+            log, step, wall = state["log"], state["step"], state["wall"]
+    batches = np.random.default_rng(settings.seed + 1)
+
+    def held_out_miou() -> float:
+        net.eval()
+        seg = NetSegmenter(net, config)
+
+        class Sub:  # the held-out views as a SegmentationSet-like view
+            rgb, depth, label = data.rgb[val_idx], data.depth[val_idx], data.label[val_idx]
+
+            def __len__(self):
+                return len(val_idx)
+
+        miou = evaluate(seg, Sub(), class_names, goal_classes)["miou"]
+        net.train()
+        return miou
+
+    t0 = time.time() - wall
+    net.train()
+    recent = []
+    bar = tqdm(total=settings.steps, initial=step, desc="training segmenter", unit="step", file=sys.stderr,
+               disable=not progress)
+    # The batch order is a function of the step alone, so a resumed run draws the same batches.
+    while step < settings.steps:
+        b = np.random.default_rng([settings.seed, step]).choice(train_idx, settings.batch, replace=False)
+        idx = torch.from_numpy(b)
+        x = to_input(rgb[idx], depth[idx], settings.use_depth)
+        y = label[idx].long()
+        if batches.random() < 0.5:  # left-right mirror: a home seen the other way round
+            x, y = x.flip(-1), y.flip(-1)
+        x[:, :3] *= torch.empty(x.shape[0], 1, 1, 1).uniform_(0.8, 1.2)  # exposure
+        loss = F.cross_entropy(net(x), y, weight=weights)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        sched.step()
+        step += 1
+        recent.append(float(loss))
+        bar.update(1)
+        if step % 10 == 0:
+            log.append({"step": step, "loss": round(float(np.mean(recent)), 4), "wall_s": round(time.time() - t0, 1)})
+            recent = []
+            bar.set_postfix(loss=log[-1]["loss"])
+        if n_val and (step % settings.eval_every == 0 or step == settings.steps):
+            log.append({"step": step, "val_miou": held_out_miou(), "wall_s": round(time.time() - t0, 1)})
+        if step % settings.save_every == 0 and step < settings.steps:
+            torch.save({"config": config, "net": net.state_dict(), "opt": opt.state_dict(),
+                        "sched": sched.state_dict(), "torch_rng": torch.get_rng_state(),
+                        "np_rng": rng.bit_generator.state, "log": log, "step": step,
+                        "wall": time.time() - t0}, resume.with_suffix(".tmp"))
+            resume.with_suffix(".tmp").replace(resume)
+    bar.close()
+    config["train_wall_s"] = round(time.time() - t0, 1)
+    torch.save({k: v.detach().clone() for k, v in net.state_dict().items()}, out / WEIGHTS)
+    (out / CONFIG).write_text(json.dumps(config, indent=1) + "\n")
+    np.save(out / "color_baseline.npy", baseline.table.astype(np.uint8 if c <= 256 else np.int64))
+    (out / "train_log.json").write_text(json.dumps(log) + "\n")
+    _plot_curve(log, out / "curve.png")
+    resume.unlink(missing_ok=True)
+    return config
