@@ -1,10 +1,12 @@
 """Env steps per second with all sensors at 160x120, next to the bare ray-cast rate (the bound).
 
-    python kernels/bench_env.py [--json FILE] [--num-envs 1 16 64] [--steps 20] [--scenes box_home]
+    python kernels/bench_env.py [--json FILE] [--num-envs 1 16 64] [--steps 20] [--scenes box_home] [--seg gt pred]
 
 For each batch size: the bare ``RayCaster.render`` rate of the same cameras (frames/s), then the
 env's full step rate (robot steps/s: actions, collisions, success tests, rewards, partial resets,
 one render, observations) with random navigation actions, and the ratio (target >= 0.7 at 64).
+``--seg pred`` adds the rows of the env with the learned segmenter (``checkpoints/perception/``):
+its step also shades the RGB and runs the network on the whole batch.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from vilabot_warp.runtime import configure_process
 
 
 def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_cache: dict,
-          repeats: int = 3) -> dict:
+          repeats: int = 3, seg: str = "gt") -> dict:
     import numpy as np
     import torch
 
@@ -33,7 +35,7 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
     from vilabot_warp.sensors.types import CameraPoses
     from vilabot_warp.skills import make_env
 
-    cfg = EnvConfig(num_envs=num_envs, scenes=scenes, skill=skill, max_episode_steps=200)
+    cfg = EnvConfig(num_envs=num_envs, scenes=scenes, skill=skill, max_episode_steps=200, segmentation=seg)
     if scenes not in world_cache:
         world_cache[scenes] = build_world(cfg)
     env = make_env(cfg, world=world_cache[scenes])
@@ -59,7 +61,7 @@ def bench(num_envs: int, steps: int, scenes: tuple[str, ...], skill: str, world_
         for k in range(steps):
             env.step(actions[1 + r * steps + k])
         env_fps = max(env_fps, steps * num_envs / (time.perf_counter() - t))
-    return {"num_envs": num_envs, "raycast_frames_per_s": round(cast_fps, 1),
+    return {"num_envs": num_envs, "seg": seg, "raycast_frames_per_s": round(cast_fps, 1),
             "env_steps_per_s": round(env_fps, 1), "fraction_of_bound": round(env_fps / cast_fps, 3)}
 
 
@@ -76,6 +78,8 @@ def main(argv=None) -> int:
     parser.add_argument("--torch-threads", type=int, default=1,
                         help="torch intra-op threads (1: leave the cores to the ray caster; the env's torch "
                              "work is small tensors where thread hand-off costs more than it saves)")
+    parser.add_argument("--seg", nargs="+", default=["gt"], choices=("gt", "pred"),
+                        help="segmentation of the env rows (default gt; `--seg gt pred` gives both)")
     parser.add_argument("--verbose", action="store_true", help="also show the libraries' banners and warnings")
     args = parser.parse_args(argv)
     configure_process(verbose=args.verbose)
@@ -86,10 +90,11 @@ def main(argv=None) -> int:
     cache: dict = {}
     rows = []
     for n in args.num_envs:
-        row = bench(n, args.steps, tuple(args.scenes), args.skill, cache, args.repeats)
-        rows.append(row)
-        print(f"num_envs {n:4d}: ray cast {row['raycast_frames_per_s']:8.1f} frames/s, env "
-              f"{row['env_steps_per_s']:8.1f} steps/s, {100 * row['fraction_of_bound']:.0f}% of the bound")
+        for seg in args.seg:
+            row = bench(n, args.steps, tuple(args.scenes), args.skill, cache, args.repeats, seg)
+            rows.append(row)
+            print(f"num_envs {n:4d}, seg {seg:4s}: ray cast {row['raycast_frames_per_s']:8.1f} frames/s, env "
+                  f"{row['env_steps_per_s']:8.1f} steps/s, {100 * row['fraction_of_bound']:.0f}% of the bound")
     result = {"image": "160x120", "torch_threads": args.torch_threads, "scenes": args.scenes, "skill": args.skill, "steps": args.steps, "repeats": args.repeats,
               "machine": f"{platform.machine()} {os.cpu_count()} cores", "results": rows}
     if args.json:

@@ -155,9 +155,13 @@ def sandbox(tmp_path) -> dict:
     (junk / "config.json").write_text(json.dumps({"env": {"skill": "find_per"},
                                                   "train": TrainConfig.for_skill(4, False).runner_dict()}))
     (junk / "model_0.pt").write_text("not a torch checkpoint")
+    badseg = work / "badseg"  # a segmenter folder whose config is not one
+    badseg.mkdir()
+    (badseg / "config.json").write_text("{not json")
+    (badseg / "segmenter.pt").write_text("not weights")
     return {"tmp": str(work), "file": str(work / "afile"), "notusd": str(work / "notusd.usda"),
             "garbage": str(work / "garbage.usda"), "badjson": str(work / "bad.json"),
-            "junkpt": str(junk / "model_0.pt"), "demo": str(DEMO)}
+            "junkpt": str(junk / "model_0.pt"), "demo": str(DEMO), "badseg": str(badseg)}
 
 
 def tree(root: Path) -> set[str]:
@@ -247,8 +251,10 @@ BAD_INPUT = [
         id="skill-eval-episodes-0"),
     row(V, ["skill-eval", "--skill", "find_per", "--num-envs", "0"], "--num-envs", allow=("torch",),
         id="skill-eval-num-envs-0"),
-    row(V, ["skill-eval", "--skill", "find_per", "--seg", "pred"], "pred", allow=("torch",),
-        id="skill-eval-seg-pred-no-model"),
+    row(V, ["skill-eval", "--skill", "find_per", "--seg", "pred", "--segmenter", "{tmp}/none"],
+        "no segmenter checkpoint", allow=("torch",), id="skill-eval-seg-pred-no-model"),
+    row(V, ["skill-eval", "--skill", "find_per", "--seg", "pred", "--segmenter", "{badseg}"],
+        "not a segmenter config", allow=("torch",), id="skill-eval-seg-pred-broken-model"),
     row(V, ["skill-eval", "--skill", "find_per", "--seg", "dino"], "dino", allow=("torch",),
         id="skill-eval-seg-dino"),
     row(V, ["skill-eval", "--skill", "find_per", "--policy", "{tmp}/none.pt"], "no such checkpoint",
@@ -257,7 +263,7 @@ BAD_INPUT = [
         allow=("torch",), id="skill-eval-trace-under-a-file"),
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--caster-backend", "vulkan"], "vulkan",
         allow=("torch",), id="skill-eval-caster-vulkan"),
-    row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--segmentation", "predicted"], "pred",
+    row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--segmentation", "predicted"], "unrecognized",
         allow=("torch",), id="skill-eval-predicted-no-model"),
     row(V, ["skill-eval", "--skill", "find_per", "--episodes", "1", "--policy", "{junkpt}"], "checkpoint",
         allow=("torch",), id="skill-eval-junk-checkpoint"),
@@ -265,7 +271,16 @@ BAD_INPUT = [
     row(V, ["eval", "--task", "V9", "--out", "{tmp}/e"], "V9", allow=("torch",), id="eval-unknown-task"),
     row(V, ["eval", "--episodes-per-scene", "0", "--out", "{tmp}/e"], "--episodes-per-scene", allow=("torch",),
         id="eval-episodes-0"),
-    row(V, ["eval", "--seg", "pred", "--out", "{tmp}/e"], "pred", allow=("torch",), id="eval-seg-pred"),
+    row(V, ["eval", "--seg", "pred", "--segmenter", "{tmp}/none", "--out", "{tmp}/e"], "no segmenter checkpoint",
+        allow=("torch",), id="eval-seg-pred-no-model"),
+    row(V, ["eval", "--seg", "dino", "--out", "{tmp}/e"], "gt or pred", allow=("torch",), id="eval-seg-dino"),
+    # --- vilabot perception
+    row(V, ["perception", "eval", "--checkpoint", "{tmp}/none"], "no segmenter checkpoint", id="perception-eval-no-model"),
+    row(V, ["perception", "eval", "--checkpoint", "{badseg}"], "not a segmenter config", id="perception-eval-broken-model"),
+    row(V, ["perception", "eval", "--views-per-home", "0"], "--views-per-home", id="perception-eval-views-0"),
+    row(V, ["perception", "train", "--steps", "0", "--out", "{tmp}/p"], "--steps", id="perception-train-steps-0"),
+    row(V, ["perception", "train", "--out", "{file}"], "not a folder", id="perception-train-out-a-file"),
+    row(V, ["perception", "frobnicate"], "invalid choice", id="perception-unknown-subcommand"),
     row(V, ["eval", "--caster-backend", "vulkan", "--out", "{tmp}/e"], "vulkan", allow=("torch",),
         id="eval-caster-vulkan"),
     row(V, ["eval", "--planner", "llm", "--out", "{tmp}/e"], "--llm-url", allow=("torch",), id="eval-llm-no-url"),
@@ -290,6 +305,7 @@ BAD_INPUT = [
     row(T, ["--torch-threads", "-1", "--out", "{tmp}/run"], "--torch-threads", id="train-torch-threads-negative"),
     row(T, ["--skill", "nope", "--out", "{tmp}/run"], "invalid choice", id="train-unknown-skill"),
     row(T, ["--device", "tpu", "--out", "{tmp}/run"], "invalid choice", id="train-device-tpu"),
+    row(T, ["--seg", "dino", "--out", "{tmp}/run"], "invalid choice", id="train-seg-dino"),
     row(T, ["--out", "{file}/run"], "is a file", id="train-out-under-a-file"),
     row(T, ["--out", "{file}"], "not a folder", id="train-out-a-file"),
     row(T, ["--device", "cuda", "--scenes", "box_home", "--out", "{tmp}/run"], "cuda", allow=("torch",), alone=60,

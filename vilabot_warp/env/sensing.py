@@ -19,6 +19,7 @@ from vilabot_warp.conventions import seed_for, wrap_angle
 from vilabot_warp.env.task import ANY_RECEPTACLE_ID
 from vilabot_warp.errors import UserError
 from vilabot_warp.perception.dataset import SENSOR_NOISE_STD
+from vilabot_warp.perception.segmenter import segment
 from vilabot_warp.robot import arm
 from vilabot_warp.sensors.shading import Lighting, draw_lighting
 from vilabot_warp.sensors.types import CameraPoses, DynamicInstances
@@ -57,7 +58,7 @@ def render_batch(env):
     images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)
     if predicted:
-        cls = np.asarray(env.segmenter(images.rgb, images.depth))
+        cls = np.asarray(segment(env.segmenter, images.rgb, images.depth, poses.pitch))
         if cls.shape != images.depth.shape:
             raise UserError(f"segmenter returned shape {cls.shape}, expected {images.depth.shape}")
     else:

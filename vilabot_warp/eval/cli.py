@@ -26,6 +26,8 @@ def register(subparsers) -> None:
     p.add_argument("--seg", default="gt", metavar="{gt,pred}",
                    help="segmentation: gt (ray-cast labels, default) or pred (the learned segmenter of "
                         "checkpoints/perception/)")
+    p.add_argument("--segmenter", default=None, metavar="DIR",
+                   help="with --seg pred: a segmenter checkpoint folder instead of checkpoints/perception/")
     p.add_argument("--scenes", default=None, help="a directory of .usda homes instead of generated ones")
     p.add_argument("--max-steps", type=int, default=None, help="episode time-out, steps (default: the env's 500)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")
@@ -47,6 +49,8 @@ def register_eval(subparsers) -> None:
     p.add_argument("--task", default="V1.1", help="V1.1, V1.2, V2.1, V2.2, a comma list, or all (default V1.1)")
     p.add_argument("--seg", default="gt", metavar="{gt,pred}",
                    help="segmentation: gt (default) or pred (the learned segmenter of checkpoints/perception/)")
+    p.add_argument("--segmenter", default=None, metavar="DIR",
+                   help="with --seg pred: a segmenter checkpoint folder instead of checkpoints/perception/")
     p.add_argument("--skills", default="heuristic",
                    help="heuristic (default), rl (the shipped checkpoints where they exist), or "
                         "skill=heuristic|rl|PATH,... per skill")
@@ -104,7 +108,7 @@ def run_eval_cli(args) -> int:
     if args.seg == "pred":
         from vilabot_warp.perception.segmenter import check_checkpoint
 
-        check_checkpoint()
+        check_checkpoint(args.segmenter)
     for name in ("episodes_per_scene", "workers", "envs_per_home"):
         if getattr(args, name) < 1:
             raise UserError(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
@@ -122,7 +126,8 @@ def run_eval_cli(args) -> int:
     use_llm = args.planner == "llm" and _check_llm(args)
     policies = parse_skills(args.skills)
     names, home_seed = split_scenes(args.split, args.scenes)
-    settings = EvalSettings(tasks=tasks, seg=args.seg, policies=policies, scenes=names, home_seed=home_seed,
+    settings = EvalSettings(tasks=tasks, seg=args.seg, segmenter=args.segmenter, policies=policies, scenes=names,
+                            home_seed=home_seed,
                             scenes_dir=args.scenes, episodes_per_scene=args.episodes_per_scene, seed=args.seed,
                             caster_backend=args.caster_backend, envs_per_home=args.envs_per_home)
     planner = _build_planner(args, use_llm)
@@ -155,13 +160,13 @@ def run_skill_eval_cli(args) -> int:
         raise UserError(f"--num-envs must be >= 1, got {args.num_envs}")
     if args.max_steps is not None and args.max_steps < 1:
         raise UserError(f"--max-steps must be >= 1, got {args.max_steps}")
-    check_request(args.skill, args.policy, args.seg, args.caster_backend)
+    check_request(args.skill, args.policy, args.seg, args.caster_backend, args.segmenter)
     names, home_seed = split_scenes(args.split, args.scenes)
     result = skill_eval(skill=args.skill, policy=args.policy, scenes=names, episodes=args.episodes,
                         num_envs=args.num_envs, segmentation=args.seg, scenes_dir=args.scenes,
                         max_steps=args.max_steps, seed=args.seed, home_seed=home_seed,
                         caster_backend=args.caster_backend, trace_dir=args.trace,
-                        use_home_cache=not args.no_home_cache)
+                        use_home_cache=not args.no_home_cache, segmenter=args.segmenter)
     if args.json:
         print(json.dumps(result))
     else:

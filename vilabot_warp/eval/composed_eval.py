@@ -33,6 +33,7 @@ class EvalSettings:
         scenes: home names; home_seed: their generator seed (None: loaded from ``scenes_dir``).
         episodes_per_scene, seed: how many episodes per home and task, and their seed.
         caster_backend: the ray caster; envs_per_home: robots per home in a worker's batch.
+        segmenter: with seg "pred", the segmenter's checkpoint folder (None: checkpoints/perception/).
     """
 
     tasks: tuple[str, ...]
@@ -45,6 +46,7 @@ class EvalSettings:
     seed: int = 0
     caster_backend: str = "auto"
     envs_per_home: int = 1
+    segmenter: str | None = None
 
     @property
     def skills_label(self) -> str:
@@ -92,7 +94,7 @@ def build_homes(settings: EvalSettings, progress: bool = False):
 
     kw = {"scenes_dir": settings.scenes_dir} if settings.scenes_dir else {}
     cfg = EnvConfig(num_envs=len(settings.scenes) * settings.envs_per_home, scenes=settings.scenes,
-                    skill="find_per", segmentation=settings.seg,
+                    skill="find_per", segmentation=settings.seg, segmenter_path=settings.segmenter,
                     max_episode_steps=MAX_STEPS, seed=settings.seed, caster_backend=settings.caster_backend,
                     auto_reset=False, **kw)
     homes = None

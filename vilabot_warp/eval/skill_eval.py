@@ -22,7 +22,7 @@ from vilabot_warp.errors import UserError
 SEG_MODES = ("gt", "pred")
 
 
-def check_request(skill: str, policy: str, segmentation: str, caster_backend: str):
+def check_request(skill: str, policy: str, segmentation: str, caster_backend: str, segmenter: str | None = None):
     """Validate a skill-eval request without loading anything heavy; the checked checkpoint (or None)."""
     from vilabot_warp.sensors.caster import BACKENDS
     from vilabot_warp.skills.registry import SKILLS
@@ -36,7 +36,7 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
     if segmentation == "pred":
         from vilabot_warp.perception.segmenter import check_checkpoint
 
-        check_checkpoint()
+        check_checkpoint(segmenter)
     if policy == "heuristic":
         return None
     from vilabot_warp.eval.checkpoints import read_checkpoint
@@ -84,19 +84,20 @@ def make_policy(policy, env, skill: str | None = None):
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
                scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
-               progress=True, trace_dir=None, trace_all=False, use_home_cache=True) -> dict:
+               progress=True, trace_dir=None, trace_all=False, use_home_cache=True, segmenter=None) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
     ``home_seed`` given: the homes are generated (or taken from the cache) from (name, home_seed);
     else the env loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each
     env runs its share of episodes (env i gets the episodes k = i, i + K, ...), so home h runs
     episodes h, h + H, ... whatever K is when K is a multiple of the number of homes (the default,
-    K = number of homes). ``trace_dir``: write ``episodes.jsonl`` and a picture of every failed
+    K = number of homes). ``segmentation`` "pred" runs the segmenter of checkpoint folder
+    ``segmenter`` (None: ``checkpoints/perception/``). ``trace_dir``: write ``episodes.jsonl`` and a picture of every failed
     episode (every one with ``trace_all``) there (``eval.trace``).
     """
     if episodes < 1:
         raise UserError(f"--episodes must be >= 1, got {episodes}")
-    checked = check_request(skill, policy, segmentation, caster_backend)
+    checked = check_request(skill, policy, segmentation, caster_backend, segmenter)
     k = num_envs or min(len(scenes), episodes) or 1
     tracer = None
     if trace_dir is not None:  # before the homes are built: a bad folder fails fast
@@ -104,7 +105,7 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
 
         tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
     env = make_eval_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend,
-                        progress=progress, use_home_cache=use_home_cache)
+                        progress=progress, use_home_cache=use_home_cache, segmenter_path=segmenter)
     act, reset = make_policy(checked or policy, env)
     quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
     finished = np.zeros(k, np.int64)

@@ -1,7 +1,10 @@
 """Perception: what turns the robot's RGB (and depth) into the class ids the skills read.
 
-Today this holds the segmenter protocol the env calls with ``segmentation="predicted"``; the
-learned segmenter trained on rendered RGB of the training homes will live here too.
+``segmenter`` holds the protocol the env calls with ``segmentation="pred"`` and the learned
+segmenter's loader; ``unet`` the network; ``views`` and ``dataset`` the rendered training and
+test images; ``train`` the training loop and scoring; ``color_baseline`` the colour-only
+classifier it is measured against; ``metrics`` the scores. ``vilabot perception train|eval``
+(``eval/perception_cli.py``) drives them.
 """
 
 from vilabot_warp.perception.segmenter import Segmenter

@@ -30,6 +30,8 @@ class SegmentationSet:
         rgb: (N, H, W, 3) uint8.
         depth: (N, H, W) float16 z-depth, m (0 = no return).
         label: (N, H, W) uint8 class ids (the caster's ``class_names``).
+        pitch: (N,) float32 the camera's pitch, rad (the robot knows its head tilt; the segmenter
+            turns depth into height above the floor with it).
         scene: (N,) int16 which home of ``homes`` each view is in.
         homes: the home names.
     """
@@ -37,6 +39,7 @@ class SegmentationSet:
     rgb: np.ndarray
     depth: np.ndarray
     label: np.ndarray
+    pitch: np.ndarray
     scene: np.ndarray
     homes: tuple[str, ...]
 
@@ -75,6 +78,7 @@ def render_set(scenes, views_per_home: int, seed: int, width: int = 160, height:
     rgb = np.zeros((n, height, width, 3), np.uint8)
     depth = np.zeros((n, height, width), np.float16)
     label = np.zeros((n, height, width), np.uint8)
+    pitch = np.zeros(n, np.float32)
     scene_of = np.repeat(np.arange(len(scenes), dtype=np.int16), views_per_home)
     k = 0
     for s, scene in enumerate(tqdm(scenes, desc="rendering views", unit="home", file=sys.stderr,
@@ -89,8 +93,9 @@ def render_set(scenes, views_per_home: int, seed: int, width: int = 160, height:
             im = caster.render(p, rgb=True, lighting=light)
             m = sl.stop - sl.start
             rgb[k:k + m], depth[k:k + m], label[k:k + m] = im.rgb, im.depth, im.class_id
+            pitch[k:k + m] = p.pitch
             k += m
-    return SegmentationSet(rgb=rgb, depth=depth, label=label, scene=scene_of,
+    return SegmentationSet(rgb=rgb, depth=depth, label=label, pitch=pitch, scene=scene_of,
                            homes=tuple(s.name for s in scenes))
 
 
@@ -101,10 +106,11 @@ def cached_set(scenes, views_per_home: int, seed: int, cache_dir: str | Path = "
     path = Path(cache_dir) / f"views-{cache_key(names, views_per_home, seed, width, height)}.npz"
     if path.is_file():
         with np.load(path) as z:
-            return SegmentationSet(rgb=z["rgb"], depth=z["depth"], label=z["label"], scene=z["scene"], homes=names)
+            return SegmentationSet(rgb=z["rgb"], depth=z["depth"], label=z["label"], pitch=z["pitch"],
+                                   scene=z["scene"], homes=names)
     data = render_set(scenes, views_per_home, seed, width, height, progress=progress)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.stem + ".tmp.npz")
-    np.savez(tmp, rgb=data.rgb, depth=data.depth, label=data.label, scene=data.scene)
+    np.savez(tmp, rgb=data.rgb, depth=data.depth, label=data.label, pitch=data.pitch, scene=data.scene)
     tmp.replace(path)
     return data

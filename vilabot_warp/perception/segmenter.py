@@ -1,6 +1,8 @@
 """The segmenter protocol, and the learned one that ships in ``checkpoints/perception/``.
 
-Protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int. The ids index
+Protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int; a segmenter
+whose ``uses_pitch`` is True is also given ``pitch=`` (N,) rad, the camera's tilt (the robot knows
+its head joint). The ids index
 the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes). The env
 calls it once per step on the whole batch, so a model batches over the envs.
 
@@ -29,6 +31,13 @@ class Segmenter(Protocol):
         ...
 
 
+def segment(segmenter, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray) -> np.ndarray:
+    """Call ``segmenter`` with the pitch when it reads one."""
+    if getattr(segmenter, "uses_pitch", False):
+        return segmenter(rgb, depth, pitch=pitch)
+    return segmenter(rgb, depth)
+
+
 class NetSegmenter:
     """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
 
@@ -38,15 +47,19 @@ class NetSegmenter:
         self.device = device
         self.class_names = tuple(config["class_names"])
         self.use_depth = bool(config.get("use_depth", True))
+        self.uses_pitch = self.use_depth  # depth comes with the height above the floor
+        self.hfov_deg = float(config.get("hfov_deg", 42.0))
 
-    def __call__(self, rgb: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    def __call__(self, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray | None = None) -> np.ndarray:
         import torch
 
         from vilabot_warp.perception.unet import to_input
 
         with torch.inference_mode():
             x = to_input(torch.from_numpy(np.ascontiguousarray(rgb)).to(self.device),
-                         torch.from_numpy(np.ascontiguousarray(depth, np.float32)).to(self.device), self.use_depth)
+                         torch.from_numpy(np.ascontiguousarray(depth, np.float32)).to(self.device),
+                         None if pitch is None else torch.as_tensor(np.asarray(pitch, np.float32)).to(self.device),
+                         self.use_depth, self.hfov_deg)
             pred = self.net(x).argmax(1).to(torch.int32)
         pred = pred.cpu().numpy()
         return np.where(np.asarray(depth) > 0, pred, 0)  # no return is class 0, as the caster says
@@ -83,7 +96,7 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     if class_names is not None and tuple(class_names) != names:
         raise UserError(f"--seg pred: the segmenter at {folder} was trained on {len(names)} classes that are not "
                         f"these homes' {len(class_names)}; retrain it with `vilabot perception train`")
-    net = CompactUNet(len(names), int(config["width"]), 4 if config.get("use_depth", True) else 3)
+    net = CompactUNet(len(names), int(config["width"]), 5 if config.get("use_depth", True) else 3)
     try:
         state = torch.load(folder / WEIGHTS, map_location="cpu", weights_only=True)
         net.load_state_dict({k: v.float() for k, v in state.items()})

@@ -17,9 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from vilabot_warp.conventions import CAMERA_HFOV_DEG
 from vilabot_warp.perception.color_baseline import fit_color_baseline
 from vilabot_warp.perception.metrics import confusion, scores
-from vilabot_warp.perception.segmenter import CONFIG, WEIGHTS
+from vilabot_warp.perception.segmenter import CONFIG, WEIGHTS, segment
 
 
 @dataclass(frozen=True)
@@ -34,6 +35,8 @@ class TrainSettings:
         eval_every, save_every: steps between held-out scores and between resume files.
         seed: torch's seed and the batch order's.
         threads: torch threads.
+        crop: (height, width) of the random crop a training image is cut to (the network is fully
+            convolutional, so it runs on whole images after); None trains on whole images.
     """
 
     steps: int = 1300
@@ -46,26 +49,26 @@ class TrainSettings:
     save_every: int = 50
     seed: int = 0
     threads: int = 1
+    crop: tuple[int, int] | None = (64, 80)
 
 
-def class_weights(label: np.ndarray, num_classes: int) -> np.ndarray:
-    """(C,) float32 cross-entropy weights ~ 1 / sqrt(pixel frequency), mean 1 over the present
-    classes, at most 10: small objects count without drowning the walls."""
+def class_weights(label: np.ndarray, num_classes: int, c: float = 1.1) -> np.ndarray:
+    """(C,) float32 cross-entropy weights 1 / ln(c + pixel frequency) (ENet's rule): from about
+    2.6 for the walls to about 10.5 for the rarest object, so small objects count without the
+    walls and floors being ignored."""
     freq = np.bincount(np.asarray(label).ravel(), minlength=num_classes).astype(np.float64)
     freq /= max(freq.sum(), 1.0)
-    w = np.zeros(num_classes)
-    present = freq > 0
-    w[present] = 1.0 / np.sqrt(freq[present])
-    w[present] /= w[present].mean()
+    w = 1.0 / np.log(c + freq)
     w[0] = 0.0  # no return: nothing to learn (the segmenter reads depth 0 as class 0)
-    return np.minimum(w, 10.0).astype(np.float32)
+    return w.astype(np.float32)
 
 
 def predict(segmenter, data, batch: int = 32) -> np.ndarray:
     """(N, H, W) class ids of every view of ``data`` (a ``SegmentationSet``)."""
     out = np.zeros(data.label.shape, np.int64)
     for a in range(0, len(data), batch):
-        out[a:a + batch] = segmenter(data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32))
+        out[a:a + batch] = segment(segmenter, data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32),
+                                   data.pitch[a:a + batch])
     return out
 
 
@@ -73,7 +76,8 @@ def evaluate(segmenter, data, class_names, goal_classes, batch: int = 32) -> dic
     """``metrics.scores`` of ``segmenter`` on ``data``, accumulated batch by batch."""
     conf = np.zeros((len(class_names),) * 2, np.int64)
     for a in range(0, len(data), batch):
-        pred = segmenter(data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32))
+        pred = segment(segmenter, data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32),
+                       data.pitch[a:a + batch])
         conf += confusion(data.label[a:a + batch], pred, len(class_names))
     return scores(conf, tuple(class_names), tuple(goal_classes))
 
@@ -123,14 +127,16 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     val_idx, train_idx = np.sort(order[:n_val]), np.sort(order[n_val:])
     rgb = torch.from_numpy(data.rgb)
     depth = torch.from_numpy(data.depth)
+    pitch = torch.from_numpy(np.asarray(data.pitch, np.float32))
     label = torch.from_numpy(data.label)
     weights = torch.from_numpy(class_weights(data.label[train_idx], c))
     baseline = fit_color_baseline(data.rgb[train_idx], data.label[train_idx], c)
 
-    net = CompactUNet(c, settings.width, 4 if settings.use_depth else 3)
+    net = CompactUNet(c, settings.width, 5 if settings.use_depth else 3)
     opt = torch.optim.AdamW(net.parameters(), lr=settings.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=settings.lr, total_steps=settings.steps, pct_start=0.1)
     config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
+              "hfov_deg": CAMERA_HFOV_DEG,
               "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
               "train_homes": list(data.homes), "train_views": int(len(train_idx)), "held_out_views": int(n_val),
               "settings": asdict(settings), **(extra_config or {})}
@@ -143,16 +149,14 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             opt.load_state_dict(state["opt"])
             sched.load_state_dict(state["sched"])
             torch.set_rng_state(state["torch_rng"])
-            rng.bit_generator.state = state["np_rng"]
             log, step, wall = state["log"], state["step"], state["wall"]
-    batches = np.random.default_rng(settings.seed + 1)
 
     def held_out_miou() -> float:
         net.eval()
         seg = NetSegmenter(net, config)
 
         class Sub:  # the held-out views as a SegmentationSet-like view
-            rgb, depth, label = data.rgb[val_idx], data.depth[val_idx], data.label[val_idx]
+            rgb, depth, label, pitch = data.rgb[val_idx], data.depth[val_idx], data.label[val_idx], data.pitch[val_idx]
 
             def __len__(self):
                 return len(val_idx)
@@ -166,13 +170,19 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     recent = []
     bar = tqdm(total=settings.steps, initial=step, desc="training segmenter", unit="step", file=sys.stderr,
                disable=not progress)
-    # The batch order is a function of the step alone, so a resumed run draws the same batches.
+    # The batch and its mirroring are a function of the step alone, so a resumed run draws the same.
     while step < settings.steps:
-        b = np.random.default_rng([settings.seed, step]).choice(train_idx, settings.batch, replace=False)
-        idx = torch.from_numpy(b)
-        x = to_input(rgb[idx], depth[idx], settings.use_depth)
+        draw = np.random.default_rng([settings.seed, step])
+        idx = torch.from_numpy(draw.choice(train_idx, settings.batch, replace=False))
+        x = to_input(rgb[idx], depth[idx], pitch[idx], settings.use_depth)
         y = label[idx].long()
-        if batches.random() < 0.5:  # left-right mirror: a home seen the other way round
+        if settings.crop is not None:  # a random window of each image: a quarter of the pixels and cost
+            ch, cw = min(settings.crop[0], x.shape[-2]), min(settings.crop[1], x.shape[-1])
+            r0 = draw.integers(0, x.shape[-2] - ch + 1, len(idx))
+            c0 = draw.integers(0, x.shape[-1] - cw + 1, len(idx))
+            x = torch.stack([x[i, :, r:r + ch, c:c + cw] for i, (r, c) in enumerate(zip(r0, c0))])
+            y = torch.stack([y[i, r:r + ch, c:c + cw] for i, (r, c) in enumerate(zip(r0, c0))])
+        if draw.random() < 0.5:  # left-right mirror: a home seen the other way round
             x, y = x.flip(-1), y.flip(-1)
         x[:, :3] *= torch.empty(x.shape[0], 1, 1, 1).uniform_(0.8, 1.2)  # exposure
         loss = F.cross_entropy(net(x), y, weight=weights)
@@ -181,7 +191,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
         opt.step()
         sched.step()
         step += 1
-        recent.append(float(loss))
+        recent.append(float(loss.detach()))
         bar.update(1)
         if step % 10 == 0:
             log.append({"step": step, "loss": round(float(np.mean(recent)), 4), "wall_s": round(time.time() - t0, 1)})
@@ -192,7 +202,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
         if step % settings.save_every == 0 and step < settings.steps:
             torch.save({"config": config, "net": net.state_dict(), "opt": opt.state_dict(),
                         "sched": sched.state_dict(), "torch_rng": torch.get_rng_state(),
-                        "np_rng": rng.bit_generator.state, "log": log, "step": step,
+                        "log": log, "step": step,
                         "wall": time.time() - t0}, resume.with_suffix(".tmp"))
             resume.with_suffix(".tmp").replace(resume)
     bar.close()

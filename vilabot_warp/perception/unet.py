@@ -1,4 +1,4 @@
-"""A compact U-Net: RGB + depth at the policy resolution -> per-pixel class logits.
+"""A compact U-Net: RGB + depth (+ the height above the floor it gives) -> per-pixel class logits.
 
 The first convolution has stride 2, so the network thinks at half resolution (80x60 for the
 policy's 160x120) and the logits are upsampled bilinearly at the end: a pickable object 1.5 m
@@ -8,9 +8,13 @@ away still covers about 5x5 cells there, and the step costs a quarter of a full-
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import nn
 from torch.nn import functional as F
+
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, CAMERA_HFOV_DEG
 
 #: Depth is divided by this before it enters the network (m).
 DEPTH_SCALE_M = 5.0
@@ -23,15 +27,15 @@ def _block(cin: int, cout: int, stride: int = 1) -> nn.Sequential:
 
 
 class CompactUNet(nn.Module):
-    """(N, 4, H, W) float (rgb in [0, 1], depth / DEPTH_SCALE_M) -> (N, num_classes, H, W) logits.
+    """(N, C, H, W) float (``to_input``) -> (N, num_classes, H, W) logits.
 
     Args:
         num_classes: output classes (the caster's class vocabulary).
         width: channels of the first level; levels double it (w, 2w, 4w, 4w).
-        in_channels: 4 (RGB + depth) or 3 (RGB only).
+        in_channels: 5 (RGB, depth, height above the floor) or 3 (RGB only).
     """
 
-    def __init__(self, num_classes: int, width: int = 24, in_channels: int = 4):
+    def __init__(self, num_classes: int, width: int = 16, in_channels: int = 5):
         super().__init__()
         w = width
         self.enc1 = _block(in_channels, w, stride=2)
@@ -58,9 +62,29 @@ class CompactUNet(nn.Module):
         return self._up(self.head(d1), x)
 
 
-def to_input(rgb: torch.Tensor, depth: torch.Tensor, use_depth: bool = True) -> torch.Tensor:
-    """(N, H, W, 3) uint8 and (N, H, W) m -> the network's (N, 4 or 3, H, W) float32 input."""
+def height_above_floor(depth: torch.Tensor, pitch: torch.Tensor, hfov_deg: float) -> torch.Tensor:
+    """(N, H, W) height of each pixel's hit point above the floor, m, from z-depth (N, H, W) m and
+    the camera's pitch (N,) rad, with the eye at ``CAMERA_HEIGHT_M`` (as ``robot.arm`` puts it).
+
+    A pixel's ray is (1, -x, -y) in the camera's (forward, left, up) frame, y its row's offset
+    from the centre over the focal length; at z-depth d it rises d (sin p - y cos p).
+    """
+    h, w = depth.shape[-2:]
+    f = 0.5 * w / math.tan(0.5 * math.radians(hfov_deg))
+    y = (torch.arange(h, dtype=torch.float32, device=depth.device) + 0.5 - 0.5 * h) / f
+    p = pitch.float()[:, None, None]
+    rise = depth.float() * (torch.sin(p) - y[None, :, None] * torch.cos(p))
+    return torch.where(depth > 0, CAMERA_HEIGHT_M + rise, torch.zeros_like(rise))
+
+
+def to_input(rgb: torch.Tensor, depth: torch.Tensor, pitch: torch.Tensor | None = None,
+             use_depth: bool = True, hfov_deg: float = CAMERA_HFOV_DEG) -> torch.Tensor:
+    """(N, H, W, 3) uint8, (N, H, W) m and (N,) rad -> the network's (N, C, H, W) float32 input:
+    RGB in [0, 1], then (``use_depth``) depth / DEPTH_SCALE_M and height above the floor / 2 m."""
     x = rgb.permute(0, 3, 1, 2).float() / 255.0
     if use_depth:
-        x = torch.cat([x, (depth.float() / DEPTH_SCALE_M)[:, None]], 1)
+        if pitch is None:
+            raise ValueError("this segmenter reads the camera's pitch with the depth; pass pitch")
+        height = height_above_floor(depth, pitch, hfov_deg)
+        x = torch.cat([x, (depth.float() / DEPTH_SCALE_M)[:, None], (height / 2.0)[:, None]], 1)
     return x

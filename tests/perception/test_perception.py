@@ -1,0 +1,172 @@
+"""The learned segmenter: metrics, the colour-only baseline, training, checkpoints, the shipped model."""
+
+import json
+
+import numpy as np
+import pytest
+
+from vilabot_warp.errors import UserError
+from vilabot_warp.perception.color_baseline import fit_color_baseline
+from vilabot_warp.perception.metrics import confusion, scores
+from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME, class_color
+
+GOAL = tuple(OBJECT_BY_NAME)
+
+
+@pytest.fixture(scope="module")
+def box_sets():
+    """Small renders (40x30) of two differently named box homes: a 'train' and a 'test' set."""
+    from vilabot_warp.env.box_home import box_home
+    from vilabot_warp.perception.dataset import render_set
+
+    train = render_set([box_home("box_home_1"), box_home("box_home_2")], 24, seed=0, width=40, height=30,
+                       progress=False)
+    test = render_set([box_home("box_home_3")], 24, seed=1, width=40, height=30, progress=False)
+    return train, test
+
+
+def test_scores_on_a_hand_made_confusion():
+    label = np.array([[1, 1, 2, 2], [3, 3, 0, 0]])
+    pred = np.array([[1, 2, 2, 2], [3, 1, 5, 5]])  # class 0 (no return) is never counted
+    s = scores(confusion(label, pred, 6), ("none", "a", "b", "c", "d", "e"), goal_classes=("c",))
+    # a: tp 1, true 2, predicted 2 -> 1/3; b: tp 2, true 2, predicted 3 -> 2/3; c: tp 1, true 2, pred 1 -> 1/2
+    assert s["per_class_iou"] == {"a": round(1 / 3, 4), "b": round(2 / 3, 4), "c": 0.5}
+    assert s["miou"] == round((1 / 3 + 2 / 3 + 1 / 2) / 3, 4)
+    assert s["goal_object_recall"] == 0.5 and s["pixel_accuracy"] == round(4 / 6, 4)
+
+
+def test_colour_no_longer_gives_the_class_away(box_sets):
+    """The same per-pixel colour classifier that segments the old class-albedo images almost
+    perfectly scores far lower on the new RGB of an unseen home."""
+    train, test = box_sets
+    c = len(CLASS_NAMES)
+
+    def class_albedo_images(data):  # what the kit rendered before issue 13 (unlit, no jitter)
+        table = np.round(255 * np.clip(np.array([class_color(n) for n in CLASS_NAMES]), 0, 1) ** (1 / 2.2))
+        return table.astype(np.uint8)[data.label]
+
+    old = fit_color_baseline(class_albedo_images(train), train.label, c)
+    old_miou = scores(confusion(test.label, old(class_albedo_images(test), test.depth), c), CLASS_NAMES, GOAL)["miou"]
+    new = fit_color_baseline(train.rgb, train.label, c)
+    new_miou = scores(confusion(test.label, new(test.rgb, test.depth), c), CLASS_NAMES, GOAL)["miou"]
+    assert old_miou > 0.9
+    assert new_miou < 0.5 * old_miou, (new_miou, old_miou)
+
+
+def test_renders_are_deterministic_and_labelled_like_the_cast(box_sets):
+    from vilabot_warp.env.box_home import box_home
+    from vilabot_warp.perception.dataset import render_set
+
+    train, _ = box_sets
+    again = render_set([box_home("box_home_1"), box_home("box_home_2")], 24, seed=0, width=40, height=30,
+                       progress=False)
+    np.testing.assert_array_equal(again.rgb, train.rgb)
+    np.testing.assert_array_equal(again.label, train.label)
+    assert ((train.label == 0) == (train.depth == 0)).all()
+    assert len(np.unique(train.label)) >= 5  # views see structure, furniture and objects
+
+
+def test_height_above_floor_from_depth_and_pitch(box_sets):
+    """The height channel puts the floor at 0 and the counter's top at its 0.9 m (box_home's boxes)."""
+    import torch
+
+    from vilabot_warp.perception.unet import height_above_floor
+
+    train, _ = box_sets
+    h = height_above_floor(torch.from_numpy(train.depth.astype(np.float32)), torch.from_numpy(train.pitch), 42.0).numpy()
+    floor = train.label == CLASS_NAMES.index("floor")
+    assert floor.sum() > 1000
+    np.testing.assert_allclose(h[floor], 0.0, atol=0.05)
+    ceiling = train.label == CLASS_NAMES.index("ceiling")
+    if ceiling.any():
+        np.testing.assert_allclose(h[ceiling], 2.6, atol=0.05)
+    assert (h[train.depth == 0] == 0).all()
+
+
+def test_tiny_training_round_trip_and_bad_checkpoints(box_sets, tmp_path):
+    from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
+    from vilabot_warp.perception.train import TrainSettings, evaluate, train_segmenter
+
+    train, test = box_sets
+    out = tmp_path / "ckpt"
+    settings = TrainSettings(steps=3, batch=4, width=4, eval_every=2, save_every=2, val_fraction=0.1)
+    config = train_segmenter(train, CLASS_NAMES, out, settings, goal_classes=GOAL, progress=False)
+    assert {p.name for p in out.iterdir()} >= {"segmenter.pt", "config.json", "color_baseline.npy", "curve.png",
+                                               "train_log.json"}
+    assert not (out / "resume.pt").exists()
+    seg = load_segmenter(out, CLASS_NAMES)
+    pred = seg(test.rgb[:3], test.depth[:3].astype(np.float32), pitch=test.pitch[:3])
+    assert pred.shape == test.label[:3].shape and pred.min() >= 0 and pred.max() < len(CLASS_NAMES)
+    assert (pred[test.depth[:3] == 0] == 0).all()
+    np.testing.assert_array_equal(pred, load_segmenter(out, CLASS_NAMES)(test.rgb[:3], test.depth[:3], test.pitch[:3]))
+    assert 0.0 <= evaluate(seg, test, CLASS_NAMES, GOAL)["miou"] <= 1.0
+    assert config["class_names"] == list(CLASS_NAMES)
+
+    with pytest.raises(UserError, match="no segmenter checkpoint"):
+        check_checkpoint(tmp_path / "nothing")
+    with pytest.raises(UserError, match="trained on"):
+        load_segmenter(out, CLASS_NAMES[:-1])
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "config.json").write_text(json.dumps({**config, "width": 8}))
+    (bad / "segmenter.pt").write_bytes((out / "segmenter.pt").read_bytes())
+    with pytest.raises(UserError, match="does not fit"):
+        load_segmenter(bad, CLASS_NAMES)
+
+
+def test_training_resumes_where_it_stopped(box_sets, tmp_path):
+    """A run stopped after its resume file and started again ends with the uninterrupted run's weights."""
+    import torch
+
+    from vilabot_warp.perception import train as train_mod
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+
+    train, _ = box_sets
+    settings = TrainSettings(steps=4, batch=2, width=4, eval_every=100, save_every=2, val_fraction=0.0)
+    straight = tmp_path / "straight"
+    train_segmenter(train, CLASS_NAMES, straight, settings, progress=False)
+
+    resumed = tmp_path / "resumed"
+    calls = {"n": 0}
+    real_save = torch.save
+
+    def stop_after_resume_file(obj, path, *a, **k):
+        real_save(obj, path, *a, **k)
+        if str(path).endswith(".tmp"):
+            calls["n"] += 1
+            raise KeyboardInterrupt  # killed right after the step-2 resume file was written
+
+    train_mod_torch_save = torch.save
+    torch.save = stop_after_resume_file
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            train_segmenter(train, CLASS_NAMES, resumed, settings, progress=False)
+    finally:
+        torch.save = train_mod_torch_save
+    (resumed / "resume.tmp").replace(resumed / "resume.pt")
+    train_segmenter(train, CLASS_NAMES, resumed, settings, progress=False)
+    a = torch.load(straight / "segmenter.pt", weights_only=True)
+    b = torch.load(resumed / "segmenter.pt", weights_only=True)
+    assert calls["n"] == 1 and train_mod is not None
+    for k in a:
+        torch.testing.assert_close(a[k], b[k])
+
+
+def test_the_shipped_segmenter_beats_the_colour_baseline_on_an_unseen_home():
+    """The committed model on a committed test home it never saw: the recorded gap, in small."""
+    from pathlib import Path
+
+    from vilabot_warp.perception.color_baseline import ColorBaseline
+    from vilabot_warp.perception.dataset import render_set
+    from vilabot_warp.perception.segmenter import DEFAULT_CHECKPOINT, load_segmenter
+    from vilabot_warp.perception.train import evaluate
+    from vilabot_warp.scene.usd_loader import load_stage
+
+    home = load_stage(str(Path(__file__).resolve().parents[2] / "scenes_usd" / "homes" / "test_000.usda"))
+    data = render_set([home], 12, seed=1, progress=False)
+    seg = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES)
+    base = ColorBaseline(table=np.load(DEFAULT_CHECKPOINT / "color_baseline.npy").astype(np.int64))
+    ours = evaluate(seg, data, CLASS_NAMES, GOAL)
+    colour = evaluate(base, data, CLASS_NAMES, GOAL)
+    assert ours["pixel_accuracy"] > 0.7
+    assert ours["miou"] > 2 * colour["miou"] + 0.1, (ours["miou"], colour["miou"])
