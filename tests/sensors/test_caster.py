@@ -138,7 +138,10 @@ def test_backends_agree_on_larger_batch(rooms):
     np.testing.assert_allclose(a.depth, b.depth, atol=1e-4)
     np.testing.assert_array_equal(a.class_id, b.class_id)
     np.testing.assert_array_equal(a.instance_id, b.instance_id)
-    assert np.abs(a.rgb.astype(int) - b.rgb.astype(int)).max() <= 1
+    # The texture is a function of the hit point, so depth that differs by 1e-4 m moves a few
+    # pixels across a speckle or stripe edge; everywhere else the two agree to one level.
+    diff = np.abs(a.rgb.astype(int) - b.rgb.astype(int)).max(-1)
+    assert (diff <= 1).mean() > 0.99
 
 
 def test_taichi_batch_split_over_threads_renders_every_row_once(rooms):
@@ -156,13 +159,13 @@ def test_taichi_batch_split_over_threads_renders_every_row_once(rooms):
         np.testing.assert_array_equal(batch.instance_id[i], one.instance_id[0])
 
 
-def test_rgb_uses_catalogue_albedo_with_instance_variation():
+def test_rgb_materials_are_per_instance_and_fixed():
     scene = box_scene([Box("wall", (3, -50, -50), (3.1, 0.0, 50)), Box("wall", (3, 0.0, -50), (3.1, 50, 50))])
     out = RayCaster([scene], CameraIntrinsics(width=20, height=10), backend="warp").render(
         poses_of([0, 0, 0], [0], [0]), rgb=True)
     left, right = out.rgb[0, 5, 2].astype(int), out.rgb[0, 5, 17].astype(int)
     assert out.instance_id[0, 5, 2] == 2 and out.instance_id[0, 5, 17] == 1
-    assert 0 < np.abs(left - right).max() < 40  # same class colour, a little different per instance
+    assert np.abs(left - right).max() > 0  # same class, two instances: two materials (sensors/shading.py)
     again = RayCaster([scene], CameraIntrinsics(width=20, height=10), backend="warp").render(
         poses_of([0, 0, 0], [0], [0]), rgb=True)
     np.testing.assert_array_equal(out.rgb, again.rgb)

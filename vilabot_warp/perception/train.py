@@ -45,7 +45,7 @@ class TrainSettings:
     lr: float = 3e-3
     use_depth: bool = True
     val_fraction: float = 0.05
-    eval_every: int = 100
+    eval_every: int = 500
     save_every: int = 50
     seed: int = 0
     threads: int = 1
@@ -123,7 +123,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     c = len(class_names)
     rng = np.random.default_rng(settings.seed)
     order = rng.permutation(len(data))
-    n_val = int(round(settings.val_fraction * len(data)))
+    n_val = round(settings.val_fraction * len(data))
     val_idx, train_idx = np.sort(order[:n_val]), np.sort(order[n_val:])
     rgb = torch.from_numpy(data.rgb)
     depth = torch.from_numpy(data.depth)
@@ -138,7 +138,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
               "hfov_deg": CAMERA_HFOV_DEG,
               "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
-              "train_homes": list(data.homes), "train_views": int(len(train_idx)), "held_out_views": int(n_val),
+              "train_homes": list(data.homes), "train_views": len(train_idx), "held_out_views": n_val,
               "settings": asdict(settings), **(extra_config or {})}
     log, step, wall = [], 0, 0.0
     resume = out / "resume.pt"

@@ -27,10 +27,8 @@ import numpy as np
 
 from vilabot_warp.conventions import rng_for, seed_for
 from vilabot_warp.scene.catalog import (
-    FURNITURE_BY_NAME,
     OBJECT_BY_NAME,
     PERSON_CLASS,
-    RECEPTACLE_BY_NAME,
     class_color,
 )
 
@@ -221,10 +219,12 @@ def texture_factor(kind: np.ndarray, freq: np.ndarray, amp: np.ndarray, axis: np
             s = np.sin(2 * np.pi * f[:, None] * q)
             val = s[:, 0] * s[:, 1] + s[:, 1] * s[:, 2] + s[:, 2] * s[:, 0]
         elif name == "speckle":
-            cell = np.floor(q * f[:, None]).astype(np.int64)
+            # Half a cell off the lattice: floors at z = 0 and walls at x = 0 would otherwise sit on
+            # a cell boundary, where 1e-5 m of depth noise (Warp against Taichi) flips the cell.
+            cell = np.floor(q * f[:, None] + 0.5).astype(np.int64)
             val = 2.0 * _hash01(cell[:, 0], cell[:, 1], cell[:, 2]) - 1.0
         else:  # brushed: thin stripes along the axis
-            cell = np.floor(u * f).astype(np.int64)
+            cell = np.floor(u * f + 0.5).astype(np.int64)
             val = 2.0 * _hash01(cell, cell * 7 + 1, cell * 13 + 5) - 1.0
         out[m] = 1.0 + a * val
     return out
