@@ -82,7 +82,7 @@ def run_train(args) -> int:
     render_s = time.time() - t0
     kw = {k: getattr(args, k) for k in ("steps", "batch", "width") if getattr(args, k) is not None}
     settings = TrainSettings(use_depth=not args.no_depth, threads=args.threads, **kw)
-    command = "vilabot perception train " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["perception"] else None
+    command = "vilabot " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["perception"] else None
     config = train_segmenter(data, CLASS_NAMES, out, settings, goal_classes=tuple(OBJECT_BY_NAME),
                              extra_config={"views_per_home": args.views_per_home, "view_seed": TRAIN_SEED,
                                            "split": args.split, "command": command})
