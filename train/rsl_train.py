@@ -92,6 +92,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="run folder: checkpoints, tensorboard logs, config.json (made if missing; "
                              "default: the --resume run's folder, else runs/<skill>)")
+    parser.add_argument("--seg", default="gt", choices=("gt", "pred"),
+                        help="segmentation the skill sees: gt (ray-cast labels) or pred (checkpoints/perception/)")
     parser.add_argument("--torch-threads", type=int, default=1,
                         help="torch intra-op threads (0: torch's default); 1 leaves the cores to the ray caster "
                              "and avoids thread contention on small CPUs")
@@ -179,6 +181,10 @@ def check_args(args) -> None:
                         f"(train_000 ..., test_000 ...), a .usda in {args.scenes_dir}, or box_home")
     resumed_config(args)
     check_output_dir(out_dir(args))
+    if args.seg == "pred":
+        from vilabot_warp.perception.segmenter import check_checkpoint
+
+        check_checkpoint()
 
 
 def out_dir(args) -> str:
@@ -234,7 +240,7 @@ def train(args) -> int:
         width, height = TRAIN_IMAGE_WIDTH, TRAIN_IMAGE_HEIGHT
     cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill, scenes_dir=args.scenes_dir,
                     image_width=width, image_height=height, max_episode_steps=args.max_episode_steps,
-                    seed=args.seed + rank, device=device)
+                    seed=args.seed + rank, device=device, segmentation=args.seg)
     env = HomeVecEnv(make_env(cfg))
     if resumed is not None:  # the run's networks and PPO settings; this command's rollout and saving
         runner_cfg = {**resumed["train"], "num_steps_per_env": args.steps_per_env,

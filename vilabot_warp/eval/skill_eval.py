@@ -24,11 +24,11 @@ from vilabot_warp.errors import UserError
 #: Policies named by a word instead of a checkpoint path.
 NAMED_POLICIES = ("heuristic", "do-nothing")
 
-#: Spellings of the segmentation source; ``pred`` is the learned segmenter's.
-SEG_MODES = {"gt": "gt", "pred": "predicted", "predicted": "predicted"}
+#: The segmentation sources (``--seg``): the ray cast's labels, or the learned segmenter's.
+SEG_MODES = ("gt", "pred")
 
 
-def check_request(skill: str, policy: str, segmentation: str, caster_backend: str):
+def check_request(skill: str, policy: str, segmentation: str, caster_backend: str, segmenter: str | None = None):
     """Validate a skill-eval request without loading anything heavy; the checked checkpoint (or None)."""
     from vilabot_warp.sensors.caster import BACKENDS
     from vilabot_warp.skills.registry import SKILLS
@@ -37,10 +37,12 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         raise UserError(f"unknown skill {skill!r}; choose one of {', '.join(SKILLS)}")
     if caster_backend not in BACKENDS:
         raise UserError(f"unknown ray-cast backend {caster_backend!r}; choose one of {', '.join(BACKENDS)}")
-    if SEG_MODES.get(segmentation) is None:
+    if segmentation not in SEG_MODES:
         raise UserError(f"--seg must be gt or pred, got {segmentation!r}")
-    if SEG_MODES[segmentation] == "predicted":
-        raise UserError("--seg pred needs a trained segmentation model and none ships yet; use --seg gt")
+    if segmentation == "pred":
+        from vilabot_warp.perception.segmenter import check_checkpoint
+
+        check_checkpoint(segmenter)
     if policy in NAMED_POLICIES:
         return None
     if "/" not in policy and not policy.endswith(".pt") and not Path(policy).exists():
@@ -56,7 +58,7 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.skills.registry import make_env
 
-    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": SEG_MODES[segmentation],
+    kw = {"num_envs": num_envs, "scenes": tuple(scenes), "skill": skill, "segmentation": segmentation,
           "seed": seed, "caster_backend": caster_backend, **cfg_kw}
     if scenes_dir is not None:
         kw["scenes_dir"] = scenes_dir
@@ -98,19 +100,20 @@ def do_nothing_policy(task, num_envs: int):
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
                scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
-               progress=True, trace_dir=None, trace_all=False, use_home_cache=True) -> dict:
+               progress=True, trace_dir=None, trace_all=False, use_home_cache=True, segmenter=None) -> dict:
     """Run ``episodes`` episodes of ``skill`` spread over ``scenes``; the summary dict.
 
     ``home_seed`` given: the homes are generated (or taken from the cache) from (name, home_seed);
     else the env loads or makes them by name. Env ``i`` lives in home ``i mod len(scenes)``; each
     env runs its share of episodes (env i gets the episodes k = i, i + K, ...), so home h runs
     episodes h, h + H, ... whatever K is when K is a multiple of the number of homes (the default,
-    K = number of homes). ``trace_dir``: write ``episodes.jsonl`` and a picture of every failed
+    K = number of homes). ``segmentation`` "pred" runs the segmenter of checkpoint folder
+    ``segmenter`` (None: ``checkpoints/perception/``). ``trace_dir``: write ``episodes.jsonl`` and a picture of every failed
     episode (every one with ``trace_all``) there (``eval.trace``).
     """
     if episodes < 1:
         raise UserError(f"--episodes must be >= 1, got {episodes}")
-    checked = check_request(skill, policy, segmentation, caster_backend)
+    checked = check_request(skill, policy, segmentation, caster_backend, segmenter)
     k = num_envs or min(len(scenes), episodes) or 1
     tracer = None
     if trace_dir is not None:  # before the homes are built: a bad folder fails fast
@@ -118,7 +121,7 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
 
         tracer = EpisodeTracer(trace_dir, k, draw_all=trace_all)
     env = make_eval_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend,
-                        progress=progress, use_home_cache=use_home_cache)
+                        progress=progress, use_home_cache=use_home_cache, segmenter_path=segmenter)
     act, reset = make_policy(checked or policy, env)
     quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
     finished = np.zeros(k, np.int64)
