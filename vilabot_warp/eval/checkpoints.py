@@ -66,26 +66,70 @@ def read_checkpoint(policy: str, skill: str) -> Checkpoint:
 
 
 def load_policy(policy: str | Checkpoint, env, skill: str | None = None):
-    """``act(obs TensorDict) -> (N,) long`` action indices of ``skill`` (default: the env's first)."""
-    from rsl_rl.utils import resolve_class
+    """``act(obs TensorDict) -> (N,) long`` action indices of ``skill`` (default: the env's first).
 
+    ``obs`` may be the env's full observation or already the skill's view (``env.view_for``). A
+    checkpoint with a ``memory`` entry in its config (``train/dagger_train.py``) keeps a map per
+    env (``skills.learned``): ``act.reset(env_ids)`` must be called at every episode (or stage)
+    start of those envs; for the others it does nothing.
+    """
     task = env.tasks[env.task_index(skill)] if skill else env.task
     ckpt = policy if isinstance(policy, Checkpoint) else read_checkpoint(str(policy), task.name)
     conf = ckpt.config
     if tuple(conf.get("action_names", task.action_names)) != tuple(task.action_names):
         raise UserError(f"checkpoint {ckpt.path} was trained with actions {conf['action_names']}, "
                         f"the skill has {list(task.action_names)}")
-    actor_class, actor_cfg = resolve_class(conf["train"]["actor"])
-    example = env.view_for(env.get_observations(), task)
+
+    def view(obs):
+        if obs["image"].shape[1] == 1 + len(task.channels):
+            return obs  # already the skill's view (the composed runner hands one over)
+        return env.view_for(obs, task)
+
+    example = view(env.get_observations())
     try:
-        actor = actor_class(example, conf["train"]["obs_groups"], "actor", 1, **actor_cfg)
-        actor.load_state_dict(ckpt.state["actor_state_dict"])
-    except (RuntimeError, KeyError, TypeError) as error:
+        if "memory" in conf:
+            act = _memory_policy(conf, ckpt, env, task, view, example)
+        else:
+            act = _plain_policy(conf, ckpt, env, view, example)
+    except (RuntimeError, KeyError, TypeError, ValueError) as error:
         raise UserError(f"checkpoint {ckpt.path} does not fit this env: {type(error).__name__}: {error}") from error
+    return act
+
+
+def _plain_policy(conf, ckpt, env, view, example):
+    from rsl_rl.utils import resolve_class
+
+    actor_class, actor_cfg = resolve_class(conf["train"]["actor"])
+    actor = actor_class(example, conf["train"]["obs_groups"], "actor", 1, **actor_cfg)
+    actor.load_state_dict(ckpt.state["actor_state_dict"])
     actor.to(env.device).eval()
 
     def act(obs) -> torch.Tensor:
         with torch.no_grad():
-            return actor(env.view_for(obs, task).to(env.device))[:, 0].long()
+            return actor(view(obs).to(env.device))[:, 0].long()
 
+    act.reset = lambda env_ids: None
+    return act
+
+
+def _memory_policy(conf, ckpt, env, task, view, example):
+    from vilabot_warp.env.world import intrinsics_of
+    from vilabot_warp.skills.learned.memory import MemoryConfig
+    from vilabot_warp.skills.learned.policy import LearnedPolicy
+
+    learned = LearnedPolicy(conf["train"], MemoryConfig.from_dict(conf["memory"]), env.num_envs, task.channels,
+                            task.action_names, intrinsics_of(env.cfg))
+    # Build the actor from a throw-away memory's groups, so the live memory starts empty.
+    probe = LearnedPolicy(conf["train"], learned.memory.config, env.num_envs, task.channels, task.action_names,
+                          intrinsics_of(env.cfg))
+    actor = probe.ensure_actor(probe.groups(example))
+    actor.load_state_dict(ckpt.state["actor_state_dict"])
+    actor.eval()
+    learned.actor = actor
+
+    def act(obs) -> torch.Tensor:
+        return learned.act(view(obs)).to(env.device)
+
+    act.reset = learned.reset
+    act.learned = learned
     return act

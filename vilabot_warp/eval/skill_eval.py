@@ -77,7 +77,7 @@ def make_policy(policy, env, skill: str | None = None):
     from vilabot_warp.eval.checkpoints import load_policy
 
     act = load_policy(policy, env, task.name)
-    return act, lambda env_ids: None
+    return act, act.reset  # a learned policy's memory restarts with each episode
 
 
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",

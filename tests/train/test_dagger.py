@@ -1,0 +1,91 @@
+"""DAgger warm start (train/dagger_train.py) on the analytic box_home: the student's agreement with
+the classical teacher rises over a few iterations, the checkpoint loads through load_policy and
+acts, --resume continues the iteration count; the memory's egocentric crop is turned the right way."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from train import dagger_train
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dagger") / "find_per"
+    argv = ["--skill", "find_per", "--num-envs", "2", "--scenes", "box_home", "--iterations", "4",
+            "--steps-per-iter", "12", "--updates", "30", "--batch-size", "64", "--save-interval", "2",
+            "--beta-decay", "0.5", "--out", str(out)]
+    args = dagger_train.build_parser().parse_args(argv)
+    dagger_train.check_args(args)
+    torch.manual_seed(0)
+    history = dagger_train.train(args)
+    return out, argv, history
+
+
+def test_imitation_agreement_rises(run):
+    _, _, history = run
+    agree = [h["dagger/student_agreement"] for h in history]
+    # The untrained actor agrees with the teacher by chance; after the updates it imitates.
+    assert agree[-1] > agree[0] + 0.2, agree
+    assert history[-1]["dagger/train_accuracy"] > 0.6
+
+
+def test_checkpoint_loads_and_acts(run):
+    out, _, _ = run
+    conf = json.loads((out / "config.json").read_text())
+    assert set(conf) >= {"env", "train", "memory", "action_names", "channels", "run"}
+    state = torch.load(out / "policy.pt", weights_only=False)
+    assert {"actor_state_dict", "critic_state_dict", "iter"} <= set(state)
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.eval.checkpoints import load_policy
+    from vilabot_warp.skills.registry import make_env
+
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per"))
+    act = load_policy(str(out), env)
+    act.reset(torch.arange(2))
+    obs = env.get_observations()
+    for _ in range(3):
+        a = act(obs)
+        assert a.shape == (2,) and a.dtype == torch.long
+        assert ((a >= 0) & (a < len(env.task.action_names))).all()
+        obs, *_ = env.step(a)
+    assert int(act.learned.memory.steps.max()) == 3
+
+
+def test_resume_continues_the_iteration_count(run):
+    out, argv, _ = run
+    argv = [a if a != "4" else "1" for a in argv] + ["--resume"]  # one more iteration
+    args = dagger_train.build_parser().parse_args(argv)
+    dagger_train.check_args(args)
+    dagger_train.train(args)
+    assert (out / "model_5.pt").is_file()
+    assert torch.load(out / "model_5.pt", weights_only=False)["iter"] == 5
+
+
+def test_test_homes_are_refused(tmp_path):
+    args = dagger_train.build_parser().parse_args(["--scenes", "test_000", "--out", str(tmp_path / "x")])
+    with pytest.raises(dagger_train.UserError, match="not a train home"):
+        dagger_train.check_args(args)
+
+
+def test_egomap_is_egocentric():
+    """A wall 1 m ahead of a robot facing +y shows in the crop's upper half, centred."""
+    from vilabot_warp.sensors.types import CameraIntrinsics
+    from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig
+
+    mem = EgoMapMemory(1, (), 4, CameraIntrinsics(width=8, height=6, hfov_deg=42.0, max_range_m=10.0),
+                       MemoryConfig(crop_cells=30, fields=False))
+    g = mem.map.config.size_cells
+    obstacle = np.zeros((1, g, g), np.float32)
+    row = mem.map.world_to_cell(np.array([0.0, 1.0]))[0]  # y = 1 m
+    obstacle[0, row, :] = 1
+    pooled = torch.nn.functional.max_pool2d(torch.from_numpy(obstacle)[None], mem.pool)
+    crop = mem._sample(pooled, np.zeros((1, 2), np.int64), mem.pool, np.zeros((1, 2)), np.array([np.pi / 2]),
+                       "nearest")[0, 0].numpy()
+    # Row i is (15 - i - 0.5) * 0.1 m ahead: the wall's 0.1 m cell [1.0, 1.1) m is row 4, all across.
+    assert np.flatnonzero(crop.any(axis=1)).tolist() == [4]
+    assert crop[4].all()

@@ -1,0 +1,285 @@
+"""The learned skills' memory: the robot's own semantic map, handed over as an egocentric crop.
+
+A reactive CNN on one image cannot explore a home (it forgets where it has been), so the policy
+gets what the classical skills keep: a top-down map built from its own depth, segmentation and
+pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per env and step,
+``EgoMapMemory.observe(obs)`` returns
+
+- ``egomap`` (N, K, S, S) float32: an S x S crop of ``crop_cell_m`` cells centred on the robot and
+  turned to its heading (row 0 is ahead, column 0 to the left). Layers, in order: obstacle
+  (with the places a forward step stalled), explored, the robot's trail, one per semantic
+  channel, and with ``fields`` the map's geodesic distance (m / ``field_scale_m``, clipped to 1;
+  1 where unreachable) to the nearest frontier and to the nearest free cell within
+  ``goal_radius_m`` of each semantic channel's cells. The fields are computed from the map alone,
+  as the classical skills compute their plans from theirs, every ``field_every`` steps.
+- ``memory`` (N, A + 3) float32: the last action one-hot (A actions, plus "none" at an episode
+  start), steps so far / ``max_steps``, and whether the last forward step stalled.
+- ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
+
+``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+from tensordict import TensorDict
+
+from vilabot_warp.conventions import CAMERA_HEIGHT_M
+from vilabot_warp.errors import UserError
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.classical.frontier import frontier_mask
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap
+
+
+@dataclass(frozen=True)
+class MemoryConfig:
+    """Attributes:
+    crop_cells: S, the egocentric crop is S x S cells.
+    crop_cell_m: its cell size, m.
+    fields: add the geodesic distance layers (navigation skills).
+    field_window_cells: the fields are computed in a window of this many 0.1 m cells around the
+        robot (the map beyond it is not planned over).
+    field_every: recompute the fields every this many steps (they live in the map frame, so the
+        crop stays right as the robot moves in between).
+    field_scale_m: distances are divided by this and clipped to 1.
+    goal_radius_m: a semantic channel's field counts free cells within this of its cells as goal.
+    inflate_cells: obstacles grow by this many 0.1 m cells for the fields (the robot's radius).
+    view_size: (w, h) of the pooled image group, or None for none.
+    max_steps: the step count is given as a fraction of this.
+    bump_move_m: a forward step that moved less than this stalled: the cells ahead are marked.
+    """
+
+    crop_cells: int = 48
+    crop_cell_m: float = 0.1
+    fields: bool = True
+    field_window_cells: int = 128
+    field_every: int = 4
+    field_scale_m: float = 8.0
+    goal_radius_m: float = 0.8
+    inflate_cells: int = 2
+    view_size: tuple[int, int] | None = None
+    max_steps: int = 500
+    bump_move_m: float = 0.05
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> MemoryConfig:
+        d = dict(d)
+        if d.get("view_size") is not None:
+            d["view_size"] = tuple(d["view_size"])
+        return cls(**d)
+
+
+def num_layers(config: MemoryConfig, num_channels: int) -> int:
+    """K, the egomap's layers for a skill with ``num_channels`` semantic channels."""
+    return 3 + num_channels + ((1 + num_channels) if config.fields else 0)
+
+
+def _grid_graph(free: np.ndarray):
+    """The 8-connected graph of the free cells of ``free`` (h, w), edge weights in cells."""
+    h, w = free.shape
+    idx = np.arange(h * w).reshape(h, w)
+    rows, cols, weights = [], [], []
+    for dr, dc, cost in ((0, 1, 1.0), (1, 0, 1.0), (1, 1, 2 ** 0.5), (1, -1, 2 ** 0.5)):
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        both = free[r0:r1, c0:c1] & free[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        a, b = idx[r0:r1, c0:c1][both], idx[r0 + dr:r1 + dr, c0 + dc:c1 + dc][both]
+        rows += [a, b]
+        cols += [b, a]
+        weights += [np.full(a.size, cost)] * 2
+    return coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(h * w, h * w)).tocsr()
+
+
+def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.ndarray, robot_rc, config: MemoryConfig,
+                    cell_m: float) -> np.ndarray:
+    """(1 + C, h, w) float32 geodesic distances, m (inf: unreachable), over one window's maps:
+    to the nearest frontier cell, then to the free cells within ``goal_radius_m`` of each channel
+    of ``semantic`` (C, h, w). Obstacles are grown by ``inflate_cells``; the robot's own cell and
+    its free neighbours stay enterable (it must be able to leave where it stands)."""
+    disk = ndimage.generate_binary_structure(2, 1)
+    blocked = ndimage.binary_dilation(obstacle, structure=disk, iterations=config.inflate_cells)
+    r, c = robot_rc
+    k = config.inflate_cells
+    blocked[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1] &= obstacle[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1]
+    free = ~blocked
+    graph = _grid_graph(free)
+    goals = [frontier_mask(explored, obstacle) & free]
+    for ch in semantic:
+        near = ch.any() and (ndimage.distance_transform_edt(~ch) * cell_m <= config.goal_radius_m)
+        goals.append(free & near if ch.any() else np.zeros_like(free))
+    out = np.full((len(goals),) + free.shape, np.inf, np.float32)
+    for g, goal in enumerate(goals):
+        src = np.flatnonzero(goal)
+        if src.size:
+            out[g] = dijkstra(graph, directed=False, indices=src, min_only=True).reshape(free.shape) * cell_m
+    return out
+
+
+class EgoMapMemory:
+    """Per-env map memory for a batch of ``num_envs`` robots (numpy / Warp on the CPU).
+
+    Args:
+        num_envs: N.
+        channels: the skill's semantic channel names (the image's channels after depth).
+        num_actions: A, the skill's action count.
+        intrinsics: the head camera's.
+        config: what to build.
+    """
+
+    def __init__(self, num_envs: int, channels, num_actions: int, intrinsics: CameraIntrinsics,
+                 config: MemoryConfig = MemoryConfig()):
+        if num_envs < 1 or num_actions < 1:
+            raise UserError(f"EgoMapMemory needs num_envs >= 1 and num_actions >= 1, got {num_envs}, {num_actions}")
+        self.num_envs, self.channels, self.num_actions = num_envs, tuple(channels), num_actions
+        self.config, self.intrinsics = config, intrinsics
+        self.map = SemanticMap(num_envs, len(self.channels), intrinsics, MapConfig())
+        g = self.map.config.size_cells
+        self.pool = max(1, round(config.crop_cell_m / self.map.config.cell_m))  # fine cells per crop cell
+        self.bumps = np.zeros((num_envs, g, g), np.uint8)
+        self.trail = np.zeros((num_envs, g, g), np.uint8)
+        self.last_action = np.full(num_envs, -1, np.int64)
+        self.last_xy = np.zeros((num_envs, 2))
+        self.stalled = np.zeros(num_envs, bool)
+        self.steps = np.zeros(num_envs, np.int64)
+        nf = 1 + len(self.channels)
+        w = config.field_window_cells
+        self.fields = torch.ones((num_envs, nf, w, w))  # normalised, in the map frame
+        self.field_origin = np.zeros((num_envs, 2), np.int64)  # fine (row, col) of the window's corner
+        self.field_age = np.full(num_envs, 10 ** 9, np.int64)
+
+    @property
+    def num_layers(self) -> int:
+        return num_layers(self.config, len(self.channels))
+
+    def reset(self, env_ids) -> None:
+        ids = np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+        if ids.size == 0:
+            return
+        self.map.reset(ids)
+        self.bumps[ids] = 0
+        self.trail[ids] = 0
+        self.last_action[ids] = -1
+        self.stalled[ids] = False
+        self.steps[ids] = 0
+        self.field_age[ids] = 10 ** 9
+
+    def commit(self, actions, forward_action: int | None) -> None:
+        """Remember the actions (N,) taken after the last ``observe`` (for the stall test and ``memory``)."""
+        a = np.asarray(actions.cpu() if isinstance(actions, torch.Tensor) else actions, np.int64).reshape(-1)
+        self.last_action[:] = a
+        self.forward_action = forward_action
+        self.steps += 1
+        self.field_age += 1
+
+    def observe(self, obs) -> TensorDict:
+        """The memory groups for this observation (after folding it into the maps)."""
+        cfg, n = self.config, self.num_envs
+        image = obs["image"].detach().cpu()
+        p = obs["proprio"].detach().cpu().numpy().astype(np.float64)
+        xy, yaw, pan, tilt = p[:, 0:2], np.arctan2(p[:, 2], p[:, 3]), p[:, 4], p[:, 5]
+        depth = image[:, 0].numpy()
+        masks = (image[:, 1:] > 0.5).numpy()
+        camera = np.stack([xy[:, 0], xy[:, 1], np.full(n, CAMERA_HEIGHT_M), yaw + pan, tilt], 1).astype(np.float32)
+        self.map.update(depth, masks, camera)
+        rc = self.map.world_to_cell(xy)
+        g = self.map.config.size_cells
+        inside = (rc >= 0).all(1) & (rc < g).all(1)
+        fwd = getattr(self, "forward_action", None)
+        moved = np.linalg.norm(xy - self.last_xy, axis=1)
+        self.stalled = (self.last_action == fwd) & (moved < cfg.bump_move_m) if fwd is not None else np.zeros(n, bool)
+        for e in np.flatnonzero(self.stalled):
+            ahead = xy[e] + np.array([np.cos(yaw[e]), np.sin(yaw[e])])[None] * np.arange(0.2, 0.4, 0.05)[:, None]
+            side = np.array([-np.sin(yaw[e]), np.cos(yaw[e])])
+            pts = (ahead[:, None] + side[None, None] * np.arange(-0.15, 0.16, 0.05)[None, :, None]).reshape(-1, 2)
+            cells = self.map.world_to_cell(pts)
+            ok = (cells >= 0).all(1) & (cells < g).all(1)
+            self.bumps[e, cells[ok, 0], cells[ok, 1]] = 1
+        ins = np.flatnonzero(inside)
+        self.trail[ins, rc[ins, 0], rc[ins, 1]] = 1
+        self.last_xy = xy.copy()
+        obstacle = np.maximum(self.map.obstacle.numpy(), self.bumps)
+        explored = self.map.explored.numpy()
+        semantic = self.map.semantic.numpy()[:, : len(self.channels)]
+        layers = [obstacle[:, None], explored[:, None], self.trail[:, None], semantic]
+        # A window around each robot, pooled to the crop's cell size (max: a thin wall survives).
+        half_m = 0.5 * cfg.crop_cells * cfg.crop_cell_m * 1.5
+        win = int(np.ceil(half_m / self.map.config.cell_m / self.pool)) * 2 * self.pool
+        origin = np.clip(rc - win // 2, 0, g - win)
+        stack = np.concatenate(layers, axis=1)
+        crops = np.stack([stack[e, :, origin[e, 0]:origin[e, 0] + win, origin[e, 1]:origin[e, 1] + win] for e in range(n)])
+        pooled = F.max_pool2d(torch.from_numpy(crops).float(), self.pool)
+        out = [self._sample(pooled, origin, self.pool, xy, yaw, "nearest")]
+        if cfg.fields:
+            self._refresh_fields(obstacle, explored, semantic, rc)
+            # Sampled as 1 - field with zero padding: outside the window reads unreachable (1).
+            out.append(1.0 - self._sample(1.0 - self.fields, self.field_origin, self.pool, xy, yaw, "bilinear"))
+        groups = {"egomap": torch.cat(out, 1), "memory": self._memory_vector()}
+        if cfg.view_size is not None:
+            w, h = cfg.view_size
+            view = F.adaptive_avg_pool2d(image.float(), (h, w))
+            view[:, 0] /= 5.0
+            groups["view"] = view
+        return TensorDict(groups, batch_size=[n])
+
+    def _memory_vector(self) -> torch.Tensor:
+        n, a = self.num_envs, self.num_actions
+        vec = np.zeros((n, a + 3), np.float32)
+        last = np.where(self.last_action < 0, a, self.last_action)
+        vec[np.arange(n), last] = 1.0
+        vec[:, a + 1] = np.minimum(self.steps / self.config.max_steps, 2.0)
+        vec[:, a + 2] = self.stalled
+        return torch.from_numpy(vec)
+
+    def _refresh_fields(self, obstacle, explored, semantic, rc) -> None:
+        cfg = self.config
+        g = self.map.config.size_cells
+        w = cfg.field_window_cells * self.pool
+        cell = self.map.config.cell_m * self.pool
+        due = np.flatnonzero(self.field_age >= cfg.field_every)
+        if due.size == 0:
+            return
+        windows, origins = [], []
+        for e in due:
+            o = np.clip(rc[e] - w // 2, 0, g - w)
+            sl = (slice(o[0], o[0] + w), slice(o[1], o[1] + w))
+            windows.append(np.concatenate([obstacle[e][None, sl[0], sl[1]], explored[e][None, sl[0], sl[1]],
+                                           semantic[e][:, sl[0], sl[1]]]))
+            origins.append(o)
+        pooled = F.max_pool2d(torch.from_numpy(np.stack(windows)).float(), self.pool).numpy() > 0
+        for k, e in enumerate(due):
+            robot = tuple(int(v) for v in (rc[e] - origins[k]) // self.pool)
+            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 2:], robot, cfg, cell)
+            self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
+            self.field_origin[e] = origins[k]
+            self.field_age[e] = 0
+
+    def _sample(self, source: torch.Tensor, origin: np.ndarray, pool: int, xy, yaw, mode: str) -> torch.Tensor:
+        """Sample ``source`` (N, K, h, w), whose cell (0, 0) is fine map cell ``origin`` (N, 2) and
+        whose cells are ``pool`` fine cells, at the egocentric crop's cell centres."""
+        cfg = self.config
+        s = cfg.crop_cells
+        ahead = (s / 2 - np.arange(s) - 0.5) * cfg.crop_cell_m  # row i: metres ahead
+        left = (s / 2 - np.arange(s) - 0.5) * cfg.crop_cell_m  # column j: metres to the left
+        f, lft = np.meshgrid(ahead, left, indexing="ij")  # (S, S)
+        c, sn = np.cos(yaw)[:, None, None], np.sin(yaw)[:, None, None]
+        px = xy[:, 0, None, None] + f * c - lft * sn
+        py = xy[:, 1, None, None] + f * sn + lft * c
+        fine = self.map.config.cell_m
+        half = self.map.half
+        u = (px / fine + half - origin[:, 1, None, None]) / pool  # source column, continuous
+        v = (py / fine + half - origin[:, 0, None, None]) / pool
+        h, w = source.shape[-2:]
+        grid = torch.from_numpy(np.stack([2 * u / w - 1, 2 * v / h - 1], -1).astype(np.float32))
+        return F.grid_sample(source, grid, mode=mode, padding_mode="zeros", align_corners=False)
+

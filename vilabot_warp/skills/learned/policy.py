@@ -1,0 +1,107 @@
+"""The learned policy of a skill: ``EgoMapMemory`` plus an rsl-rl ``CNNModel`` over its groups.
+
+``train_dict(skill, ...)`` is the rsl-rl runner config a run writes into ``config.json["train"]``
+(the actor named by ``class_name``, resolved by ``rsl_rl.utils.resolve_class``), and
+``memory_config(skill)`` the memory it reads (``config.json["memory"]``). ``LearnedPolicy``
+rebuilds both from a config and acts: ``act(obs) -> (N,) long``, ``reset(env_ids)``.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict
+
+from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig
+
+#: rsl-rl's model class and our categorical distribution, named as ``resolve_class`` expects.
+CNN_MODEL = "rsl_rl.models:CNNModel"
+CATEGORICAL = "vilabot_warp.env.categorical:CategoricalDistribution"
+#: The skills that navigate (a map with geodesic fields); the others also see the pooled image.
+NAV_SKILLS = ("find_per", "find_obj", "find_tar")
+
+
+def memory_config(skill: str) -> MemoryConfig:
+    """The memory a skill's policy builds: fields for navigation, the pooled image for the rest."""
+    if skill in NAV_SKILLS:
+        return MemoryConfig()
+    return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
+
+
+def obs_groups(memory: MemoryConfig, has_goal: bool) -> list[str]:
+    """The groups the actor reads, in order."""
+    return ["egomap", "proprio", "memory"] + (["view"] if memory.view_size else []) + (["goal"] if has_goal else [])
+
+
+def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryConfig, algorithm: dict,
+               num_steps_per_env: int = 32, save_interval: int = 5) -> dict:
+    """The rsl-rl ``OnPolicyRunner`` config (plain JSON) of a learned policy of ``skill``."""
+    groups = obs_groups(memory, has_goal)
+    cnn = {"egomap": {"output_channels": [32, 64, 64], "kernel_size": [5, 3, 3], "stride": [2, 2, 2],
+                      "padding": "zeros", "activation": "elu"}}
+    if memory.view_size:
+        cnn["view"] = {"output_channels": [16, 32, 32], "kernel_size": [5, 3, 3], "stride": [2, 2, 2],
+                       "padding": "zeros", "activation": "elu", "max_pool": [False, False, True]}
+    # The critic only matters for a PPO fine-tune: small, pooled encoders.
+    critic_cnn = {k: {**v, "global_pool": "avg"} for k, v in cnn.items()}
+    return {
+        "num_steps_per_env": num_steps_per_env,
+        "save_interval": save_interval,
+        "obs_groups": {"actor": groups, "critic": list(groups)},
+        "actor": {"class_name": CNN_MODEL, "hidden_dims": [256, 128], "activation": "elu", "cnn_cfg": cnn,
+                  "distribution_cfg": {"class_name": CATEGORICAL, "num_categories": num_categories}},
+        "critic": {"class_name": CNN_MODEL, "hidden_dims": [128, 64], "activation": "elu", "cnn_cfg": critic_cnn},
+        "algorithm": dict(algorithm),
+        "check_for_nan": True,
+    }
+
+
+def build_model(train: dict, which: str, example: TensorDict):
+    """The actor or critic (``which``) of ``train``, built for observations like ``example``."""
+    from rsl_rl.utils import resolve_class
+
+    cls, kw = resolve_class(dict(train[which]))
+    return cls(example, train["obs_groups"], which if which == "actor" else "critic", 1, **kw)
+
+
+class LearnedPolicy:
+    """A skill's memory and actor for a batch of envs.
+
+    Args:
+        train: the run's rsl-rl config (``config.json["train"]``).
+        memory: the run's memory config.
+        num_envs, channels, action_names, intrinsics: the skill's, as the env has them.
+        forward_action: the index of ``move_forward`` (None where the skill has none).
+    """
+
+    def __init__(self, train: dict, memory: MemoryConfig, num_envs: int, channels, action_names, intrinsics):
+        self.train = train
+        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory)
+        names = tuple(action_names)
+        self.forward_action = names.index("move_forward") if "move_forward" in names else None
+        self.actor = None
+
+    def groups(self, obs) -> TensorDict:
+        """The actor's input for ``obs`` (the env's groups plus the memory's); folds obs into the memory."""
+        mem = self.memory.observe(obs)
+        out = {k: obs[k].detach().cpu() for k in ("proprio", "goal") if k in obs.keys()}  # noqa: SIM118
+        out.update({k: mem[k] for k in mem.keys()})  # noqa: SIM118
+        return TensorDict(out, batch_size=[self.memory.num_envs])
+
+    def ensure_actor(self, example: TensorDict):
+        if self.actor is None:
+            self.actor = build_model(self.train, "actor", example)
+        return self.actor
+
+    def commit(self, actions) -> None:
+        self.memory.commit(actions, self.forward_action)
+
+    def reset(self, env_ids) -> None:
+        self.memory.reset(env_ids)
+
+    def act(self, obs) -> torch.Tensor:
+        """(N,) long, the most likely action of each env."""
+        groups = self.groups(obs)
+        with torch.no_grad():
+            actions = self.ensure_actor(groups)(groups)[:, 0].long()
+        self.commit(actions)
+        return actions
