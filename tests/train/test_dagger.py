@@ -89,3 +89,18 @@ def test_egomap_is_egocentric():
     # Row i is (15 - i - 0.5) * 0.1 m ahead: the wall's 0.1 m cell [1.0, 1.1) m is row 4, all across.
     assert np.flatnonzero(crop.any(axis=1)).tolist() == [4]
     assert crop[4].all()
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["--iterations", "0"], "--iterations"),
+    (["--beta-decay", "1.5"], "--beta-decay"),
+    (["--scenes", "test_003"], "not a train home"),
+    (["--skill", "nope"], "invalid choice"),
+    (["--resume"], "no model_"),
+])
+def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, says):
+    out = tmp_path / "run"
+    assert dagger_train.main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err
+    assert not out.exists()

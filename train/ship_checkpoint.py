@@ -1,0 +1,79 @@
+"""Copy a DAgger run's policy into ``checkpoints/<skill>/`` with its config, curve and README.
+
+    python train/ship_checkpoint.py runs/dagger/find_per --iteration 20 --command "python train/dagger_train.py ..." \
+        --note "shared 2-core VM, load ~7"
+
+Takes ``model_<iteration>.pt`` (default: the newest) without its optimizer state as ``policy.pt``,
+``config.json`` as it is, draws ``curve.png`` from the TensorBoard scalars up to that iteration
+(``train/curves.py``), and writes ``README.md``: the command, the iteration, the training loop's
+wall time (the sum of the logged iteration times) and the note on the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import shutil
+import sys
+from pathlib import Path
+
+if not __package__:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from train.curves import plot_training_curve, read_scalars  # noqa: E402
+
+
+def ship(run: Path, iteration: int | None, command: str, note: str, dest_root: Path = Path("checkpoints")) -> Path:
+    import torch
+
+    models = sorted(run.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    model = run / f"model_{iteration}.pt" if iteration else models[-1]
+    state = torch.load(model, map_location="cpu", weights_only=False)
+    conf = json.loads((run / "config.json").read_text())
+    skill = conf["env"]["skill"]
+    dest = dest_root / skill
+    dest.mkdir(parents=True, exist_ok=True)
+    torch.save({k: v for k, v in state.items() if k != "optimizer_state_dict"}, dest / "policy.pt")
+    shutil.copy(run / "config.json", dest / "config.json")
+    it = int(state["iter"])
+    scalars = read_scalars(run)
+    steps, times = scalars.get("perf/iteration_s", ([], []))
+    loop_s = sum(t for s, t in zip(steps, times) if s <= it)
+    steps_sr, sr = scalars.get("episodes/student_success", ([], []))
+    plot_training_curve(run, dest / "curve.png", title=f"{skill}: DAgger from the classical controller")
+    (dest / "README.md").write_text(f"""# {skill}: learned policy (DAgger warm start from the classical controller)
+
+- Command (run from the repository root, `.venv` active):
+
+      {command}
+
+- Shipped: `policy.pt` = `model_{it}.pt` of that run ({it} iterations), without the optimizer state;
+  `config.json` is the run's (env, train, memory, action_names, channels, run).
+- Training loop wall time to iteration {it}: {loop_s:.0f} s ({loop_s / 60:.1f} min; the sum of the logged
+  iteration times, plus about half a minute of set-up: homes, Warp kernels).
+- Machine: {platform.machine()} CPU VM, 2 cores, no GPU, {note}.
+- Train homes only (`scenes_usd/splits.json` train split); the student saw
+  {len(sr)} iterations with student-driven episodes ending, last student success
+  on the train homes {sr[-1] if sr else float('nan'):.2f}.
+- `curve.png`: the TensorBoard scalars (student success on the train homes, agreement with the
+  teacher on every visited state, the imitation loss, beta).
+
+Evaluate: `vilabot skill-eval --skill {skill} --policy checkpoints/{skill} --split test --episodes 110 --json`.
+""")
+    return dest
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("run", type=Path)
+    p.add_argument("--iteration", type=int, default=None)
+    p.add_argument("--command", required=True)
+    p.add_argument("--note", required=True)
+    a = p.parse_args()
+    print(ship(a.run, a.iteration, a.command, a.note))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
