@@ -257,6 +257,9 @@ def train(args) -> list[dict]:
                 teacher_drives[ids] = torch.as_tensor(rng.random(len(ids)) < beta)
             groups = student.groups(obs)
         t_collect = time.time() - t0
+        with torch.no_grad():  # the imitation accuracy before this iteration's updates
+            batch, labels = buffer.sample(args.batch_size, gen)
+            acc_before = float((actor.mlp(actor.get_latent(batch)).argmax(-1) == labels).float().mean())
         actor.train()
         losses, accs = [], []
         for _ in range(args.updates):
@@ -275,6 +278,7 @@ def train(args) -> list[dict]:
             "dagger/student_agreement": agree / total if total else float("nan"),
             "dagger/train_loss": float(np.mean(losses)) if losses else float("nan"),
             "dagger/train_accuracy": float(np.mean(accs)) if accs else float("nan"),
+            "dagger/accuracy_before_updates": acc_before,
             "dagger/buffer": buffer.size,
             "episodes/student_success": float(np.mean(ended["student"])) if ended["student"] else float("nan"),
             "episodes/student_count": len(ended["student"]),

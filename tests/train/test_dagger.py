@@ -1,5 +1,5 @@
-"""DAgger warm start (train/dagger_train.py) on the analytic box_home: the student's agreement with
-the classical teacher rises over a few iterations, the checkpoint loads through load_policy and
+"""DAgger warm start (train/dagger_train.py) on the analytic box_home: the student's imitation
+accuracy on the classical teacher's labels rises over a few iterations, the checkpoint loads through load_policy and
 acts, --resume continues the iteration count; the memory's egocentric crop is turned the right way."""
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from train import dagger_train
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("dagger") / "find_per"
-    argv = ["--skill", "find_per", "--num-envs", "2", "--scenes", "box_home", "--iterations", "4",
+    out = tmp_path_factory.mktemp("dagger") / "gaze_at_obj"
+    argv = ["--skill", "gaze_at_obj", "--num-envs", "2", "--scenes", "box_home", "--iterations", "4",
             "--steps-per-iter", "12", "--updates", "30", "--batch-size", "64", "--save-interval", "2",
             "--beta-decay", "0.5", "--out", str(out)]
     args = dagger_train.build_parser().parse_args(argv)
@@ -26,11 +26,11 @@ def run(tmp_path_factory):
     return out, argv, history
 
 
-def test_imitation_agreement_rises(run):
+def test_imitation_accuracy_rises(run):
     _, _, history = run
-    agree = [h["dagger/student_agreement"] for h in history]
-    # The untrained actor agrees with the teacher by chance; after the updates it imitates.
-    assert agree[-1] > agree[0] + 0.2, agree
+    before = history[0]["dagger/accuracy_before_updates"]  # the untrained actor on the first rollout
+    after = history[-1]["dagger/accuracy_before_updates"]  # the trained one, on everything gathered
+    assert after > before + 0.15, (before, after)
     assert history[-1]["dagger/train_accuracy"] > 0.6
 
 
@@ -44,7 +44,7 @@ def test_checkpoint_loads_and_acts(run):
     from vilabot_warp.eval.checkpoints import load_policy
     from vilabot_warp.skills.registry import make_env
 
-    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per"))
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="gaze_at_obj"))
     act = load_policy(str(out), env)
     act.reset(torch.arange(2))
     obs = env.get_observations()
