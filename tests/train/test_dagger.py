@@ -104,3 +104,14 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, sa
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and says in err[0], err
     assert not out.exists()
+
+
+def test_composed_eval_finds_the_shipped_checkpoints():
+    """``vilabot eval --skills rl`` takes checkpoints/<skill>/ for every skill that ships one."""
+    from vilabot_warp.eval.composed_eval import CHECKPOINTS, parse_skills
+
+    chosen = dict(parse_skills("rl"))
+    shipped = {p.name for p in CHECKPOINTS.iterdir() if (p / "policy.pt").is_file()} if CHECKPOINTS.is_dir() else set()
+    assert shipped, "no checkpoints/<skill>/policy.pt in the repository"
+    for skill, policy in chosen.items():
+        assert policy == (str(CHECKPOINTS / skill) if skill in shipped else "heuristic")
