@@ -270,7 +270,7 @@ def train(args) -> list[dict]:
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)
             optimizer.step()
-            losses.append(float(loss))
+            losses.append(float(loss.detach()))
             accs.append(float((logits.argmax(-1) == labels).float().mean()))
         dt = time.time() - t0
         logged = {
