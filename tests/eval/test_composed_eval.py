@@ -158,7 +158,8 @@ def test_a_run_killed_with_sigkill_resumes_without_losing_or_repeating_a_line(re
     (["--task", "V3.1"], "unknown task"),
     (["--skills", "find_thing=heuristic"], "not skill="),
     (["--split", "nosuch"], "unknown split"),
-    (["--seg", "pred"], "segmentation model"),
+    (["--seg", "pred", "--segmenter", "/nonexistent/segmenter"], "no segmenter checkpoint"),
+    (["--seg", "dino"], "gt or pred"),
     (["--planner", "llm", "--llm-url", "http://127.0.0.1:9/v1", "--llm-model", "x"], "unreachable"),
     (["--episodes-per-scene", "0"], ">= 1"),
 ])
