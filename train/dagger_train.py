@@ -32,9 +32,9 @@ from pathlib import Path
 if not __package__:  # run as `python train/dagger_train.py`: import the package from this checkout
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from vilabot_warp.cli import CommandParser, UsageError
+from vilabot_warp.cli import CommandParser, run_script
 from vilabot_warp.errors import UserError
-from vilabot_warp.runtime import configure_process, stdout_banners_hidden
+from vilabot_warp.runtime import stdout_banners_hidden
 
 PROG = "dagger_train.py"
 SKILL_NAMES = ("find_per", "find_obj", "gaze_at_obj", "pick_obj", "find_tar", "place_obj")
@@ -94,22 +94,7 @@ def check_args(args) -> None:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    configure_process(verbose="--verbose" in argv)
-    try:
-        args = build_parser().parse_args(argv)
-        check_args(args)
-        train(args)
-        return 0
-    except UsageError as error:
-        print(error, file=sys.stderr)
-        return 2
-    except UserError as error:
-        print(f"{PROG}: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    return run_script(PROG, build_parser, check_args, train, argv)
 
 
 def newest_model(out: Path) -> Path | None:

@@ -42,9 +42,9 @@ if not __package__:  # run as `python train/rsl_train.py`: import `train` and th
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from train.config import TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH, PPOConfig, TrainConfig
-from vilabot_warp.cli import CommandParser, UsageError
+from vilabot_warp.cli import CommandParser, run_script
 from vilabot_warp.errors import UserError
-from vilabot_warp.runtime import configure_process, stdout_banners_hidden
+from vilabot_warp.runtime import stdout_banners_hidden
 
 PROG = "rsl_train.py"
 #: The registered skills (``vilabot_warp.skills.registry.SKILLS``, which imports torch;
@@ -196,21 +196,7 @@ def out_dir(args) -> str:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else list(argv)
-    configure_process(verbose="--verbose" in argv)
-    try:
-        args = build_parser().parse_args(argv)
-        check_args(args)
-        return train(args)
-    except UsageError as error:
-        print(error, file=sys.stderr)
-        return 2
-    except UserError as error:
-        print(f"{PROG}: error: {error}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    return run_script(PROG, build_parser, check_args, train, argv)
 
 
 def train(args) -> int:

@@ -66,6 +66,31 @@ class UsageError(UserError):
     """A command line argparse could not parse; its message is the whole line to print."""
 
 
+def run_script(prog: str, build_parser, check_args, run, argv=None) -> int:
+    """The entry point of a stand-alone script (``train/*.py``): parse, check, run; exit status.
+
+    Bad input is one line on stderr and status 2, as for ``vilabot``; Ctrl-C is status 130.
+    ``run(args)`` returns the status (None counts as 0).
+    """
+    from vilabot_warp.runtime import configure_process
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    configure_process(verbose="--verbose" in argv)
+    try:
+        args = build_parser().parse_args(argv)
+        check_args(args)
+        return run(args) or 0
+    except UsageError as error:
+        print(error, file=sys.stderr)
+        return 2
+    except UserError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+
+
 def build_parser(modules: tuple[str, ...] = COMMAND_MODULES) -> argparse.ArgumentParser:
     parser = CommandParser(prog="vilabot", description=DESCRIPTION,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
