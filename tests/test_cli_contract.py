@@ -441,6 +441,18 @@ def test_configure_process_sets_the_process_environment(tmp_path):
         assert (env.get("VILABOT_VERBOSE") == "1") is verbose
 
 
+def test_configure_process_defaults_to_one_torch_thread_and_keeps_a_users_choice(tmp_path):
+    probe = ("from vilabot_warp.runtime import configure_process; configure_process(); "
+             "import torch; print(torch.get_num_threads())")
+    for given, expected in ((None, "1"), ("2", "2")):
+        env = {k: v for k, v in child_env(tmp_path).items() if k != "OMP_NUM_THREADS"}
+        if given is not None:
+            env["OMP_NUM_THREADS"] = given
+        done = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True,
+                              timeout=120)
+        assert done.stdout.strip() == expected
+
+
 # ------------------------------------------------------------------------------ help and tables
 
 

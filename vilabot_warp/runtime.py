@@ -40,9 +40,20 @@ QUIET = {
 }
 
 
+# One torch (OpenMP) thread unless the user says otherwise. The env's tensors are a few hundred
+# kB a step, far too small to split, and a second thread that spins waiting for its share stalls
+# the first whenever anything else runs on the cores: measured on the 2-core VM with other jobs
+# running, `vilabot skill-eval --skill place_obj --split test --episodes 11` took 76 s with one
+# thread and 271 s with two, the same episodes. Scripts that train a network set their own
+# count (``torch.set_num_threads``), which this default does not override.
+THREADS = {"OMP_NUM_THREADS": "1"}
+
+
 def configure_process(verbose: bool = False) -> None:
     """Set the process environment for a run of one of the kit's commands; see the module doc."""
     set_offline()
+    for key, value in THREADS.items():
+        os.environ.setdefault(key, value)
     if verbose:
         os.environ[VERBOSE_ENV] = "1"
         return

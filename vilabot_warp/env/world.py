@@ -16,7 +16,8 @@ class World:
     """Attributes:
         scenes: the homes (``SceneGeometry``), env ``i`` in ``scenes[i % len(scenes)]``.
         grids: one ``FreeSpaceGrid`` per home, for the robot centre (eroded by the base radius).
-        caster: a ``RayCaster`` built over ``scenes`` (anything with its ``render``).
+        caster: a ``RayCaster`` built over ``scenes`` (anything with its ``render``), or None for a
+            world that is only read (episode drawing, pictures), never rendered.
     """
 
     scenes: tuple
@@ -47,14 +48,17 @@ def load_scene(name: str, scenes_dir: str, home_seed: int = 0):
     return generate_home(name, home_seed)
 
 
-def build_world(cfg: EnvConfig, scenes=None) -> World:
-    """Load (or take) the homes, build their free-space grids and the ray caster."""
+def build_world(cfg: EnvConfig, scenes=None, with_caster: bool = True) -> World:
+    """Load (or take) the homes, build their free-space grids and (``with_caster``) the ray caster.
+
+    The caster's BVH build is most of the cost of a world (seconds a home on the CPU), so a
+    process that only draws episodes from the homes leaves it out."""
     from vilabot_warp.scene.free_space import build_free_space
     from vilabot_warp.sensors.caster import RayCaster
 
     if scenes is None:
         scenes = tuple(load_scene(n, cfg.scenes_dir, cfg.home_seed) for n in cfg.scenes)
     grids = tuple(build_free_space(s, robot_radius_m=BASE_RADIUS_M) for s in scenes)
-    caster = RayCaster(scenes, intrinsics_of(cfg), backend=cfg.caster_backend, device=cfg.device,
-                       max_dynamic=4)
+    caster = (RayCaster(scenes, intrinsics_of(cfg), backend=cfg.caster_backend, device=cfg.device, max_dynamic=4)
+              if with_caster else None)
     return World(scenes=tuple(scenes), grids=grids, caster=caster)

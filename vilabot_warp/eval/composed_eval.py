@@ -87,8 +87,9 @@ def parse_tasks(task: str) -> tuple[str, ...]:
     return tasks
 
 
-def build_homes(settings: EvalSettings, progress: bool = False):
-    """The world (homes, grids, caster) of the run's homes, and the env config it was built for."""
+def build_homes(settings: EvalSettings, progress: bool = False, with_caster: bool = True):
+    """The world (homes, grids, caster unless ``with_caster`` is off) of the run's homes, and the
+    env config it was built for."""
     from vilabot_warp.env.config import EnvConfig
     from vilabot_warp.env.world import build_world
 
@@ -102,7 +103,7 @@ def build_homes(settings: EvalSettings, progress: bool = False):
         from vilabot_warp.eval.homes import generated_homes
 
         homes = generated_homes(settings.scenes, settings.home_seed, progress=progress)
-    return build_world(cfg, scenes=homes), cfg
+    return build_world(cfg, scenes=homes, with_caster=with_caster), cfg
 
 
 def run_episodes(settings: EvalSettings, episodes, plans: dict, trace_keys, emit) -> None:
@@ -227,7 +228,8 @@ def run_eval(settings: EvalSettings, out: Path, planner, workers: int = 1, ray_a
     from vilabot_warp.eval.results import RecordWriter, canonicalise, read_records, record_key
     from vilabot_warp.eval.tables import summarise, write_tables
 
-    world, _ = build_homes(settings, progress=progress)
+    # The driver only draws episodes and pictures from the homes; the workers build their own casters.
+    world, _ = build_homes(settings, progress=progress, with_caster=False)
     episodes = draw_all(settings, world)
     plans, plan_s = timed(plan_all, episodes, planner)
     out.mkdir(parents=True, exist_ok=True)
@@ -283,7 +285,7 @@ def draw_pictures(settings, world, out: Path, trace_dir: Path, episodes, video: 
     from vilabot_warp.eval.video import write_episode_video
     from vilabot_warp.sensors.caster import RayCaster
 
-    _, cfg = build_homes(dataclasses.replace(settings, scenes=settings.scenes[:1]))
+    _, cfg = build_homes(dataclasses.replace(settings, scenes=settings.scenes[:1]), with_caster=False)
     casters: dict[int, RayCaster] = {}
     for k, ep in enumerate(episodes[: max(video, figures)]):
         path = trace_dir / f"{ep.task}_{ep.scene}_{ep.episode:04d}.npz"

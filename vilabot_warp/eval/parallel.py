@@ -40,11 +40,20 @@ def _worker(settings, episodes, plans, trace_keys, trace_dir, out) -> None:
 
 
 def run_local(settings, episodes, plans, trace_keys, trace_dir, emit) -> None:
-    """In this process."""
+    """In this process, with one torch thread as the workers: the batch's tensors are small, and a
+    second thread spinning for them on a busy machine made the observation step 17x slower (5.6 ms
+    against 97 ms for 11 envs, measured with other jobs on the 2 cores)."""
+    import torch
+
     from vilabot_warp.eval.composed_eval import run_episodes
 
-    run_episodes(settings, episodes, plans, trace_keys,
-                 lambda record, trace: emit(record, _save_trace(trace, trace_dir)))
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        run_episodes(settings, episodes, plans, trace_keys,
+                     lambda record, trace: emit(record, _save_trace(trace, trace_dir)))
+    finally:
+        torch.set_num_threads(before)
 
 
 def run_processes(settings, episodes, plans, trace_keys, trace_dir, emit, workers: int) -> None:
