@@ -8,10 +8,19 @@ command writes.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from pathlib import Path
 
 from vilabot_warp.errors import UserError
+
+def cache_dir() -> Path:
+    """Where built things are kept between runs (homes, and their BVHs under ``bvh/``):
+    ``$VILABOT_CACHE``, else ``$XDG_CACHE_HOME/vilabot_warp/homes`` (``~/.cache/...``). Read at
+    each call, so a test or a user can point it elsewhere at any time."""
+    default = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "vilabot_warp" / "homes"
+    return Path(os.environ.get("VILABOT_CACHE", default))
+
 
 #: What ``scene.usd_loader`` opens (kept here so that checking a name does not import pxr).
 USD_SUFFIXES = (".usd", ".usda", ".usdc", ".usdz")

@@ -18,9 +18,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
-
-#: Where built homes are kept (override with VILABOT_CACHE; ``--no-home-cache`` skips it).
-DEFAULT_CACHE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "vilabot_warp" / "homes"
+from vilabot_warp.paths import cache_dir  # where built homes are kept (VILABOT_CACHE; --no-home-cache skips it)
 
 
 def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
@@ -59,10 +57,6 @@ def _generator_hash() -> str:
         h.update(path.relative_to(root).as_posix().encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:16]
-
-
-def cache_dir() -> Path:
-    return Path(os.environ.get("VILABOT_CACHE", DEFAULT_CACHE))
 
 
 def generated_homes(names, seed: int, use_cache: bool = True, progress: bool = True) -> list:

@@ -9,7 +9,11 @@ triangle list ``order``. Node 0 is the root.
 
 from __future__ import annotations
 
+import hashlib
+import os
+import zipfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -20,6 +24,8 @@ TRAVERSAL_COST = 1.0
 #: Nodes with more triangles than this are split by binned SAH (BINS bins per axis).
 BINNED_ABOVE = 128
 BINS = 32
+#: Meshes with fewer triangles than this are built, never cached: the build is quicker than a file.
+CACHE_ABOVE = 2048
 
 
 @dataclass(frozen=True)
@@ -132,3 +138,38 @@ def build_bvh(corners: np.ndarray, max_leaf: int = MAX_LEAF) -> Bvh:
         node_index[node] = (start, n)
     return Bvh(node_lo=node_lo[:count].astype(np.float32), node_hi=node_hi[:count].astype(np.float32),
                node_index=node_index[:count].astype(np.int32), order=order.astype(np.int32))
+
+
+def _source_key() -> bytes:
+    """What a BVH depends on besides its triangles: this file (the algorithm and its constants)."""
+    return hashlib.sha256(Path(__file__).read_bytes()).digest()
+
+
+def cached_bvh(corners: np.ndarray, cache_dir: Path | None = None) -> Bvh:
+    """``build_bvh(corners)``, kept in ``cache_dir`` (default ``paths.cache_dir() / "bvh"``) by
+    content: a key of the triangles' bytes and this file's source, so a changed home or a changed
+    builder never gets a stale tree. A home's tree takes seconds to build in numpy and is built by
+    every process that renders it (each eval worker, each test module); the same home's tree read
+    back is the same arrays, so renders do not change. Small meshes are built directly; an
+    unreadable or unwritable cache is skipped (the tree is built, the run goes on)."""
+    from vilabot_warp.paths import cache_dir as default_dir
+
+    corners = np.ascontiguousarray(corners, np.float64)
+    if corners.shape[0] < CACHE_ABOVE:
+        return build_bvh(corners)
+    key = hashlib.sha256(_source_key() + str(corners.shape).encode() + corners.tobytes()).hexdigest()[:32]
+    path = Path(cache_dir if cache_dir is not None else default_dir() / "bvh") / f"{key}.npz"
+    try:
+        with np.load(path) as f:
+            return Bvh(node_lo=f["node_lo"], node_hi=f["node_hi"], node_index=f["node_index"], order=f["order"])
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+        pass  # not there yet, or a damaged entry: build it (again)
+    bvh = build_bvh(corners)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{key}.tmp{os.getpid()}.npz")
+        np.savez(tmp, node_lo=bvh.node_lo, node_hi=bvh.node_hi, node_index=bvh.node_index, order=bvh.order)
+        tmp.replace(path)  # atomic: a parallel process never reads half a file
+    except OSError:
+        pass
+    return bvh

@@ -14,7 +14,7 @@ import numpy as np
 
 from vilabot_warp import runtime
 from vilabot_warp.errors import UserError
-from vilabot_warp.sensors.bvh import build_bvh
+from vilabot_warp.sensors.bvh import cached_bvh
 from vilabot_warp.sensors.scene_set import SceneSet, TriangleSet
 
 _TI_ARCH: str | None = None
@@ -90,7 +90,7 @@ class _Packed:
     def add(self, tris: TriangleSet) -> int:
         """Append a BVH over ``tris``; its root node index."""
         corners = tris.corners().astype(np.float64)
-        bvh = build_bvh(corners)
+        bvh = cached_bvh(corners)
         root = self.num_nodes
         boxes, refs = pair_layout(bvh, self.num_tris, root)
         c = corners[bvh.order]
