@@ -35,6 +35,11 @@ What it reads, and how:
   ``vilabot:human_anchors`` and ``vilabot:robot_start_region`` into ``SceneGeometry``, and all of
   them (``rooms``, ``room_bounds``, ...) into ``SceneGeometry.attributes``. These are
   world Z-up metres as authored (our writer's convention) and are not converted.
+- Colours: an instance whose gprims author a colour (a bound ``UsdPreviewSurface``'s
+  ``diffuseColor``, else ``primvars:displayColor``; ``usd_colors``) keeps their triangle-weighted
+  mean as ``attributes["display_color"]`` (linear RGB), which the RGB render uses as its albedo.
+  Not in a home our generator wrote (root ``vilabot:seed``): its colours are the catalogue's class
+  colours, for USD viewers, and would give the class away.
 - Homes not written by us (``roles``, on by default with the catalogue's vocabulary and the
   "class" taxonomy): labelled prims whose labels are not catalogue classes get their roles by
   geometry and labels (receptacle, object, person; ``scene.roles.assign_roles``), taking the
@@ -51,6 +56,7 @@ opens the stage and assembles the ``SceneGeometry``.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -167,6 +173,8 @@ def stage_to_geometry(
         for instance_id, i in enumerate(kept, start=1)
     )
     root_attributes = _vilabot_attributes(_root_prim(stage), time)
+    if "seed" not in root_attributes:
+        instances = _with_authored_colors(instances, owners, kept)
     human_anchors, start_region = _root_rows(root_attributes, where, vertices_w, triangles, face_class,
                                              class_id.get(_FLOOR_CLASS))
     geometry = SceneGeometry(
@@ -188,6 +196,23 @@ def stage_to_geometry(
 
         geometry = assign_roles(geometry)
     return geometry
+
+
+def _with_authored_colors(instances, owners: list[_Owner], kept: list[int]) -> tuple:
+    """Each instance whose gprims author a colour keeps it as ``attributes["display_color"]``.
+
+    Not for a home our generator wrote (its root carries ``vilabot:seed``): it paints every prim
+    with the catalogue's colour of its class so that a USD viewer shows the classes apart, and a
+    colour that names the class is what the rendered RGB must not give away (``sensors.shading``).
+    """
+    out = []
+    for instance, i in zip(instances, kept):
+        color = owners[i].authored_color()
+        if color is not None:
+            instance = dataclasses.replace(
+                instance, attributes={**instance.attributes, "display_color": [round(float(c), 6) for c in color]})
+        out.append(instance)
+    return tuple(out)
 
 
 def _check_traversal(where: str, pieces: _Pieces, taxonomy: str, taxonomies: set[str]) -> None:

@@ -10,6 +10,7 @@ import numpy as np
 from pxr import Gf, Sdf, Usd, UsdGeom
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.scene.usd_colors import authored_color
 from vilabot_warp.scene.usd_gprim_readers import GPRIM_READERS as _GPRIM_READERS
 from vilabot_warp.scene.usd_gprim_readers import gprim_local as _gprim_local
 
@@ -30,6 +31,13 @@ class _Owner:
     #: The Instance's ``prim`` text when it is not the prim's path (one point of a PointInstancer:
     #: ``<labelled prototype prim>[<point index>]``).
     path: str | None = None
+    #: Sum of authored colours (``usd_colors``) times triangles, and the triangles that had one.
+    color_sum: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    color_triangles: int = 0
+
+    def authored_color(self) -> np.ndarray | None:
+        """The triangle-weighted mean authored colour of the geometry under it, or None."""
+        return self.color_sum / self.color_triangles if self.color_triangles else None
 
 
 @dataclass
@@ -42,8 +50,9 @@ class _Pieces:
     num_points: int = 0
 
     def add(self, points: np.ndarray, triangles: np.ndarray, matrix: Gf.Matrix4d, owner: int,
-            owner_list: list[_Owner]) -> None:
-        """Add a gprim's local triangles placed by ``matrix`` (Gf, row vectors: p @ M)."""
+            owner_list: list[_Owner], color: np.ndarray | None = None) -> None:
+        """Add a gprim's local triangles placed by ``matrix`` (Gf, row vectors: p @ M), and its
+        authored colour (None: none) to its owner's."""
         m = np.array(matrix, dtype=np.float64)
         world = points @ m[:3, :3] + m[3, :3]
         if matrix.GetDeterminant3() < 0.0:  # a mirroring transform turns the winding inside out
@@ -54,6 +63,9 @@ class _Pieces:
         self.num_points += len(world)
         if owner >= 0:
             owner_list[owner].num_triangles += len(triangles)
+            if color is not None:
+                owner_list[owner].color_sum += len(triangles) * color
+                owner_list[owner].color_triangles += len(triangles)
 
 
 def _traverse(stage: Usd.Stage, taxonomy: str, time: Usd.TimeCode):
@@ -94,7 +106,8 @@ def _traverse(stage: Usd.Stage, taxonomy: str, time: Usd.TimeCode):
             continue
         local = _gprim_local(prim, time)
         if local is not None:
-            pieces.add(*local, xform_cache.GetLocalToWorldTransform(prim), owner, owners)
+            pieces.add(*local, xform_cache.GetLocalToWorldTransform(prim), owner, owners,
+                       authored_color(prim, time) if owner >= 0 else None)
     return owners, pieces, taxonomies
 
 

@@ -58,7 +58,9 @@ class RayCaster:
         else:
             from vilabot_warp.sensors.taichi_backend import TaichiBackend
             self._impl = TaichiBackend(self.scene_set, rays_c, intrinsics.max_range_m, device)
-        homes = [(s.name, [(i.id, i.class_name) for i in s.instances]) for s in scenes]
+        # A home written elsewhere keeps its authored colours (scene.usd_colors); ours draw materials.
+        homes = [(s.name, [(i.id, i.class_name, i.attributes.get("display_color")) for i in s.instances])
+                 for s in scenes]
         self._shader = Shader(self.class_names, homes, rays_c)
 
     @property

@@ -170,20 +170,26 @@ class MaterialTable:
     num_instances: np.ndarray
 
 
-def build_material_table(class_names: tuple[str, ...], homes: Sequence[tuple[str, Sequence[tuple[int, str]]]]
+def build_material_table(class_names: tuple[str, ...], homes: Sequence[tuple[str, Sequence[tuple]]]
                          ) -> MaterialTable:
-    """Materials of ``homes`` = [(home name, [(instance id, class name), ...]), ...]."""
+    """Materials of ``homes`` = [(home name, [(instance id, class name[, authored colour]), ...]), ...].
+
+    An authored colour ((3,) linear RGB, or None: none), what a USD home written elsewhere gives
+    its prim, replaces the drawn albedo of that instance; its texture is still drawn."""
     rows, inst_off, cls_off, counts = [], [], [], []
     for name, instances in homes:
         cls_off.append(len(rows))
         for c in class_names:
             rows.append(draw_material(rng_for("material", name, 0, c), c))
         inst_off.append(len(rows) - 1)  # instance i is row inst_off + i (ids start at 1)
-        top = max((i for i, _ in instances), default=0)
-        by_id = dict(instances)
+        by_id = {int(item[0]): (item[1], item[2] if len(item) > 2 else None) for item in instances}
+        top = max(by_id, default=0)
         for i in range(1, top + 1):
-            c = by_id.get(i, "unlabeled")
-            rows.append(draw_material(rng_for("material", name, i, c), c))
+            c, authored = by_id.get(i, ("unlabeled", None))
+            albedo, *rest = draw_material(rng_for("material", name, i, c), c)
+            if authored is not None:
+                albedo = np.clip(np.asarray(authored, np.float64), 0.0, 1.0)
+            rows.append((albedo, *rest))
         counts.append(top)
     return MaterialTable(albedo=np.array([r[0] for r in rows], np.float32),
                          texture=np.array([r[1] for r in rows], np.int32),
@@ -235,8 +241,9 @@ class Shader:
 
     Args:
         class_names: the class vocabulary.
-        homes: [(home name, [(instance id, class name), ...]), ...] in scene-index order; an
-            instance of a home not listed (or beyond its table) shades with its class's default.
+        homes: [(home name, [(instance id, class name[, authored colour or None]), ...]), ...] in
+            scene-index order; an instance of a home not listed (or beyond its table) shades with
+            its class's default; an authored colour is that instance's albedo.
         rays_c: (H, W, 3) float32 unit pixel rays in the camera frame (``camera.pixel_rays_c``).
     """
 
