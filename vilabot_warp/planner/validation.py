@@ -172,6 +172,85 @@ def open_validation(planner: OfflinePlanner, dev: list[dict]) -> dict:
     return {"exact_plan": float(np.mean(exact)), "nothing_fits_refused": float(np.mean(refused)), "count": len(exact)}
 
 
+def dev_probes(seed: int = 14) -> dict[str, list[tuple[str, list[str], list[str], frozenset, list[str]]]]:
+    """Requests made from the DEV vocabulary, beyond its 120 records, each in a home of one
+    thing that fits and five (seeded) that do not: (query, objects, receptacles, texts hidden
+    from E, names that fit).
+
+    - ``attribute``: every colour and trait of every DEV thing ("Get me something sour.");
+    - ``purpose``: every DEV purpose ("Bring me something I can use to slice the loaf.");
+    - ``need``: every need of every DEV thing, in one of its train wordings hidden from E;
+    - ``nothing_fits``: the attribute and purpose requests in homes of six things that do not
+      fit (they must be refused).
+    """
+    from vilabot_warp.planner.dataset_builder import NEEDS, train_wordings
+    from vilabot_warp.planner.open_vocab_vocabulary import DEV_RECEPTACLES, DEV_THINGS
+
+    rng = np.random.default_rng(seed)
+    probes: dict[str, list] = {"attribute": [], "purpose": [], "need": [], "nothing_fits": []}
+
+    def home(fits):
+        others = [t.name for t in DEV_THINGS if not fits(t)]
+        chosen = [others[i] for i in rng.permutation(len(others))[:6]]
+        recs = [DEV_RECEPTACLES[i] for i in rng.permutation(len(DEV_RECEPTACLES))[:4]]
+        return chosen, recs
+
+    for thing in DEV_THINGS:
+        for value in ((thing.colour,) if thing.colour else ()) + thing.traits:
+            def fits(t, v=value):
+                return v == t.colour or v in t.traits
+            others, recs = home(fits)
+            good = [t.name for t in DEV_THINGS if fits(t)]
+            probes["attribute"].append((f"Get me something {value}.", [thing.name] + others[:5], recs, frozenset(), good))
+            probes["nothing_fits"].append((f"Get me something {value}.", others, recs, frozenset(), []))
+        if thing.purpose:
+            def fits(t, p=thing.purpose):
+                return t.purpose == p
+            others, recs = home(fits)
+            query = f"Bring me something I can use to {thing.purpose}."
+            probes["purpose"].append((query, [thing.name] + others[:5], recs, frozenset(), [thing.name]))
+            probes["nothing_fits"].append((query, others, recs, frozenset(), []))
+        for need in thing.needs:
+            spec = next(n for n in NEEDS if n.name == need)
+            wordings = train_wordings(spec)
+            wording = wordings[int(rng.integers(len(wordings)))]
+            def fits(t, n=need):
+                return n in t.needs
+            others, recs = home(fits)
+            good = [t.name for t in DEV_THINGS if fits(t)]
+            probes["need"].append((f"{wording}, please.", [thing.name] + others[:5], recs, frozenset({wording}), good))
+    return probes
+
+
+def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
+    """Every DEV figure the open-vocabulary rules are judged by: the plain DEV split per type,
+    its held-out implicit records and their nothing-fits variants (``open_validation``), and the
+    ``dev_probes``: the share planned with a thing that fits (the refusals for nothing_fits)."""
+    from vilabot_warp.planner.vocabulary import canonical_name
+
+    plain: dict[str, list[bool]] = {}
+    for r in dev:
+        try:
+            plan = planner.plan(r["query"], r["home"]["objects"], r["home"]["receptacles"])
+        except PlanRefusal:
+            plan = None
+        plain.setdefault(r["type"], []).append(plan is not None and judge(r, plan)[0])
+    out = {"plain": {t: round(float(np.mean(v)), 3) for t, v in plain.items()},
+           "plain_overall": round(float(np.mean([x for v in plain.values() for x in v])), 3),
+           **{f"held_out_{k}": round(v, 3) for k, v in open_validation(planner, dev).items() if k != "count"}}
+    for kind, items in dev_probes().items():
+        right = []
+        for query, objects, receptacles, hidden, good in items:
+            try:
+                plan = planner.plan_held_out(query, objects, receptacles, hidden)
+            except PlanRefusal:
+                plan = None
+            right.append(plan is None if kind == "nothing_fits"
+                         else plan is not None and plan.object in {canonical_name(g) for g in good})
+        out[f"probe_{kind}"] = f"{sum(right)}/{len(right)}"
+    return out
+
+
 def open_grid_search(planner: OfflinePlanner, dev: list[dict], grid=OPEN_GRID) -> list[dict]:
     start_config = planner.config
     memoise_embeddings(planner)
@@ -193,11 +272,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", action="store_true", help="try the settings grid, one JSON line each")
     parser.add_argument("--open-grid", action="store_true", help="the open-vocabulary grid on DEV, one JSON line each")
+    parser.add_argument("--dev", action="store_true", help="every DEV figure at the default settings (dev_figures)")
     args = parser.parse_args(argv)
     train, non_tasks = load_split("train"), load_non_tasks("train")
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
-    if args.open_grid:
+    if args.dev:
+        from vilabot_warp.planner.open_vocab_dataset import load_open_split
+
+        print(json.dumps(dev_figures(planner, load_open_split("dev"))))
+    elif args.open_grid:
         from vilabot_warp.planner.open_vocab_dataset import load_open_split
 
         for row in open_grid_search(planner, load_open_split("dev")):

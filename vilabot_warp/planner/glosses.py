@@ -1,0 +1,161 @@
+"""What a name means, from a dictionary: WordNet 3.0's definitions of household nouns.
+
+A home may list things the catalogue has never heard of ("lemonade", "stapler", "kiwi"). The
+sentence model alone knows little of them ("the green fruit" is nearer "strawberry" than
+"lime"), but a dictionary says what each thing is: "lemon: yellow oval fruit with juicy acidic
+flesh", "stapler: a machine that inserts staples into sheets of paper in order to fasten them
+together", "iced tea: tea chilled and served with ice". The planner reads a listed name's
+definition beside the name itself (``grounding``): for the name's meaning (what it is like and
+what it is for) and for the attributes a request may ask by (``attributes.gloss_attributes``).
+
+The shipped file ``wordnet_nouns.tsv.gz`` (beside this module; plain gzip TSV, ~1 MB) holds,
+for every WordNet noun with a sense that is a thing one can hold (an artifact, a food, a
+substance; else an object, a plant or a written work), that sense's definition and the first
+words of its hypernyms ("a kind of ..."). The most frequent such sense is taken (WordNet orders
+senses by frequency): "kiwi" is the fruit, not the bird or the New Zealander. It is built once
+from Debian's ``wordnet-base`` (Princeton WordNet 3.0) by
+
+    python -m vilabot_warp.planner.glosses --wordnet /usr/share/wordnet
+
+and needs nothing at run time. WordNet 3.0 Copyright 2006 by Princeton University. All rights
+reserved; used under the WordNet 3.0 license (permission to use, copy, modify and distribute,
+with this notice; THE DATABASE IS PROVIDED "AS IS", WITHOUT WARRANTIES).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import gzip
+from pathlib import Path
+
+from vilabot_warp.planner.vocabulary import name_words, singular_words
+
+GLOSS_FILE = Path(__file__).with_name("wordnet_nouns.tsv.gz")
+
+#: WordNet lexicographer files of things one can hold, best first: artifact, food, substance;
+#: then object, plant (fruit trees), communication (a written work: "comic book").
+_FIRST = {"06", "13", "27"}
+_SECOND = {"17", "20", "10"}
+#: Hypernym levels kept ("lemonade" -> drink -> food).
+_HYPERNYM_LEVELS = 2
+
+
+def _parse_data(path: Path) -> dict[str, tuple[str, tuple[str, ...], tuple[str, ...], str]]:
+    """offset -> (lexicographer file, lemmas, hypernym offsets, definition) of data.noun."""
+    synsets = {}
+    with open(path, encoding="latin-1") as f:
+        for line in f:
+            if line.startswith("  "):
+                continue  # the licence header
+            head, _, gloss = line.partition(" | ")
+            fields = head.split()
+            offset, lexfile, count = fields[0], fields[1], int(fields[3], 16)
+            lemmas = tuple(fields[4 + 2 * i].lower() for i in range(count))
+            k = 4 + 2 * count
+            num_pointers = int(fields[k])
+            pointers = [fields[k + 1 + 4 * i: k + 5 + 4 * i] for i in range(num_pointers)]
+            hypernyms = tuple(p[1] for p in pointers if p[0] in ("@", "@i") and p[2] == "n")
+            definition = gloss.split('; "')[0].strip().rstrip(";").strip()
+            synsets[offset] = (lexfile, lemmas, hypernyms, definition)
+    return synsets
+
+
+def build(wordnet: Path) -> list[tuple[str, str, str, str]]:
+    """(lemma, definition, hypernym words, "1" if that is the lemma's most frequent sense else
+    "0") rows from a WordNet 3.0 dict folder."""
+    synsets = _parse_data(wordnet / "data.noun")
+    rows = []
+    with open(wordnet / "index.noun", encoding="latin-1") as f:
+        for line in f:
+            if line.startswith("  "):
+                continue
+            fields = line.split()
+            lemma, count = fields[0], int(fields[2])
+            offsets = fields[-count:]
+            chosen = next((o for o in offsets if synsets[o][0] in _FIRST), None) \
+                or next((o for o in offsets if synsets[o][0] in _SECOND), None)
+            if chosen is None:
+                continue
+            hypernyms, level = [], [chosen]
+            for _ in range(_HYPERNYM_LEVELS):
+                level = [h for o in level for h in synsets[o][2][:1]]
+                hypernyms += [synsets[h][1][0].replace("_", " ") for h in level]
+            rows.append((lemma.replace("_", " "), synsets[chosen][3], ", ".join(hypernyms),
+                         "1" if chosen == offsets[0] else "0"))
+    return rows
+
+
+@functools.lru_cache(maxsize=1)
+def _table() -> dict[str, tuple[str, str, bool]]:
+    """lemma -> (definition, hypernym words, it is the lemma's first sense), from the shipped
+    file (once a process)."""
+    table = {}
+    with gzip.open(GLOSS_FILE, "rt", encoding="utf-8") as f:
+        for line in f:
+            lemma, definition, hypernyms, first = line.rstrip("\n").split("\t")
+            table[lemma] = (definition, hypernyms, first == "1")
+    return table
+
+
+def _singulars(words: str) -> list[str]:
+    """``words`` with its last word as it is and in the singular forms English spells plurals
+    with ("beans", "boxes", "berries"): the dictionary keeps the singular."""
+    head, _, last = words.rpartition(" ")
+    forms = [last]
+    for suffix, stem in (("ies", "y"), ("es", ""), ("s", "")):
+        if last.endswith(suffix) and len(last) > len(suffix) + 2:
+            forms.append(last[: -len(suffix)] + stem)
+    return [f"{head} {f}".strip() for f in forms]
+
+
+def lookup(name: str) -> tuple[str, str, str] | None:
+    """(the words defined, definition, hypernym words) of a listed name: the whole name
+    ("ice cream", "tape measure"), its singular ("muffins" -> muffin), or, for a longer name,
+    its last words ("fleece blanket" -> blanket) where their most frequent sense is a thing one
+    can hold (not "plush dog" -> the sausage, whose "dog" is first an animal). None when the
+    dictionary has none of them."""
+    table = _table()
+    whole = name_words(name).lower()
+    for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
+        if words in table:
+            return (words, *table[words][:2])
+    tokens = whole.split()
+    for k in range(1, len(tokens)):
+        for words in _singulars(" ".join(tokens[k:])):
+            if words in table and table[words][2]:
+                return (words, *table[words][:2])
+    return None
+
+
+def description(name: str) -> str | None:
+    """"<name>: <definition>" for the sentence model, or None: what the name is, in words a
+    request may use ("iced tea: tea chilled and served with ice")."""
+    found = lookup(name)
+    if found is None:
+        return None
+    words, definition, hypernyms = found
+    kind = f" (a kind of {hypernyms.split(', ')[0]})" if hypernyms else ""
+    return f"{singular_words(name)}: {definition}{kind}"
+
+
+def write(rows: list[tuple[str, ...]], out: Path) -> None:
+    # mtime 0: the same rows give the same bytes (a rebuild shows no diff).
+    with open(out, "wb") as raw, gzip.GzipFile(fileobj=raw, mode="wb", mtime=0) as f:
+        f.write("".join("\t".join(row) + "\n" for row in rows).encode("utf-8"))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="build the shipped WordNet noun definitions")
+    parser.add_argument("--wordnet", type=Path, default=Path("/usr/share/wordnet"),
+                        help="a WordNet 3.0 dict folder (Debian: apt-get install wordnet-base)")
+    parser.add_argument("--out", type=Path, default=GLOSS_FILE)
+    args = parser.parse_args(argv)
+    rows = build(args.wordnet)
+    write(rows, args.out)
+    print(f"{len(rows)} nouns -> {args.out} ({args.out.stat().st_size / 1e6:.2f} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
