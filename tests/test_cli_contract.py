@@ -244,6 +244,14 @@ BAD_INPUT = [
     # --- vilabot plan, plan-eval (the planner's own checks)
     row(V, ["plan", ""], "empty", id="plan-empty-query"),
     row(V, ["plan-eval", "--split", "dev"], "invalid choice", id="plan-eval-split-dev"),
+    row(V, ["plan", "Bring me an apple", "--objects", "", "--receptacles", "counter"], "--objects is empty",
+        id="plan-empty-objects"),
+    row(V, ["plan", "Bring me an apple", "--objects", " , ", "--receptacles", "counter"], "--objects is empty",
+        id="plan-blank-objects"),
+    row(V, ["plan", "Bring me an apple", "--objects", "apple,...", "--receptacles", "counter"], "no letter or digit",
+        id="plan-punctuation-object"),
+    row(V, ["plan", "Bring me an apple", "--objects", "apple", "--receptacles", "?"], "no letter or digit",
+        id="plan-punctuation-receptacle"),
     # --- vilabot skill-eval (the lead's; it imports torch at the top, hence allow)
     row(V, ["skill-eval", "--skill", "nope", "--episodes", "1"], "unknown skill", allow=("torch",),
         id="skill-eval-unknown-skill"),

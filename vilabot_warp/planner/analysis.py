@@ -158,6 +158,35 @@ def _position_in_purpose(tokens, clause_of, start: int) -> bool:
     return head is not None and bool(_PURPOSE_WORDS & set(tokens[head + 1:start]))
 
 
+def purpose_objects(tokens, clause_of) -> set[str]:
+    """The words (as written and singular) of what a purpose acts on: the object of its verb
+    ("something I can use to open this tin of beans": tin, of, beans, bean), up to a preposition
+    other than "of" ("to hear the news on the radio": the news, not the radio, which serves it),
+    without the verb itself ("to punch holes": punch is what it does)."""
+    from vilabot_warp.planner.vocabulary import singular
+
+    out: set[str] = set()
+    started = False
+    for i in range(1, len(tokens)):
+        inside = _position_in_purpose(tokens, clause_of, i)
+        if not inside:
+            started = False
+            continue
+        if not started:
+            started = True
+            if tokens[i - 1] in ("to", "so"):
+                continue  # the purpose's verb
+        if tokens[i] in _PURPOSE_PREPOSITIONS:
+            break
+        out |= {tokens[i], singular(tokens[i])}
+    return out - _DETERMINERS - _STOP_PHRASE - {"it", "them", "up", "out", "down", "of"}
+
+
+#: Prepositions that end the object of a purpose's verb.
+_PURPOSE_PREPOSITIONS = {"on", "in", "at", "with", "from", "into", "onto", "for", "to", "by", "off", "under",
+                         "over", "near", "around", "through", "across", "before", "after", "while"}
+
+
 def _object_phrase(tokens: list[str], clause_of: list[int]) -> str | None:
     """The words after the first asking verb, its "me" and determiners, up to a preposition or
     the clause's end ("could you grab me the red mug on the shelf" -> "red mug")."""

@@ -33,19 +33,45 @@ def asked_attributes(tokens) -> tuple[str, ...]:
     return tuple(dict.fromkeys(t for t in tokens if t in FAMILY))
 
 
-def names_attribute(name: str, asked: tuple[str, ...]) -> float:
+def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_weight: float = 0.0) -> float:
     """+1 when a listed name's own words give an asked attribute ("black umbrella" for "black"),
-    -1 when they give only another value of its family ("black umbrella" for "yellow"), else 0."""
+    -1 when they give only another value of its family ("black umbrella" for "yellow"), else 0;
+    a name whose words say nothing of it is read the same way from its dictionary ``gloss``
+    ("lemon: yellow oval fruit with juicy acidic flesh"), counting ``gloss_weight``."""
     from vilabot_warp.planner.vocabulary import name_words
 
     own = [w for w in name_words(name).split() if w in FAMILY]
+    weight = 1.0
+    if not any(FAMILY[w] == FAMILY[v] for w in own for v in asked) and gloss and gloss_weight:
+        own, weight = gloss_attributes(gloss), gloss_weight
     if not own or not asked:
         return 0.0
     total = 0.0
     for value in asked:
         same = [_canonical(w) for w in own if FAMILY[w] == FAMILY[value]]
         total += 1.0 if _canonical(value) in same else (-1.0 if same else 0.0)
-    return total / len(asked)
+    return weight * total / len(asked)
+
+
+#: Words of a definition that state an attribute ("salted cracker", "frozen dessert",
+#: "sugar-glazed candy", "juicy acidic flesh"): plain English, not taken from any request.
+_GLOSS_WORDS = {"salted": "salty", "salt": "salty", "sugar": "sweet", "sugary": "sweet", "sweetened": "sweet",
+                "honey": "sweet", "candy": "sweet", "acid": "sour", "acidic": "sour", "tart": "sour",
+                "ice": "cold", "chilled": "cold", "frozen": "cold", "iced": "cold", "refrigerated": "cold",
+                "heated": "hot", "steaming": "hot", "pepper": "spicy", "peppery": "spicy"}
+
+
+def gloss_attributes(gloss: str) -> list[str]:
+    """The attribute words a dictionary definition states, as ``FAMILY`` words (hyphenated
+    colours count: "dark-blue berries" are blue)."""
+    import re
+
+    out = []
+    for word in re.findall(r"[a-z]+", gloss.lower().partition(":")[2]):
+        word = _GLOSS_WORDS.get(word, word)
+        if word in FAMILY:
+            out.append(word)
+    return out
 
 
 def _canonical(value: str) -> str:

@@ -37,6 +37,8 @@ GLOSS_FILE = Path(__file__).with_name("wordnet_nouns.tsv.gz")
 #: then object, plant (fruit trees), communication (a written work: "comic book").
 _FIRST = {"06", "13", "27"}
 _SECOND = {"17", "20", "10"}
+#: The kind of thing each kept lexicographer file holds.
+KINDS = {"06": "artifact", "13": "food", "27": "substance", "17": "object", "20": "plant", "10": "communication"}
 #: Hypernym levels kept ("lemonade" -> drink -> food).
 _HYPERNYM_LEVELS = 2
 
@@ -63,7 +65,7 @@ def _parse_data(path: Path) -> dict[str, tuple[str, tuple[str, ...], tuple[str, 
 
 def build(wordnet: Path) -> list[tuple[str, str, str, str]]:
     """(lemma, definition, hypernym words, "1" if that is the lemma's most frequent sense else
-    "0") rows from a WordNet 3.0 dict folder."""
+    "0", its kind: ``KINDS`` of its lexicographer file) rows from a WordNet 3.0 dict folder."""
     synsets = _parse_data(wordnet / "data.noun")
     rows = []
     with open(wordnet / "index.noun", encoding="latin-1") as f:
@@ -82,19 +84,19 @@ def build(wordnet: Path) -> list[tuple[str, str, str, str]]:
                 level = [h for o in level for h in synsets[o][2][:1]]
                 hypernyms += [synsets[h][1][0].replace("_", " ") for h in level]
             rows.append((lemma.replace("_", " "), synsets[chosen][3], ", ".join(hypernyms),
-                         "1" if chosen == offsets[0] else "0"))
+                         "1" if chosen == offsets[0] else "0", KINDS[synsets[chosen][0]]))
     return rows
 
 
 @functools.lru_cache(maxsize=1)
-def _table() -> dict[str, tuple[str, str, bool]]:
-    """lemma -> (definition, hypernym words, it is the lemma's first sense), from the shipped
-    file (once a process)."""
+def _table() -> dict[str, tuple[str, str, str, bool]]:
+    """lemma -> (definition, hypernym words, kind, it is the lemma's first sense), from the
+    shipped file (once a process)."""
     table = {}
     with gzip.open(GLOSS_FILE, "rt", encoding="utf-8") as f:
         for line in f:
-            lemma, definition, hypernyms, first = line.rstrip("\n").split("\t")
-            table[lemma] = (definition, hypernyms, first == "1")
+            lemma, definition, hypernyms, first, kind = line.rstrip("\n").split("\t")
+            table[lemma] = (definition, hypernyms, kind, first == "1")
     return table
 
 
@@ -109,8 +111,9 @@ def _singulars(words: str) -> list[str]:
     return [f"{head} {f}".strip() for f in forms]
 
 
-def lookup(name: str) -> tuple[str, str, str] | None:
-    """(the words defined, definition, hypernym words) of a listed name: the whole name
+def lookup(name: str) -> tuple[str, str, str, str] | None:
+    """(the words defined, definition, hypernym words, kind: "artifact", "food", ...) of a
+    listed name: the whole name
     ("ice cream", "tape measure"), its singular ("muffins" -> muffin), or, for a longer name,
     its last words ("fleece blanket" -> blanket) where their most frequent sense is a thing one
     can hold (not "plush dog" -> the sausage, whose "dog" is first an animal). None when the
@@ -119,12 +122,12 @@ def lookup(name: str) -> tuple[str, str, str] | None:
     whole = name_words(name).lower()
     for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
         if words in table:
-            return (words, *table[words][:2])
+            return (words, *table[words][:3])
     tokens = whole.split()
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
-            if words in table and table[words][2]:
-                return (words, *table[words][:2])
+            if words in table and table[words][3]:
+                return (words, *table[words][:3])
     return None
 
 
@@ -134,9 +137,16 @@ def description(name: str) -> str | None:
     found = lookup(name)
     if found is None:
         return None
-    words, definition, hypernyms = found
+    words, definition, hypernyms, _ = found
     kind = f" (a kind of {hypernyms.split(', ')[0]})" if hypernyms else ""
     return f"{singular_words(name)}: {definition}{kind}"
+
+
+def made_thing(name: str) -> bool:
+    """The dictionary knows ``name`` as an artifact: a made thing, which comes in any colour
+    (a dustpan may be red or blue; a lemon is yellow)."""
+    found = lookup(name)
+    return found is not None and found[3] == "artifact"
 
 
 def write(rows: list[tuple[str, ...]], out: Path) -> None:

@@ -153,6 +153,9 @@ class HomeIndex:
     receptacle_vectors: np.ndarray
     object_anchor: np.ndarray
     object_exact: np.ndarray
+    object_glosses: tuple[str, ...] = ()
+    object_gloss_vectors: np.ndarray | None = None
+    object_made: np.ndarray | None = None
 
 
 def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
@@ -170,19 +173,31 @@ def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
 def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
                      receptacles_catalogue: CatalogueSurfaces, vectors_for, head_anchor: float,
                      anchor_similarity: float, num_anchors: int, hubness: np.ndarray | None = None,
-                     hub_weight: float = 0.0) -> HomeIndex:
-    """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts."""
+                     hub_weight: float = 0.0, gloss_anchor: float = 0.0) -> HomeIndex:
+    """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts.
+    A name that is no catalogue thing is also described by the dictionary (``glosses``); its
+    anchors are found from its name's vector plus ``gloss_anchor`` x its description's."""
+    from vilabot_warp.planner.glosses import description, made_thing
+
     objects = tuple(dict.fromkeys(canonical_name(n) for n in objects))
     receptacles = tuple(dict.fromkeys(canonical_name(n) for n in receptacles))
-    vectors = vectors_for([singular_words(n) for n in objects + receptacles])
-    object_vectors, receptacle_vectors = vectors[:len(objects)], vectors[len(objects):]
+    exact = np.array([exact_thing(n, objects_catalogue) is not None for n in objects], bool)
+    glosses = tuple("" if known else (description(n) or "") for n, known in zip(objects, exact))
+    described = [g for g in glosses if g]
+    vectors = vectors_for([singular_words(n) for n in objects + receptacles] + described)
+    object_vectors, receptacle_vectors = vectors[:len(objects)], vectors[len(objects):len(objects) + len(receptacles)]
+    gloss_vectors = np.zeros_like(object_vectors)
+    rows = [i for i, g in enumerate(glosses) if g]
+    gloss_vectors[rows] = vectors[len(objects) + len(receptacles):]
+    anchor_vectors = object_vectors + gloss_anchor * gloss_vectors
+    anchor_vectors = anchor_vectors / np.linalg.norm(anchor_vectors, axis=1, keepdims=True).clip(1e-12)
     anchors = np.array([anchor_similarities(n, v, objects_catalogue, head_anchor, anchor_similarity, num_anchors,
                                             hubness, hub_weight)
-                        for n, v in zip(objects, object_vectors)]).reshape(len(objects), -1)
-    exact = np.array([exact_thing(n, objects_catalogue) is not None for n in objects], bool)
+                        for n, v in zip(objects, anchor_vectors)]).reshape(len(objects), -1)
     return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),
                      _surface_table(receptacles, receptacles_catalogue), object_vectors,
-                     receptacle_vectors, anchors, exact)
+                     receptacle_vectors, anchors, exact, glosses, gloss_vectors,
+                     np.array([made_thing(n) for n in objects], bool))
 
 
 def best_match(vector: np.ndarray, names: tuple[str, ...], vectors: np.ndarray,

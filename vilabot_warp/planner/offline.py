@@ -48,20 +48,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vilabot_warp.planner.analysis import _INDEFINITE, _REQUEST_WORDS, QueryAnalysis, _target_phrase, analyse
+from vilabot_warp.planner.analysis import (
+    _INDEFINITE,
+    _REQUEST_WORDS,
+    QueryAnalysis,
+    _target_phrase,
+    analyse,
+    purpose_objects,
+)
 from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, names_attribute
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
     best_match,
     build_home_index,
+    exact_thing,
     thing_hubness,
 )
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
-from vilabot_warp.planner.object_uses import use_phrases
+from vilabot_warp.planner.object_uses import OBJECT_COLOURS, use_phrases
 from vilabot_warp.planner.plan import DELIVER, RELOCATE, Plan, PlanRefusal, validate_plan
-from vilabot_warp.planner.vocabulary import home_vocabulary
+from vilabot_warp.planner.vocabulary import home_vocabulary, name_words, singular_words
 from vilabot_warp.scene.catalog import OBJECTS, RECEPTACLES
 from vilabot_warp.text.embedding import EMBEDDING_DIM, embed_cached, embed_texts, torch_threads
 
@@ -107,6 +115,15 @@ class OfflineConfig:
             the single nearest, which favours the larger set).
         anchor_hub_weight: a name's nearest catalogue things are ranked by cosine less this
             times the thing's hubness (``grounding.thing_hubness``).
+        gloss_anchor, gloss_direct, gloss_attribute_weight: what the dictionary says a listed
+            name that is no catalogue thing is (``glosses``): its definition's vector, times
+            ``gloss_anchor``, joins the name's to find its anchors; the request's cosine to the
+            definition, times ``gloss_direct``, may stand for the name's own direct cosine; the
+            attributes the definition states ("yellow oval fruit") count ``gloss_attribute_weight``.
+        open_colour: a request for a colour no listed thing is known to have may be answered
+            with a made thing of unknown colour (``glosses.made_thing``) rather than refused.
+        The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
+            plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
         validation (``validation``: best implicit, then non-tasks refused); the other two on
         DEV (held-out implicit records, the nothing-fits variants and attribute requests
@@ -138,6 +155,10 @@ class OfflineConfig:
     known_attribute_weight: float = 0.3
     task_neighbours: int = 8
     anchor_hub_weight: float = 0.5
+    gloss_anchor: float = 0.5
+    gloss_direct: float = 0.8
+    gloss_attribute_weight: float = 1.0
+    open_colour: bool = True
     num_threads: int | None = 1
 
 
@@ -244,7 +265,8 @@ class OfflinePlanner:
             self._homes[key] = build_home_index(
                 vocabulary.objects, vocabulary.receptacles, self.catalogue_objects, self.catalogue_receptacles,
                 self._vectors_for, self.config.head_anchor, self.config.anchor_similarity,
-                self.config.num_anchors, self.thing_hubness, self.config.anchor_hub_weight)
+                self.config.num_anchors, self.thing_hubness, self.config.anchor_hub_weight,
+                self.config.gloss_anchor)
         return self._homes[key]
 
     def _vectors_for(self, texts: list[str]) -> np.ndarray:
@@ -380,16 +402,32 @@ class OfflinePlanner:
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
         scores, fits = self.home_scores(catalogue, clause_vectors, home)
+        says = np.zeros(len(objects))
+        asked_colour = False
         if _asks_by_attribute(a):
+            asked_colour = self.config.open_colour and all(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
             # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
             # or, naming another value of the same family, not to.
-            says = np.array([names_attribute(n, asked_attributes(a.tokens)) for n in objects])
+            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g) for n, g in
+                             zip(objects, home.object_glosses)])
             scores = scores + says
             fits = np.where(says > 0, np.maximum(fits, catalogue.max()), fits)
-        # What the purpose acts on ("something to cut the bread") is not what serves it.
+        # What the purpose acts on ("something to cut the bread") is not what serves it: nor is a
+        # listed thing whose head word the purpose names ("to open this tin of beans" is no
+        # call for the jelly beans; "to cut the bread" still is for the bread knife).
+        acted = purpose_objects(a.tokens, a.clause_of)
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
-        if len(held) < len(objects):
+        held += [j for j, n in enumerate(objects) if {name_words(n).split()[-1], singular_words(n).split()[-1]} & acted]
+        if len(set(held)) < len(objects):
             scores[held] = -np.inf
+        if asked_colour and not (says > 0).any():
+            # A request for a colour that no listed thing is known to have presupposes one is
+            # here: a made thing of unknown colour may be it (a dustpan comes in any colour, a
+            # lemon is yellow), so the best such thing is taken rather than refusing.
+            open_colour = np.array([s == 0 and m for s, m in zip(says, home.object_made)])
+            if open_colour.any() and np.isfinite(scores[open_colour]).any():
+                scores = np.where(open_colour, scores, -np.inf)
+                fits = np.where(open_colour, np.maximum(fits, catalogue.max()), fits)
         j = int(np.argmax(scores))
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
@@ -399,6 +437,20 @@ class OfflinePlanner:
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
+
+    def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str) -> float:
+        """+1 / -1 / 0: ``name`` is known to have an asked attribute, known not to, or not known
+        (``attributes.names_attribute``: its words, else its dictionary gloss); for a catalogue
+        thing, what the catalogue knows (its usual colours, its taste tags) decides."""
+        said = names_attribute(name, asked, gloss, self.config.gloss_attribute_weight)
+        thing = exact_thing(name, self.catalogue_objects)
+        if said or thing is None or not self.config.open_colour:
+            return said
+        spec = OBJECTS[self.object_names.index(thing)]
+        known = [catalogue_has(v, spec) for v in asked]
+        if any(known):
+            return 1.0
+        return -1.0 if all(FAMILY[v] == "colour" for v in asked) and thing in OBJECT_COLOURS else 0.0
 
     def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex):
         """(scores, fits), each (num_listed_objects,): how well each listed object answers an
@@ -413,7 +465,12 @@ class OfflinePlanner:
         rows = np.arange(len(home.objects))
         scores = discounted[rows, best]
         fits = np.where(anchored[rows, best], catalogue[best], -np.inf)
-        direct = self.config.direct_weight * (home.object_vectors @ clause_vectors.T).max(axis=1)
+        direct = (home.object_vectors @ clause_vectors.T).max(axis=1)
+        if self.config.gloss_direct:
+            # What the dictionary says the thing is ("a device for cutting cans open").
+            described = self.config.gloss_direct * (home.object_gloss_vectors @ clause_vectors.T).max(axis=1)
+            direct = np.maximum(direct, described)
+        direct = self.config.direct_weight * direct
         use_direct = ~home.object_exact & (direct > scores)
         return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
 

@@ -180,8 +180,8 @@ def dev_probes(seed: int = 14) -> dict[str, list[tuple[str, list[str], list[str]
     - ``attribute``: every colour and trait of every DEV thing ("Get me something sour.");
     - ``purpose``: every DEV purpose ("Bring me something I can use to slice the loaf.");
     - ``need``: every need of every DEV thing, in one of its train wordings hidden from E;
-    - ``nothing_fits``: the attribute and purpose requests in homes of six things that do not
-      fit (they must be refused).
+    - ``nothing_fits``: the taste/temperature and purpose requests in homes of six things that
+      do not fit (they must be refused).
     """
     from vilabot_warp.planner.dataset_builder import NEEDS, train_wordings
     from vilabot_warp.planner.open_vocab_vocabulary import DEV_RECEPTACLES, DEV_THINGS
@@ -202,7 +202,10 @@ def dev_probes(seed: int = 14) -> dict[str, list[tuple[str, list[str], list[str]
             others, recs = home(fits)
             good = [t.name for t in DEV_THINGS if fits(t)]
             probes["attribute"].append((f"Get me something {value}.", [thing.name] + others[:5], recs, frozenset(), good))
-            probes["nothing_fits"].append((f"Get me something {value}.", others, recs, frozenset(), []))
+            if value != thing.colour:
+                # Not for a colour: a home's made things may be any colour, and the vocabulary
+                # gives few of them one, so "nothing fits" is unknown there.
+                probes["nothing_fits"].append((f"Get me something {value}.", others, recs, frozenset(), []))
         if thing.purpose:
             def fits(t, p=thing.purpose):
                 return t.purpose == p
