@@ -107,10 +107,12 @@ def thing_hubness(catalogue: CatalogueSurfaces, k: int = 5) -> np.ndarray:
 
 def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfaces, head_anchor: float,
                         anchor_similarity: float, num_anchors: int, hubness: np.ndarray | None = None,
-                        hub_weight: float = 0.0) -> np.ndarray:
+                        hub_weight: float = 0.0, kind_anchor: float = 0.0) -> np.ndarray:
     """(num_things,) likeness of ``name`` to each catalogue thing it anchors to, -1 elsewhere
     (see the module docstring). The nearest things are ranked by their cosine less
-    ``hub_weight`` x their ``hubness`` (``thing_hubness``); the likeness kept is the cosine."""
+    ``hub_weight`` x their ``hubness`` (``thing_hubness``); the likeness kept is the cosine. A
+    catalogue thing the dictionary calls it a kind of is an anchor too, of likeness at least
+    ``kind_anchor`` (0: not used)."""
     out = np.full(len(catalogue.names), -1.0)
     exact = exact_thing(name, catalogue)
     if exact is not None:
@@ -127,6 +129,34 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
     order = np.lexsort((np.arange(len(sims)), -ranked))[:num_anchors]
     keep = order[sims[order] >= anchor_similarity]
     out[keep] = sims[keep]
+    if kind_anchor:
+        # What the dictionary says it is a kind of ("wok": a kind of pan; "pretzel": a kind of
+        # cracker), where that is a catalogue thing.
+        for kind in kind_things(name, catalogue):
+            k = catalogue.names.index(kind)
+            out[k] = max(out[k], sims[k], kind_anchor)
+    return out
+
+
+def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
+    """The catalogue things the dictionary calls ``name`` a kind of (its hypernyms' words, the
+    nearest first; ``glosses``)."""
+    from vilabot_warp.planner.glosses import lookup
+
+    from vilabot_warp.scene.catalog import OBJECTS
+
+    found = lookup(name)
+    if found is None or not found[2]:
+        return []
+    # Food is a kind of food, not of a plate: "lasagna" is a dish (the food), not a ``plate``
+    # (whose synonym is "dish").
+    eats = found[3] in ("food", "substance")
+    edible = {o.name for o in OBJECTS if {"food", "drink"} & set(o.tags) and "vessel" not in o.tags}
+    out = []
+    for words in found[2].split(", "):
+        thing = exact_thing(words, catalogue) or head_thing(words, catalogue)
+        if thing is not None and thing not in out and (thing in edible) == eats:
+            out.append(thing)
     return out
 
 
@@ -173,7 +203,7 @@ def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
 def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
                      receptacles_catalogue: CatalogueSurfaces, vectors_for, head_anchor: float,
                      anchor_similarity: float, num_anchors: int, hubness: np.ndarray | None = None,
-                     hub_weight: float = 0.0, gloss_anchor: float = 0.0) -> HomeIndex:
+                     hub_weight: float = 0.0, gloss_anchor: float = 0.0, kind_anchor: float = 0.0) -> HomeIndex:
     """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts.
     A name that is no catalogue thing is also described by the dictionary (``glosses``); its
     anchors are found from its name's vector plus ``gloss_anchor`` x its description's."""
@@ -192,7 +222,7 @@ def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
     anchor_vectors = object_vectors + gloss_anchor * gloss_vectors
     anchor_vectors = anchor_vectors / np.linalg.norm(anchor_vectors, axis=1, keepdims=True).clip(1e-12)
     anchors = np.array([anchor_similarities(n, v, objects_catalogue, head_anchor, anchor_similarity, num_anchors,
-                                            hubness, hub_weight)
+                                            hubness, hub_weight, kind_anchor)
                         for n, v in zip(objects, anchor_vectors)]).reshape(len(objects), -1)
     return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),
                      _surface_table(receptacles, receptacles_catalogue), object_vectors,

@@ -158,6 +158,7 @@ class OfflineConfig:
     gloss_anchor: float = 0.5
     gloss_direct: float = 0.8
     gloss_attribute_weight: float = 1.0
+    kind_anchor: float = 0.7
     open_colour: bool = True
     num_threads: int | None = 1
 
@@ -266,7 +267,7 @@ class OfflinePlanner:
                 vocabulary.objects, vocabulary.receptacles, self.catalogue_objects, self.catalogue_receptacles,
                 self._vectors_for, self.config.head_anchor, self.config.anchor_similarity,
                 self.config.num_anchors, self.thing_hubness, self.config.anchor_hub_weight,
-                self.config.gloss_anchor)
+                self.config.gloss_anchor, self.config.kind_anchor)
         return self._homes[key]
 
     def _vectors_for(self, texts: list[str]) -> np.ndarray:
@@ -411,7 +412,8 @@ class OfflinePlanner:
             says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g) for n, g in
                              zip(objects, home.object_glosses)])
             scores = scores + says
-            fits = np.where(says > 0, np.maximum(fits, catalogue.max()), fits)
+            # A thing known not to have it does not fit ("something blue": not a lemon).
+            fits = np.where(says > 0, np.maximum(fits, catalogue.max()), np.where(says < 0, -np.inf, fits))
         # What the purpose acts on ("something to cut the bread") is not what serves it: nor is a
         # listed thing whose head word the purpose names ("to open this tin of beans" is no
         # call for the jelly beans; "to cut the bread" still is for the bread knife).
