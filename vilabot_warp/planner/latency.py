@@ -7,7 +7,7 @@ open-vocabulary DEV vocabulary, then numbered extra names ("thing_7") until ther
 every catalogue receptacle beside the dev ones. The planner loads (not timed), then plans the
 requests of the dev open-vocabulary split and as many train requests (all four query types) in
 that home; each plan is timed, the first one too (it embeds the home's names). Prints one JSON
-object: mean, median, p90 and max ms a plan, and the first plan's.
+object: mean, median, p90 and max ms a plan, the first plan's, and the mean of the others.
 """
 
 from __future__ import annotations
@@ -55,6 +55,8 @@ def main(argv: list[str] | None = None) -> int:
     ms = 1000.0 * np.array(seconds)
     print(json.dumps({"names": len(objects), "receptacles": len(receptacles), "plans": len(ms),
                       "first_ms": round(float(ms[0]), 1), "mean_ms": round(float(ms.mean()), 1),
+                      # The first plan in a home also embeds its names (and their definitions).
+                      "mean_after_first_ms": round(float(ms[1:].mean()), 1) if len(ms) > 1 else None,
                       "median_ms": round(float(np.median(ms)), 1), "p90_ms": round(float(np.percentile(ms, 90)), 1),
                       "max_ms": round(float(ms.max()), 1)}))
     return 0

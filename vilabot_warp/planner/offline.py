@@ -159,6 +159,7 @@ class OfflineConfig:
     gloss_direct: float = 0.8
     gloss_attribute_weight: float = 1.0
     kind_anchor: float = 0.7
+    least_fit: float = 0.0
     open_colour: bool = True
     num_threads: int | None = 1
 
@@ -329,7 +330,9 @@ class OfflinePlanner:
         clauses = a.clauses() if not a.goals else []
         phrase = [a.object_phrase] if a.object_phrase and not a.goals else []
         texts = [a.text] + [a.window(m) for m in a.places] + clauses + phrase
-        vectors = self.embed(texts)
+        # Each distinct text once (a window is often the whole request): one batch, fewer rows.
+        distinct = list(dict.fromkeys(texts))
+        vectors = self.embed(distinct)[[distinct.index(t) for t in texts]]
         query_vector = vectors[0]
         window_vectors = vectors[1:1 + len(a.places)]
         # The whole query and each clause of it ("Robot, | I'm parched"), for the need vote.
@@ -434,7 +437,7 @@ class OfflinePlanner:
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
         # catalogue knows say little of whether it fits.
-        if fits[j] < catalogue.max() - margin:
+        if fits[j] < max(catalogue.max() - margin, self.config.least_fit):
             wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
