@@ -192,3 +192,19 @@ def test_cli_llm_backend_and_fallback(server, planner, capsys):
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert main(argv + ["--fallback", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["steps"][2] == "Find counter"
+
+
+@pytest.mark.parametrize("objects, receptacles, message", [
+    ((), ("counter",), "lists no objects"),
+    (("apple", "..."), ("counter",), "no letter or digit"),
+    (("apple",), ("?!",), "no letter or digit"),
+])
+def test_llm_backend_refuses_a_bad_vocabulary_as_the_offline_one_does(server, planner, objects, receptacles,
+                                                                      message):
+    from vilabot_warp.errors import UserError
+
+    before = len(server.calls.get("good", []))
+    for backend in (planner, _planner(server, planner, "good")):
+        with pytest.raises(UserError, match=message):
+            backend.plan("Bring me an apple", objects, receptacles)
+    assert len(server.calls.get("good", [])) == before  # the model is never asked
