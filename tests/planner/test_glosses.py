@@ -91,3 +91,10 @@ def test_a_colour_nothing_listed_can_have_is_refused(planner):
     with pytest.raises(PlanRefusal) as refused:
         planner.plan("Get me something blue.", ("lemon", "banana"), ("counter",))
     assert refused.value.reason == "absent"
+
+
+def test_a_household_sense_before_a_substance(planner):
+    # "lime" is the green fruit in a home, not calcium oxide (whose gloss would say white).
+    assert glosses.lookup("lime")[3] == "food"
+    assert planner.plan("Get me something green", ("strawberries", "lime", "lemonade", "stapler"),
+                        ("table",)) == Plan(DELIVER, "lime")

@@ -9,8 +9,8 @@ definition beside the name itself (``grounding``): for the name's meaning (what 
 what it is for) and for the attributes a request may ask by (``attributes.gloss_attributes``).
 
 The shipped file ``wordnet_nouns.tsv.gz`` (beside this module; plain gzip TSV, ~1 MB) holds,
-for every WordNet noun with a sense that is a thing one can hold (an artifact, a food, a
-substance; else an object, a plant or a written work), that sense's definition and the first
+for every WordNet noun with a sense that is a thing one can hold (an artifact or a food; else
+a substance, an object, a plant or a written work), that sense's definition and the first
 words of its hypernyms ("a kind of ..."). The most frequent such sense is taken (WordNet orders
 senses by frequency): "kiwi" is the fruit, not the bird or the New Zealander. It is built once
 from Debian's ``wordnet-base`` (Princeton WordNet 3.0) by
@@ -33,10 +33,11 @@ from vilabot_warp.planner.vocabulary import name_words, singular_words
 
 GLOSS_FILE = Path(__file__).with_name("wordnet_nouns.tsv.gz")
 
-#: WordNet lexicographer files of things one can hold, best first: artifact, food, substance;
-#: then object, plant (fruit trees), communication (a written work: "comic book").
-_FIRST = {"06", "13", "27"}
-_SECOND = {"17", "20", "10"}
+#: WordNet lexicographer files of things one can hold, best first: artifact and food; then
+#: substance ("lime" is the fruit in a home, not calcium oxide), object, plant (fruit trees),
+#: communication (a written work: "comic book").
+_FIRST = {"06", "13"}
+_SECOND = {"27", "17", "20", "10"}
 #: The kind of thing each kept lexicographer file holds.
 KINDS = {"06": "artifact", "13": "food", "27": "substance", "17": "object", "20": "plant", "10": "communication"}
 #: Hypernym levels kept ("lemonade" -> drink -> food).
