@@ -45,17 +45,17 @@ def test_build_reads_a_wordnet_folder(tmp_path):
     """A two-synset WordNet in its own format: the artifact sense is taken over the animal one,
     hypernyms are followed, the row round-trips through the shipped format."""
     header = "  1 This is a licence line\n"
-    (tmp_path / "data.noun").write_text(header + "\n".join([
-        "00000001 03 n 01 entity 0 000 | that which is perceived",
-        "00000002 06 n 01 gadget 0 001 @ 00000001 n 0000 | a small tool; \"an example\"",
-        "00000003 05 n 01 gadget 0 000 | a small animal",
-    ]) + "\n", encoding="latin-1")
-    (tmp_path / "index.noun").write_text(header + "gadget n 2 1 @ 2 0 00000003 00000002  \n", encoding="latin-1")
+    lines = ["00000001 03 n 01 entity 0 000 | that which is perceived",
+             "00000002 06 n 01 gadget 0 001 @ 00000001 n 0000 | a small tool; \"an example\"",
+             "00000003 05 n 01 gadget 0 000 | a small animal"]
+    (tmp_path / "data.noun").write_text(header + "".join(f"{line}\n" for line in lines), encoding="latin-1")
+    (tmp_path / "index.noun").write_text(f"{header}gadget n 2 1 @ 2 0 00000003 00000002  \n", encoding="latin-1")
     rows = glosses.build(tmp_path)
     assert rows == [("gadget", "a small tool", "entity", "0", "artifact")]
     out = tmp_path / "nouns.tsv.gz"
     glosses.write(rows, out)
-    assert gzip.open(out, "rt").read() == "gadget\ta small tool\tentity\t0\tartifact\n"
+    with gzip.open(out, "rt") as f:
+        assert f.read() == "gadget\ta small tool\tentity\t0\tartifact\n"
 
 
 def _purpose(query):

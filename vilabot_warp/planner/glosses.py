@@ -138,7 +138,7 @@ def description(name: str) -> str | None:
     found = lookup(name)
     if found is None:
         return None
-    words, definition, hypernyms, _ = found
+    _, definition, hypernyms, _ = found
     kind = f" (a kind of {hypernyms.split(', ')[0]})" if hypernyms else ""
     return f"{singular_words(name)}: {definition}{kind}"
 

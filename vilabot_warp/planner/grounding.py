@@ -142,7 +142,6 @@ def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
     """The catalogue things the dictionary calls ``name`` a kind of (its hypernyms' words, the
     nearest first; ``glosses``)."""
     from vilabot_warp.planner.glosses import lookup
-
     from vilabot_warp.scene.catalog import OBJECTS
 
     found = lookup(name)
@@ -153,8 +152,8 @@ def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
     eats = found[3] in ("food", "substance")
     edible = {o.name for o in OBJECTS if {"food", "drink"} & set(o.tags) and "vessel" not in o.tags}
     out = []
-    for words in found[2].split(", "):
-        thing = exact_thing(words, catalogue) or head_thing(words, catalogue)
+    for kind in found[2].split(", "):
+        thing = exact_thing(kind, catalogue) or head_thing(kind, catalogue)
         if thing is not None and thing not in out and (thing in edible) == eats:
             out.append(thing)
     return out
