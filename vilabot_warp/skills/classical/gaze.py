@@ -21,13 +21,12 @@ from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
 from vilabot_warp.sensors.camera import camera_axes_w, focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
-from vilabot_warp.skills.classical.nav import NAV_NAMES
-from vilabot_warp.skills.classical.observation import ForwardMemory, Observation, nearest_blob
+from vilabot_warp.skills.classical.observation import ForwardMemory, Observation
 from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
 
 #: The local map the walk around furniture plans on: cell size, m, and half its width, cells.
 _MAP_CELL_M = 0.05
-_MAP_HALF = 50
+_MAP_HALF = 70
 
 
 @dataclass(frozen=True)
@@ -77,7 +76,7 @@ class GazeConfig:
     max_points: int = 400
     clearance_m: float = 0.22
     memory_steps: int = 150
-    give_up_steps: int = 300
+    give_up_steps: int = 200
     ring_m: tuple[float, float] = (0.35, 0.62)
 
 
@@ -116,6 +115,14 @@ class GazeController:
         self.seen_at = np.full(num_envs, -10**6, np.int64)
         self.banned: list[np.ndarray] = [np.zeros((0, 3))] * num_envs
         self.obstacles: list[np.ndarray] = [np.zeros((0, 2))] * num_envs
+        #: Per env: the actions still to take of the current plan, whether a view plan is under
+        #: way, the view plans' end poses that missed (T, 4: x, y, yaw, tilt), and the
+        #: instances given up on (D, 2: their estimated centres) and when.
+        self.queue: list[list[str]] = [[] for _ in range(num_envs)]
+        self.planned = np.zeros(num_envs, bool)
+        self.tried: list[np.ndarray] = [np.zeros((0, 4))] * num_envs
+        self.dropped: list[np.ndarray] = [np.zeros((0, 2))] * num_envs
+        self.dropped_at = np.full(num_envs, -10, np.int64)
         #: Per env: why the last terminal action was taken (for traces; "" while none was).
         self.stop_reason = [""] * num_envs
 
@@ -129,6 +136,11 @@ class GazeController:
             self.points[e] = np.zeros((0, 3))
             self.banned[e] = np.zeros((0, 3))
             self.obstacles[e] = np.zeros((0, 2))
+            self.queue[e] = []
+            self.tried[e] = np.zeros((0, 4))
+            self.dropped[e] = np.zeros((0, 2))
+        self.planned[ids] = False
+        self.dropped_at[ids] = -10
 
     def act(self, obs, active=None) -> torch.Tensor:
         """(N,) actions; ``active`` (N,) bool: only those envs are decided (the rest turn left)."""
@@ -140,6 +152,7 @@ class GazeController:
             if stalled[e]:  # that step from there is blocked: never plan it again
                 row = np.array([[*self.memory.last_xy[e], self.last_yaw[e]]])
                 self.banned[e] = np.concatenate([self.banned[e], row])
+                self.queue[e], self.planned[e] = [], False
             out[e] = self._decide(int(e), ob)
         self.steps += 1
         self.memory.record(out, ob.xy)
@@ -152,60 +165,83 @@ class GazeController:
         tilt = float(ob.tilt[e])
         xy = ob.xy[e]
         if self.steps[e] >= cfg.give_up_steps:
+            self.stop_reason[e] = "gave up"
             return A[self.terminal]
         self._note_obstacles(e, ob)
         sel = ob.masks[self.target_channel][e] & ob.valid[e]
-        at_centre = None
+        at_centre = False
         if sel.any():
             blob, pts = self._target_blob(e, sel, ob.points[e], xy)
             if len(pts):
                 self._remember(e, pts)
-                # The success test measures to the instance under the centre pixel: whichever
-                # blob covers it, stop if that one's centre is within reach.
-                if sel[h // 2, w // 2]:
-                    at_centre = blob if blob[h // 2, w // 2] else None
-                    if at_centre is None:
-                        _, other_pts = _blob_at(sel, ob.points[e], h // 2, w // 2)
-                        if len(other_pts) and _horizontal(centre_estimate(other_pts), xy) <= cfg.stop_m:
-                            self.stop_reason[e] = "other blob"
-                            return A[self.terminal]
+            # The success test measures to the instance under the centre pixel: whichever
+            # blob covers it, stop if that one's centre is within reach.
+            if sel[h // 2, w // 2]:
+                at_centre = bool(len(pts)) and bool(blob[h // 2, w // 2])
+                if not at_centre:
+                    _, other_pts = _blob_at(sel, ob.points[e], h // 2, w // 2)
+                    if len(other_pts) and _horizontal(centre_estimate(other_pts), xy) <= cfg.stop_m:
+                        self.stop_reason[e] = "other blob"
+                        return A[self.terminal]
         if self.steps[e] - self.seen_at[e] > cfg.memory_steps or len(self.points[e]) == 0:
+            self.queue[e] = []
+            if len(self.dropped[e]) and self.steps[e] - self.dropped_at[e] > cfg.scan_turns:
+                # A full turn since the last instance was given up on, and no other one.
+                self.stop_reason[e] = "no reachable instance"
+                return A[self.terminal]
             return self._scan(e, tilt)
         pts = self.points[e]
         centre = centre_estimate(pts)
         dist = _horizontal(centre, xy)
-        if at_centre is not None and dist <= cfg.stop_m:
+        if at_centre and dist <= cfg.stop_m:
             self.stop_reason[e] = f"at centre est {dist:.3f}"
             return A[self.terminal]
-        cam_yaw = float(ob.yaw[e] + ob.pan[e])
-        bearing = float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]))
-        # Where the centre pixel misses the object, the prediction of this very pose was wrong.
+        if self.queue[e]:  # a plan under way: keep to it (replanning each step flip-flops)
+            return A[self.queue[e].pop(0)]
+        if self.planned[e]:  # a view plan ended here and the centre pixel misses: not again
+            self.tried[e] = np.concatenate([self.tried[e], [[xy[0], xy[1], float(ob.yaw[e]), tilt]]])
+            self.planned[e] = False
         here_missed = not ob.masks[self.target_channel][e][h // 2, w // 2]
         if dist <= cfg.approach_m:
             plan = plan_view(pts, centre, xy, float(ob.yaw[e]), float(ob.pan[e]), tilt, self.intrinsics, cfg,
-                             self.obstacles[e], self.banned[e], skip_here=here_missed)
-            if plan is not None:
-                return A[plan]
+                             self.obstacles[e], self.banned[e], skip_here=here_missed, tried=self.tried[e])
+            if plan:
+                self.queue[e], self.planned[e] = list(plan[1:]), True
+                return A[plan[0]]
         # No short plan: walk (around the furniture, on a map of what was seen) to a spot nearer
         # the object, or to another spot beside it, and plan again from there.
-        act = self._walk_to_ring(e, xy, float(ob.yaw[e]), centre, avoid_here=dist <= cfg.stop_m)
-        if act is not None:
-            return A[NAV_NAMES[act]]
-        # Nothing reachable puts the centre pixel on it: face it, look at its height, stop.
-        act = pp.turn_toward(cam_yaw, bearing, cfg.face_tol_rad)
-        if act != pp.STOP:
-            return A[NAV_NAMES[act]]
-        elevation = float(np.arctan2(centre[2] - CAMERA_HEIGHT_M, dist))
-        if abs(elevation - tilt) > cfg.look_tol_rad:
-            return A["tilt_up" if elevation > tilt else "tilt_down"]
-        self.stop_reason[e] = f"fallback est {dist:.3f}"
-        return A[self.terminal]
+        seq = self._walk_to_ring(e, xy, float(ob.yaw[e]), centre, avoid_here=dist <= cfg.stop_m)
+        if seq:
+            self.queue[e] = seq[1:]
+            return A[seq[0]]
+        # This instance cannot be reached: aim at another one of the category, if any shows.
+        self.dropped[e] = np.concatenate([self.dropped[e], centre[None, :2]])
+        self.dropped_at[e] = self.steps[e]
+        self.points[e] = np.zeros((0, 3))
+        return self._scan(e, tilt)
 
     def _target_blob(self, e, sel, points, xy):
         """The blob to aim at: the one nearest the remembered object (the same instance as
-        before), else the one nearest the base."""
+        before), else the one nearest the base; never one of the instances given up on."""
+        from scipy import ndimage
+
         ref = centre_estimate(self.points[e])[:2] if len(self.points[e]) else np.asarray(xy)
-        return nearest_blob(sel, points, ref)
+        labels, count = ndimage.label(sel)
+        best = (np.zeros(sel.shape, bool), np.zeros((0, 3)))
+        best_d = np.inf
+        for k in range(1, count + 1):
+            blob = labels == k
+            pts = points[blob]
+            pts = pts[np.isfinite(pts[:, 0])]
+            if len(pts) == 0:
+                continue
+            c = centre_estimate(pts)[:2]
+            if len(self.dropped[e]) and np.linalg.norm(self.dropped[e] - c, axis=1).min() < 0.25:
+                continue
+            d = float(np.linalg.norm(c - ref))
+            if d < best_d:
+                best, best_d = (blob, pts), d
+        return best
 
     def _remember(self, e: int, pts: np.ndarray) -> None:
         """Merge the seen points into the object's (1 cm voxels, then thinned), or restart them
@@ -231,9 +267,10 @@ class GazeController:
         both = np.concatenate([np.floor(self.obstacles[e] / 0.05).astype(np.int64), cells])
         self.obstacles[e] = (np.unique(both, axis=0) + 0.5) * 0.05
 
-    def _walk_to_ring(self, e: int, xy, yaw: float, centre, avoid_here: bool) -> int | None:
-        """The navigation action (path_planning codes) toward the nearest free spot
-        ``ring_m`` from the object's centre on a local map of the seen obstacles, or None."""
+    def _walk_to_ring(self, e: int, xy, yaw: float, centre, avoid_here: bool) -> list[str]:
+        """The turns and the forward step toward the next waypoint of the shortest path to a free
+        spot ``ring_m`` from the object's centre, on a local map of the seen obstacles ([]: no
+        such path)."""
         cfg = self.config
         cell, half = _MAP_CELL_M, _MAP_HALF
         origin = np.asarray(xy) - half * cell  # a window around the base, rebuilt each step
@@ -251,28 +288,31 @@ class GazeController:
         yy, xx = (np.mgrid[0:size, 0:size] + 0.5) * cell
         wx, wy = xx + origin[0], yy + origin[1]
         here = np.hypot(wx - xy[0], wy - xy[1])
-        free = None
-        for inflate_m in (cfg.clearance_m, 0.175):
-            free = ~pp.inflate(occ, round(inflate_m / cell)) | (here < 0.1)
-            ring = np.hypot(wx - centre[0], wy - centre[1])
-            goal = free & (ring >= cfg.ring_m[0]) & (ring <= cfg.ring_m[1])
+        ring = np.hypot(wx - centre[0], wy - centre[1])
+        # The normal clearance first; then the narrow gaps the base still fits through, and a
+        # wider ring (the planned view may stand up to stop_m off).
+        for inflate_cells, (r_lo, r_hi) in ((4, cfg.ring_m), (3, cfg.ring_m), (3, (0.3, cfg.stop_m - 0.02))):
+            free = ~pp.inflate(occ, inflate_cells) | (here < 0.1)
+            goal = free & (ring >= r_lo) & (ring <= r_hi)
             if avoid_here:
                 goal &= here > 0.2
             dist, nxt = pp.grid_dijkstra(free, goal)
-            r0, c0 = half, half
-            if np.isfinite(dist[r0, c0]):
+            if np.isfinite(dist[half, half]):
                 break
         else:
-            return None
-        path = pp.trace_path(nxt, (r0, c0))
+            return []
+        path = pp.trace_path(nxt, (half, half))
         if len(path) < 2:
-            return None
+            return []
         way = pp.waypoint_on_path(path, free, round(0.75 / cell))
         to = origin + (way[::-1] + 0.5) * cell
-        act = pp.heading_action(yaw, xy, to)
-        if act == pp.MOVE_FORWARD and _banned(self.banned[e], np.asarray(xy)[None], np.array([yaw]))[0]:
-            return pp.TURN_LEFT
-        return act
+        err = float(wrap_angle(np.arctan2(to[1] - xy[1], to[0] - xy[0]) - yaw))
+        n = round(err / TURN_STEP_RAD)
+        seq = ["turn_left" if n > 0 else "turn_right"] * abs(n)
+        new_yaw = yaw + n * TURN_STEP_RAD
+        if _banned(self.banned[e], np.asarray(xy)[None], np.array([new_yaw]))[0]:
+            return seq or ["turn_left"]
+        return seq + ["move_forward"]
 
     def _scan(self, e: int, tilt: float) -> int:
         """Nothing in view: reach the current scan tilt, then turn (a full turn at each)."""
@@ -330,8 +370,10 @@ def _leg_clear(obstacles: np.ndarray, a: np.ndarray, b: np.ndarray, clearance: f
 
 def plan_view(pts: np.ndarray, centre: np.ndarray, xy, base_yaw: float, pan: float, tilt: float,
               intrinsics: CameraIntrinsics, cfg: GazeConfig, obstacles: np.ndarray | None = None,
-              banned: np.ndarray | None = None, skip_here: bool = False) -> str | None:
-    """The first action of the cheapest plan that puts the centre pixel on the object, or None.
+              banned: np.ndarray | None = None, skip_here: bool = False,
+              tried: np.ndarray | None = None) -> tuple[str, ...] | None:
+    """The actions of the cheapest plan that puts the centre pixel on the object (``()``: the
+    current pose is predicted to), or None.
 
     Args:
         pts: (P, 3) the object's seen points, m (start frame); centre: (3,) its estimated centre.
@@ -340,6 +382,8 @@ def plan_view(pts: np.ndarray, centre: np.ndarray, xy, base_yaw: float, pan: flo
         obstacles: (O, 2) seen obstacle points a leg must keep ``cfg.clearance_m`` from.
         banned: (K, 3) forward steps (x, y, heading) that stalled.
         skip_here: the current pose does not count (its centre pixel is seen to miss).
+        tried: (T, 4) final poses (x, y, yaw, tilt) reached before whose centre pixel missed:
+            they do not count either.
 
     Plans: up to two legs (turn k steps, one forward step), then turns to the final heading and
     tilts, each action costing 1. A final pose counts when its base is within ``cfg.stop_m`` of
@@ -369,9 +413,12 @@ def plan_view(pts: np.ndarray, centre: np.ndarray, xy, base_yaw: float, pan: flo
     head = np.concatenate([[0], k1[ok1], (kk1 + kk2)[ok2]])
     cost = np.concatenate([[0], np.abs(k1[ok1]) + 1, (np.abs(kk1) + np.abs(kk2) + 2)[ok2]])
     first_k = np.concatenate([[0], k1[ok1], kk1[ok2]])
+    second_k = np.concatenate([[0], np.zeros(ok1.sum(), np.int64), kk2[ok2]])
+    legs = np.concatenate([[0], np.ones(ok1.sum(), np.int64), np.full(ok2.sum(), 2)])
     moved = np.concatenate([[False], np.ones(ok1.sum(), bool), np.ones(ok2.sum(), bool)])
     near = np.linalg.norm(pos - centre[None, :2], axis=1) <= cfg.stop_m
     pos, head, cost, first_k, moved = pos[near], head[near], cost[near], first_k[near], moved[near]
+    second_k, legs = second_k[near], legs[near]
     if len(pos) == 0:
         return None
     # Each point's nearest lattice heading and tilt from each position, then the exact projection.
@@ -404,6 +451,11 @@ def plan_view(pts: np.ndarray, centre: np.ndarray, xy, base_yaw: float, pan: flo
     hit = (front & (du <= cfg.hit_px) & (dv <= cfg.hit_px)).any(axis=1)
     if skip_here:
         hit &= moved[c_q] | (c_k != 0) | (c_j != 0)
+    if tried is not None and len(tried):
+        same = (np.linalg.norm(pos[c_q][:, None, :] - tried[None, :, :2], axis=-1) < 0.05) & \
+            (np.abs(wrap_angle(base_yaw + c_k[:, None] * step - tried[None, :, 2])) < 0.5 * step) & \
+            (np.abs(tilt + c_j[:, None] * step - tried[None, :, 3]) < 0.5 * step)
+        hit &= ~same.any(axis=1)
     if not hit.any():
         return None
     support = (front & (du <= 3.0) & (dv <= 3.0)).sum(axis=1)
@@ -411,12 +463,12 @@ def plan_view(pts: np.ndarray, centre: np.ndarray, xy, base_yaw: float, pan: flo
     order = np.lexsort((-support, total))
     best = order[hit[order]][0]
     q, k, jj = c_q[best], c_k[best], c_j[best]
-    if moved[q]:
-        if first_k[q] == 0:
-            return "move_forward"
-        return "turn_left" if first_k[q] > 0 else "turn_right"
-    if k != 0:
-        return "turn_left" if k > 0 else "turn_right"
-    if jj != 0:
-        return "tilt_up" if jj > 0 else "tilt_down"
-    return None  # already there: the caller's stop test decides
+    seq: list[str] = []
+    turns = lambda n: ["turn_left" if n > 0 else "turn_right"] * abs(int(n))
+    if legs[q] >= 1:
+        seq += turns(first_k[q]) + ["move_forward"]
+    if legs[q] >= 2:
+        seq += turns(second_k[q]) + ["move_forward"]
+    seq += turns(k - head[q])
+    seq += ["tilt_up" if jj > 0 else "tilt_down"] * abs(int(jj))
+    return tuple(seq)
