@@ -387,7 +387,8 @@ def test_gaze_and_place_configs_are_frozen_and_hold_the_constants():
     from vilabot_warp.skills.classical.place import PlaceConfig
 
     gaze, place = GazeConfig(), PlaceConfig()
-    assert gaze.reach_m == 0.65 and gaze.stop_m == 0.72 and len(gaze.scan_tilts_rad) == 3
+    assert gaze.approach_m == 1.2 and gaze.stop_m == 0.72 and len(gaze.scan_tilts_rad) == 4
+    assert gaze.stop_m < 0.8  # the success test's radius, with a margin for the centre estimate
     assert place.handover_lift_m == 0.9 and place.corridor_half_width_m == 0.22
     with pytest.raises(dataclasses.FrozenInstanceError):
         gaze.stop_m = 1.0  # type: ignore[misc]
