@@ -35,6 +35,34 @@ def test_scores_on_a_hand_made_confusion():
     assert s["goal_object_recall"] == 0.5 and s["pixel_accuracy"] == round(4 / 6, 4)
 
 
+def test_scores_match_a_brute_force_reference():
+    """Dataset-level IoU per class, accumulated over batches, equals the pixel-set definition
+    |pred = c and true = c| / |pred = c or true = c| over the pixels with a return; the mean runs
+    over the classes with a true pixel only (a class absent from the truth, predicted or not,
+    is not averaged in as 0 or 1)."""
+    rng = np.random.default_rng(7)
+    c = 7
+    label = rng.integers(0, 5, (3, 6, 5))  # classes 5 and 6 never true
+    label[0, 0, 0] = 4
+    pred = np.where(rng.random(label.shape) < 0.6, label, rng.integers(0, c, label.shape))
+    pred[1, 2, 3] = 6  # a false positive of a class absent from the truth
+    names = tuple("c%d" % k for k in range(c))
+    conf = sum(confusion(label[i:i + 1], pred[i:i + 1], c) for i in range(len(label)))
+    s = scores(conf, names, goal_classes=("c3", "c4"))
+    valid = label > 0
+    ref = {}
+    for k in range(1, c):
+        t, p = (label == k) & valid, (pred == k) & valid
+        if t.any():
+            ref[names[k]] = (t & p).sum() / (t | p).sum()
+    assert set(s["per_class_iou"]) == set(ref) == {"c1", "c2", "c3", "c4"}
+    for k, v in ref.items():
+        assert s["per_class_iou"][k] == round(float(v), 4)
+    assert s["miou"] == round(float(np.mean(list(ref.values()))), 4)
+    goal = np.isin(label, (3, 4))
+    assert s["goal_object_recall"] == round(float((goal & (pred == label)).sum() / goal.sum()), 4)
+
+
 def test_colour_no_longer_gives_the_class_away(box_sets):
     """The same per-pixel colour classifier that segments the old class-albedo images almost
     perfectly scores far lower on the new RGB of an unseen home."""

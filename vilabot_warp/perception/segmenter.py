@@ -96,7 +96,8 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     if class_names is not None and tuple(class_names) != names:
         raise UserError(f"--seg pred: the segmenter at {folder} was trained on {len(names)} classes that are not "
                         f"these homes' {len(class_names)}; retrain it with `vilabot perception train`")
-    net = CompactUNet(len(names), int(config["width"]), 5 if config.get("use_depth", True) else 3)
+    net = CompactUNet(len(names), int(config["width"]), 5 if config.get("use_depth", True) else 3,
+                      stem_stride=int(config.get("stem_stride", 2)))
     try:
         state = torch.load(folder / WEIGHTS, map_location="cpu", weights_only=True)
         net.load_state_dict({k: v.float() for k, v in state.items()})

@@ -37,6 +37,11 @@ class TrainSettings:
         threads: torch threads.
         crop: (height, width) of the random crop a training image is cut to (the network is fully
             convolutional, so it runs on whole images after); None trains on whole images.
+        focus: share of the crops centred on a pixel of a class drawn uniformly from the classes in
+            the image (the rest are placed uniformly): small objects get into the crops as often as
+            walls do.
+        weight_c: the class weights' c (``class_weights``): nearer 1 weighs rare classes more.
+        stem_stride: the U-Net's first stride (2: it thinks at half resolution).
     """
 
     steps: int = 1300
@@ -50,6 +55,9 @@ class TrainSettings:
     seed: int = 0
     threads: int = 1
     crop: tuple[int, int] | None = (64, 80)
+    focus: float = 0.0
+    weight_c: float = 1.1
+    stem_stride: int = 2
 
 
 def class_weights(label: np.ndarray, num_classes: int, c: float = 1.1) -> np.ndarray:
@@ -61,6 +69,20 @@ def class_weights(label: np.ndarray, num_classes: int, c: float = 1.1) -> np.nda
     w = 1.0 / np.log(c + freq)
     w[0] = 0.0  # no return: nothing to learn (the segmenter reads depth 0 as class 0)
     return w.astype(np.float32)
+
+
+def _focus_origin(label: np.ndarray, crop: tuple[int, int], rng: np.random.Generator) -> tuple[int, int]:
+    """Top-left corner of a ``crop`` window of the (H, W) ``label`` image centred (+- a quarter
+    of the window) on a random pixel of a class drawn uniformly from those in it (not class 0)."""
+    present = np.nonzero(np.bincount(label.ravel(), minlength=1)[1:])[0] + 1
+    (h, w), (ch, cw) = label.shape, crop
+    if len(present) == 0:
+        return int(rng.integers(0, h - ch + 1)), int(rng.integers(0, w - cw + 1))
+    rows, cols = np.nonzero(label == present[rng.integers(len(present))])
+    k = rng.integers(len(rows))
+    r = rows[k] - ch // 2 + rng.integers(-(ch // 4), ch // 4 + 1)
+    c = cols[k] - cw // 2 + rng.integers(-(cw // 4), cw // 4 + 1)
+    return int(np.clip(r, 0, h - ch)), int(np.clip(c, 0, w - cw))
 
 
 def predict(segmenter, data, batch: int = 32) -> np.ndarray:
@@ -129,13 +151,14 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     depth = torch.from_numpy(data.depth)
     pitch = torch.from_numpy(np.asarray(data.pitch, np.float32))
     label = torch.from_numpy(data.label)
-    weights = torch.from_numpy(class_weights(data.label[train_idx], c))
+    weights = torch.from_numpy(class_weights(data.label[train_idx], c, settings.weight_c))
     baseline = fit_color_baseline(data.rgb[train_idx], data.label[train_idx], c)
 
-    net = CompactUNet(c, settings.width, 5 if settings.use_depth else 3)
+    net = CompactUNet(c, settings.width, 5 if settings.use_depth else 3, stem_stride=settings.stem_stride)
     opt = torch.optim.AdamW(net.parameters(), lr=settings.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=settings.lr, total_steps=settings.steps, pct_start=0.1)
     config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
+              "stem_stride": settings.stem_stride,
               "hfov_deg": CAMERA_HFOV_DEG,
               "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
               "train_homes": list(data.homes), "train_views": len(train_idx), "held_out_views": n_val,
@@ -180,6 +203,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             ch, cw = min(settings.crop[0], x.shape[-2]), min(settings.crop[1], x.shape[-1])
             r0 = draw.integers(0, x.shape[-2] - ch + 1, len(idx))
             c0 = draw.integers(0, x.shape[-1] - cw + 1, len(idx))
+            for i in np.nonzero(draw.random(len(idx)) < settings.focus)[0]:
+                r0[i], c0[i] = _focus_origin(data.label[int(idx[i])], (ch, cw), draw)
             x = torch.stack([x[i, :, r:r + ch, c:c + cw] for i, (r, c) in enumerate(zip(r0, c0))])
             y = torch.stack([y[i, r:r + ch, c:c + cw] for i, (r, c) in enumerate(zip(r0, c0))])
         if draw.random() < 0.5:  # left-right mirror: a home seen the other way round

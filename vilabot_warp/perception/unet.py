@@ -33,12 +33,13 @@ class CompactUNet(nn.Module):
         num_classes: output classes (the caster's class vocabulary).
         width: channels of the first level; levels double it (w, 2w, 4w, 4w).
         in_channels: 5 (RGB, depth, height above the floor) or 3 (RGB only).
+        stem_stride: the first convolution's stride: 2 thinks at half resolution, 1 at full.
     """
 
-    def __init__(self, num_classes: int, width: int = 16, in_channels: int = 5):
+    def __init__(self, num_classes: int, width: int = 16, in_channels: int = 5, stem_stride: int = 2):
         super().__init__()
         w = width
-        self.enc1 = _block(in_channels, w, stride=2)
+        self.enc1 = _block(in_channels, w, stride=stem_stride)
         self.enc2 = _block(w, 2 * w)
         self.enc3 = _block(2 * w, 4 * w)
         self.mid = _block(4 * w, 4 * w)
