@@ -36,9 +36,15 @@ def register(subparsers) -> None:
     t.add_argument("--split", default="train", help="homes to train on (default train)")
     t.add_argument("--views-per-home", type=int, default=TRAIN_VIEWS_PER_HOME,
                    help=f"rendered views per home (default {TRAIN_VIEWS_PER_HOME})")
-    t.add_argument("--steps", type=int, default=None, help="optimiser steps (default 1300)")
+    t.add_argument("--steps", type=int, default=None, help="optimiser steps (default 5500)")
     t.add_argument("--batch", type=int, default=None, help="images a step (default 16)")
     t.add_argument("--width", type=int, default=None, help="the U-Net's first-level channels (default 16)")
+    t.add_argument("--lr", type=float, default=None, help="AdamW's peak learning rate, one-cycle (default 1e-2)")
+    t.add_argument("--focus", type=float, default=None,
+                   help="share of crops centred on a class drawn uniformly from the image's (default 0.5)")
+    t.add_argument("--weight-c", type=float, default=None,
+                   help="class weights 1 / ln(c + frequency): c > 1, nearer 1 weighs rare classes more (default 1.02)")
+    t.add_argument("--eval-every", type=int, default=None, help="steps between held-out scores (default 1000)")
     t.add_argument("--no-depth", action="store_true", help="RGB only (default: RGB + depth)")
     t.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     t.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
@@ -70,8 +76,14 @@ def run_train(args) -> int:
     from vilabot_warp.paths import check_output_dir
     from vilabot_warp.perception.segmenter import DEFAULT_CHECKPOINT
 
-    for name in ("views_per_home", "steps", "batch", "width", "threads"):
+    for name in ("views_per_home", "steps", "batch", "width", "threads", "eval_every"):
         _check_count(name.replace("_", "-"), getattr(args, name), hi=64 if name == "threads" else 100_000)
+    if args.lr is not None and not 0.0 < args.lr <= 1.0:
+        raise UserError(f"--lr must be in (0, 1], got {args.lr}")
+    if args.focus is not None and not 0.0 <= args.focus <= 1.0:
+        raise UserError(f"--focus must be in [0, 1], got {args.focus}")
+    if args.weight_c is not None and not 1.0 < args.weight_c <= 100.0:
+        raise UserError(f"--weight-c must be in (1, 100], got {args.weight_c}")
     out = check_output_dir(args.out or str(DEFAULT_CHECKPOINT))
     from vilabot_warp.perception.dataset import cached_set
     from vilabot_warp.perception.train import TrainSettings, train_segmenter
@@ -80,7 +92,8 @@ def run_train(args) -> int:
     t0 = time.time()
     data = cached_set(_homes(args.split), args.views_per_home, TRAIN_SEED, args.cache)
     render_s = time.time() - t0
-    kw = {k: getattr(args, k) for k in ("steps", "batch", "width") if getattr(args, k) is not None}
+    kw = {k: getattr(args, k) for k in ("steps", "batch", "width", "lr", "focus", "weight_c", "eval_every")
+          if getattr(args, k) is not None}
     settings = TrainSettings(use_depth=not args.no_depth, threads=args.threads, **kw)
     command = "vilabot " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["perception"] else None
     config = train_segmenter(data, CLASS_NAMES, out, settings, goal_classes=tuple(OBJECT_BY_NAME),

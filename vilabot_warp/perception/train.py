@@ -44,26 +44,27 @@ class TrainSettings:
         stem_stride: the U-Net's first stride (2: it thinks at half resolution).
     """
 
-    steps: int = 1300
+    steps: int = 5500
     batch: int = 16
     width: int = 16
-    lr: float = 3e-3
+    lr: float = 1e-2
     use_depth: bool = True
     val_fraction: float = 0.05
-    eval_every: int = 500
+    eval_every: int = 1000
     save_every: int = 50
     seed: int = 0
     threads: int = 1
     crop: tuple[int, int] | None = (64, 80)
-    focus: float = 0.0
-    weight_c: float = 1.1
+    focus: float = 0.5
+    weight_c: float = 1.02
     stem_stride: int = 2
 
 
 def class_weights(label: np.ndarray, num_classes: int, c: float = 1.1) -> np.ndarray:
-    """(C,) float32 cross-entropy weights 1 / ln(c + pixel frequency) (ENet's rule): from about
-    2.6 for the walls to about 10.5 for the rarest object, so small objects count without the
-    walls and floors being ignored."""
+    """(C,) float32 cross-entropy weights 1 / ln(c + pixel frequency) (ENet's rule). With c = 1.1
+    they run from about 2.6 (walls) to 10.5 (the rarest object); with c = 1.02, the default since
+    the mIoU counts every class alike, from about 3 to about 50, so small objects weigh more
+    without walls and floors being ignored (README, "Perception", has the comparison)."""
     freq = np.bincount(np.asarray(label).ravel(), minlength=num_classes).astype(np.float64)
     freq /= max(freq.sum(), 1.0)
     w = 1.0 / np.log(c + freq)
