@@ -36,7 +36,7 @@ def register(subparsers) -> None:
     t.add_argument("--split", default="train", help="homes to train on (default train)")
     t.add_argument("--views-per-home", type=int, default=TRAIN_VIEWS_PER_HOME,
                    help=f"rendered views per home (default {TRAIN_VIEWS_PER_HOME})")
-    t.add_argument("--steps", type=int, default=None, help="optimiser steps (default 5500)")
+    t.add_argument("--steps", type=int, default=None, help="optimiser steps (default 4000)")
     t.add_argument("--batch", type=int, default=None, help="images a step (default 16)")
     t.add_argument("--width", type=int, default=None, help="the U-Net's first-level channels (default 16)")
     t.add_argument("--lr", type=float, default=None, help="AdamW's peak learning rate, one-cycle (default 1e-2)")

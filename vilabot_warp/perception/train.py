@@ -44,7 +44,7 @@ class TrainSettings:
         stem_stride: the U-Net's first stride (2: it thinks at half resolution).
     """
 
-    steps: int = 5500
+    steps: int = 4000
     batch: int = 16
     width: int = 16
     lr: float = 1e-2

@@ -1,9 +1,9 @@
 """A compact U-Net: RGB + depth (+ the height above the floor it gives) -> per-pixel class logits.
 
-The first convolution has stride 2, so the network thinks at half resolution (80x60 for the
-policy's 160x120) and the logits are upsampled bilinearly at the end: a pickable object 1.5 m
-away still covers about 5x5 cells there, and the step costs a quarter of a full-resolution one
-(README, "Perception", has the measurements that chose this).
+The first convolution has stride 2 (``stem_stride``), so the network thinks at half resolution
+(80x60 for the policy's 160x120) and the logits are upsampled bilinearly at the end: a pickable
+object 1.5 m away still covers about 5x5 cells there, and a training step costs 0.4 of a
+stride-1 one, inference 0.37 (README, "Perception", has the measurements that chose this).
 """
 
 from __future__ import annotations
