@@ -46,7 +46,7 @@ def test_scores_match_a_brute_force_reference():
     label[0, 0, 0] = 4
     pred = np.where(rng.random(label.shape) < 0.6, label, rng.integers(0, c, label.shape))
     pred[1, 2, 3] = 6  # a false positive of a class absent from the truth
-    names = tuple("c%d" % k for k in range(c))
+    names = tuple(f"c{k}" for k in range(c))
     conf = sum(confusion(label[i:i + 1], pred[i:i + 1], c) for i in range(len(label)))
     s = scores(conf, names, goal_classes=("c3", "c4"))
     valid = label > 0
