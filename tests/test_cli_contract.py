@@ -283,6 +283,8 @@ BAD_INPUT = [
     row(V, ["perception", "train", "--steps", "0", "--out", "{tmp}/p"], "--steps", id="perception-train-steps-0"),
     row(V, ["perception", "train", "--out", "{file}"], "not a folder", id="perception-train-out-a-file"),
     row(V, ["perception", "train", "--lr", "0", "--out", "{tmp}/p"], "--lr", id="perception-train-lr-0"),
+    row(V, ["perception", "train", "--init", "{tmp}/none", "--out", "{tmp}/p"], "no segmenter checkpoint",
+        id="perception-train-init-missing"),
     row(V, ["perception", "train", "--focus", "1.5", "--out", "{tmp}/p"], "--focus", id="perception-train-focus-1.5"),
     row(V, ["perception", "train", "--weight-c", "1", "--out", "{tmp}/p"], "--weight-c", id="perception-train-weight-c-1"),
     row(V, ["perception", "train", "--eval-every", "0", "--out", "{tmp}/p"], "--eval-every",

@@ -142,6 +142,32 @@ def test_tiny_training_round_trip_and_bad_checkpoints(box_sets, tmp_path):
         load_segmenter(bad, CLASS_NAMES)
 
 
+def test_a_second_stage_starts_from_the_first_stages_weights(box_sets, tmp_path):
+    """``init_from`` with zero learning rate leaves the first stage's weights as they were (batch
+    norm's running statistics aside); a network that does not fit is a UserError."""
+    import torch
+
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+
+    train, _ = box_sets
+    first = tmp_path / "first"
+    train_segmenter(train, CLASS_NAMES, first, TrainSettings(steps=2, batch=2, width=4, val_fraction=0.0),
+                    progress=False)
+    second = tmp_path / "second"
+    config = train_segmenter(train, CLASS_NAMES, second, TrainSettings(steps=1, batch=2, width=4, lr=1e-12,
+                                                                        val_fraction=0.0),
+                             progress=False, init_from=first)
+    assert config["init_from"] == str(first)
+    a = torch.load(first / "segmenter.pt", weights_only=True)
+    b = torch.load(second / "segmenter.pt", weights_only=True)
+    for k in a:
+        if "running" not in k and "num_batches" not in k:
+            torch.testing.assert_close(a[k], b[k], atol=1e-6, rtol=0)
+    with pytest.raises(UserError, match="does not fit"):
+        train_segmenter(train, CLASS_NAMES, tmp_path / "third", TrainSettings(steps=1, batch=2, width=8),
+                        progress=False, init_from=first)
+
+
 def test_training_resumes_where_it_stopped(box_sets, tmp_path):
     """A run stopped after its resume file and started again ends with the uninterrupted run's weights."""
     import torch

@@ -45,6 +45,8 @@ def register(subparsers) -> None:
     t.add_argument("--weight-c", type=float, default=None,
                    help="class weights 1 / ln(c + frequency): c > 1, nearer 1 weighs rare classes more (default 1.02)")
     t.add_argument("--eval-every", type=int, default=None, help="steps between held-out scores (default 1000)")
+    t.add_argument("--init", default=None, metavar="DIR",
+                   help="start from this segmenter checkpoint's weights (a second stage; default: from scratch)")
     t.add_argument("--no-depth", action="store_true", help="RGB only (default: RGB + depth)")
     t.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     t.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
@@ -84,6 +86,10 @@ def run_train(args) -> int:
         raise UserError(f"--focus must be in [0, 1], got {args.focus}")
     if args.weight_c is not None and not 1.0 < args.weight_c <= 100.0:
         raise UserError(f"--weight-c must be in (1, 100], got {args.weight_c}")
+    if args.init is not None:
+        from vilabot_warp.perception.segmenter import check_checkpoint
+
+        check_checkpoint(args.init)
     out = check_output_dir(args.out or str(DEFAULT_CHECKPOINT))
     from vilabot_warp.perception.dataset import cached_set
     from vilabot_warp.perception.train import TrainSettings, train_segmenter
@@ -98,7 +104,8 @@ def run_train(args) -> int:
     command = "vilabot " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["perception"] else None
     config = train_segmenter(data, CLASS_NAMES, out, settings, goal_classes=tuple(OBJECT_BY_NAME),
                              extra_config={"views_per_home": args.views_per_home, "view_seed": TRAIN_SEED,
-                                           "split": args.split, "command": command})
+                                           "split": args.split, "command": command},
+                             init_from=args.init)
     print(f"perception train: {len(data)} views of {len(data.homes)} homes (render or cache {render_s:.0f} s), "
           f"{settings.steps} steps in {config['train_wall_s']:.0f} s -> {out}")
     return 0

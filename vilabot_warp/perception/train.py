@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from vilabot_warp.conventions import CAMERA_HFOV_DEG
+from vilabot_warp.errors import UserError
 from vilabot_warp.perception.color_baseline import fit_color_baseline
 from vilabot_warp.perception.metrics import confusion, scores
 from vilabot_warp.perception.segmenter import CONFIG, WEIGHTS, segment
@@ -130,8 +131,11 @@ def _plot_curve(log: list, path: Path) -> None:
 
 
 def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: TrainSettings = TrainSettings(),
-                    goal_classes: tuple[str, ...] = (), progress: bool = True, extra_config: dict | None = None) -> dict:
-    """Train on ``data`` (a ``SegmentationSet``), write the checkpoint folder ``out_dir``; its config."""
+                    goal_classes: tuple[str, ...] = (), progress: bool = True, extra_config: dict | None = None,
+                    init_from=None) -> dict:
+    """Train on ``data`` (a ``SegmentationSet``), write the checkpoint folder ``out_dir``; its config.
+    ``init_from``: a checkpoint folder whose weights the network starts from (a second stage with
+    its own learning-rate cycle); its config must match this one's network."""
     import torch
     from torch.nn import functional as F
     from tqdm import tqdm
@@ -156,6 +160,16 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     baseline = fit_color_baseline(data.rgb[train_idx], data.label[train_idx], c)
 
     net = CompactUNet(c, settings.width, 5 if settings.use_depth else 3, stem_stride=settings.stem_stride)
+    if init_from is not None:
+        from vilabot_warp.perception.segmenter import load_segmenter
+
+        start = load_segmenter(init_from, tuple(class_names)).net
+        try:
+            net.load_state_dict(start.state_dict())
+        except RuntimeError as error:
+            raise UserError(f"--init {init_from}: its network does not fit these settings "
+                            f"({str(error).splitlines()[0][:120]})") from error
+        net.train()
     opt = torch.optim.AdamW(net.parameters(), lr=settings.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=settings.lr, total_steps=settings.steps, pct_start=0.1)
     config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
@@ -163,7 +177,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
               "hfov_deg": CAMERA_HFOV_DEG,
               "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
               "train_homes": list(data.homes), "train_views": len(train_idx), "held_out_views": n_val,
-              "settings": asdict(settings), **(extra_config or {})}
+              "settings": asdict(settings), "init_from": None if init_from is None else str(init_from),
+              **(extra_config or {})}
     log, step, wall = [], 0, 0.0
     resume = out / "resume.pt"
     if resume.is_file():
