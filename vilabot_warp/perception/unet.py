@@ -1,9 +1,9 @@
 """A compact U-Net: RGB + depth (+ the height above the floor it gives) -> per-pixel class logits.
 
-The first convolution has stride 2, so the network thinks at half resolution (80x60 for the
-policy's 160x120) and the logits are upsampled bilinearly at the end: a pickable object 1.5 m
-away still covers about 5x5 cells there, and the step costs a quarter of a full-resolution one
-(README, "Perception", has the measurements that chose this).
+The first convolution has stride 2 (``stem_stride``), so the network thinks at half resolution
+(80x60 for the policy's 160x120) and the logits are upsampled bilinearly at the end: a pickable
+object 1.5 m away still covers about 5x5 cells there, and a training step costs 0.4 of a
+stride-1 one, inference 0.37 (README, "Perception", has the measurements that chose this).
 """
 
 from __future__ import annotations
@@ -33,12 +33,13 @@ class CompactUNet(nn.Module):
         num_classes: output classes (the caster's class vocabulary).
         width: channels of the first level; levels double it (w, 2w, 4w, 4w).
         in_channels: 5 (RGB, depth, height above the floor) or 3 (RGB only).
+        stem_stride: the first convolution's stride: 2 thinks at half resolution, 1 at full.
     """
 
-    def __init__(self, num_classes: int, width: int = 16, in_channels: int = 5):
+    def __init__(self, num_classes: int, width: int = 16, in_channels: int = 5, stem_stride: int = 2):
         super().__init__()
         w = width
-        self.enc1 = _block(in_channels, w, stride=2)
+        self.enc1 = _block(in_channels, w, stride=stem_stride)
         self.enc2 = _block(w, 2 * w)
         self.enc3 = _block(2 * w, 4 * w)
         self.mid = _block(4 * w, 4 * w)
