@@ -391,3 +391,63 @@ def test_gaze_and_place_configs_are_frozen_and_hold_the_constants():
     assert place.handover_lift_m == 0.9 and place.corridor_half_width_m == 0.22
     with pytest.raises(dataclasses.FrozenInstanceError):
         gaze.stop_m = 1.0  # type: ignore[misc]
+
+
+def _still_obs(n_channels: int, intr: CameraIntrinsics, depth=None) -> dict:
+    """One env's observation at the start pose (yaw 0, head level), ``depth`` (H, W) or no returns."""
+    proprio = torch.zeros(1, 10, dtype=torch.float64)
+    proprio[:, 3] = 1.0  # cos(yaw): yaw 0
+    image = torch.zeros(1, 1 + n_channels, intr.height, intr.width)
+    if depth is not None:
+        image[0, 0] = torch.from_numpy(depth)
+    return {"image": image, "proprio": proprio}
+
+
+def test_nav_controller_recovers_from_a_map_that_walls_it_in():
+    """A ring of obstacle cells 0.8 m round the robot (the trail a person who walked past leaves),
+    the inside explored: no frontier is reachable. The controller forgets the map near it and
+    looks again instead of giving up; without the recovery it stops with STOP_EXHAUSTED."""
+    from vilabot_warp.skills.classical.find_target import FindTargetController
+    from vilabot_warp.skills.classical.nav import STOP_EXHAUSTED, NavConfig
+
+    intr = INTR
+    channels, names = ("target_receptacle",), ("stop", "move_forward", "turn_left", "turn_right")
+    # It sees floor up to a wall 3 m ahead: beyond the ring, open space it cannot reach until the
+    # ring is forgotten (the camera never sees the ring itself: nothing is there any more).
+    depth, _ = render_wall_and_floor(np.array([0.0, 0.0, 1.31]), 0.0, 0.0, 3.0)
+
+    def run(max_recoveries: int) -> tuple[list, FindTargetController]:
+        cfg = NavConfig(map=MapConfig(size_cells=96), initial_spin_steps=2, exhausted_turns=2,
+                        max_recoveries=max_recoveries)
+        ctrl = FindTargetController(1, channels, names, intr, cfg)
+        ctrl.reset([0])
+        g, half = 96, 48
+        rr, cc = np.mgrid[:g, :g]
+        r = np.hypot(rr - half, cc - half) * cfg.map.cell_m
+        obstacle, explored = (np.abs(r - 0.8) <= 0.06), r <= 0.86
+        ctrl.map.obstacle.assign(obstacle[None].astype(np.uint8))
+        ctrl.map.explored.assign(explored[None].astype(np.uint8))
+        acts = [names[int(ctrl.act(_still_obs(1, intr, depth))[0])] for _ in range(12)]
+        return acts, ctrl
+
+    acts, ctrl = run(0)
+    assert "stop" in acts and ctrl.stop_reason[0] == STOP_EXHAUSTED and ctrl.path[0] is None
+    acts, ctrl = run(1)
+    assert "stop" not in acts and ctrl.recoveries[0] == 1 and ctrl.stop_reason[0] == 0
+    # The cleared ring no longer blocks: it plans a path to the edge of what it sees.
+    assert ctrl.path[0] is not None and len(ctrl.path[0]) > 5
+    assert not ctrl.map.obstacle.numpy()[0].any()
+
+
+def test_nav_controller_clears_bump_marks_under_the_base():
+    """A bump mark under the robot's footprint is a stale guess (the base stands there): cleared."""
+    from vilabot_warp.skills.classical.find_target import FindTargetController
+
+    intr = CameraIntrinsics(width=8, height=6)
+    ctrl = FindTargetController(1, ("target_receptacle",), ("stop", "move_forward", "turn_left", "turn_right"), intr)
+    ctrl.reset([0])
+    half = ctrl.config.map.size_cells // 2
+    ctrl.bumps[0, half - 1:half + 2, half - 1:half + 2] = True  # under the base
+    ctrl.bumps[0, half, half + 20] = True  # 1 m ahead: kept
+    ctrl.act(_still_obs(1, intr))
+    assert not ctrl.bumps[0, half - 1:half + 2, half - 1:half + 2].any() and ctrl.bumps[0, half, half + 20]

@@ -28,7 +28,7 @@ NAV_NAMES = ("stop", "move_forward", "turn_left", "turn_right")
 
 #: ``NavController.stop_reason`` codes: why the last ``stop`` was chosen (0 while none was).
 STOP_AT_TARGET = 1  # the seen target is close and faced
-STOP_EXHAUSTED = 2  # nothing reachable is left to explore: the search gave up
+STOP_EXHAUSTED = 2  # nothing reachable is left to explore (even after recoveries): the search gave up
 
 _APPROACH, _EXPLORE = 1, 2  # path modes: what a cached path leads to
 
@@ -64,6 +64,12 @@ class NavConfig:
     bump_ahead_m, bump_side_m: the box marked as obstacle after a bump: [start, stop) ahead of
         and [start, stop) to the left of the base centre, sampled every map cell, m (the side's
         stop lies a hair past 0.15 so that 0.15 is included).
+    max_recoveries: with no reachable frontier left, first distrust the map this many times: forget
+        the obstacle, explored and bump cells within ``recover_radius_m`` (m) of the robot and look
+        around again (``initial_spin_steps`` turns). A person who walked past leaves a trail of
+        obstacle cells, and bumps against what the camera cannot see (a person's legs below the
+        view) box the robot in: in the composed V2.1 run 27 of 34 FindObj failures were such
+        traps, ended by STOP_EXHAUSTED within ~100 steps of the stage start.
     """
 
     map: MapConfig = field(default_factory=MapConfig)
@@ -88,6 +94,8 @@ class NavConfig:
     bump_move_m: float = 0.5 * FORWARD_STEP_M
     bump_ahead_m: tuple[float, float] = (0.20, 0.36)
     bump_side_m: tuple[float, float] = (-0.15, 0.151)
+    max_recoveries: int = 3
+    recover_radius_m: float = 1.5
 
 
 class NavController:
@@ -129,6 +137,9 @@ class NavController:
         self._tight_disk = pp.disk(config.tight_inflate_m / config.map.cell_m)
         self._visit_disk = pp.disk(round(config.visit_radius_m / config.map.cell_m))
         self.no_frontier = np.zeros(num_envs, np.int64)
+        self.recoveries = np.zeros(num_envs, np.int64)
+        self.spin_until = np.full(num_envs, config.initial_spin_steps, np.int64)  # turn in place while steps < this
+        self._robot_disk = pp.disk(config.map.robot_radius_m / config.map.cell_m)
         self.stop_reason = np.zeros(num_envs, np.int8)
         # The last planned path per env (global cells, robot first) and when it was planned:
         # followed for a few steps between plans (planning is the controller's main cost).
@@ -144,6 +155,8 @@ class NavController:
         self.inspected[ids] = False
         self.steps[ids] = 0
         self.no_frontier[ids] = 0
+        self.recoveries[ids] = 0
+        self.spin_until[ids] = self.config.initial_spin_steps
         self.stop_reason[ids] = 0
         self.memory.reset(ids)
         for i in ids:
@@ -165,6 +178,7 @@ class NavController:
         n = ob.num_envs
         active = np.ones(n, bool) if active is None else np.asarray(active, bool)
         self._note_bumps(ob)
+        self._clear_footprint_bumps(ob, active)
         self.map.update(ob.depth, ob.stack(self.mapped_channels), ob.camera, active)
         obstacle = self.map.obstacle.numpy().astype(bool)
         explored = self.map.explored.numpy().astype(bool)
@@ -201,6 +215,33 @@ class NavController:
             ok = (rc >= 0).all(1) & (rc < g).all(1)
             self.bumps[e, rc[ok, 0], rc[ok, 1]] = True
 
+    def _clear_footprint_bumps(self, ob: Observation, active) -> None:
+        """The base stands on free floor: no bump mark lies under it (the map's obstacle layer is
+        cleared there too). Bump boxes placed ahead of a stalled step are coarse; without this a
+        robot that slid on beside one stands inside marks that wall it in."""
+        k = self._robot_disk.shape[0] // 2
+        g = self.config.map.size_cells
+        for e in np.flatnonzero(active):
+            r, c = (int(v) for v in self.map.world_to_cell(ob.xy[e]))
+            r0, r1, c0, c1 = max(0, r - k), min(g, r + k + 1), max(0, c - k), min(g, c + k + 1)
+            disk = self._robot_disk[r0 - r + k:r1 - r + k, c0 - c + k:c1 - c + k]
+            self.bumps[e, r0:r1, c0:c1] &= ~disk
+
+    def _recover(self, e: int, xy) -> None:
+        """Forget the map around env ``e``'s robot (obstacle, explored and bump cells within
+        ``recover_radius_m``) and look around again: see ``NavConfig.max_recoveries``."""
+        cfg = self.config
+        rc = self.map.world_to_cell(xy)
+        g = cfg.map.size_cells
+        rr, cc = np.ogrid[:g, :g]
+        near = (rr - rc[0]) ** 2 + (cc - rc[1]) ** 2 <= (cfg.recover_radius_m / cfg.map.cell_m) ** 2
+        self.map.clear_cells(e, near)
+        self.bumps[e] &= ~near
+        self.recoveries[e] += 1
+        self.no_frontier[e] = 0
+        self.spin_until[e] = self.steps[e] + cfg.initial_spin_steps
+        self.path[e] = None
+
     def _decide(self, e, win, obstacle, explored, semantic, xy, cam_yaw, base_yaw) -> int:
         """One action (a ``path_planning`` code) for env ``e``; the maps are the window ``win``'s crops."""
         robot_rc = win.cell_of(xy)
@@ -229,7 +270,7 @@ class NavController:
         cell = cfg.map.cell_m
         visited = self.visited[e][win.rows, win.cols]  # views: writes go to the env's layers
         robot_rc = win.cell_of(xy)
-        if self.steps[e] < cfg.initial_spin_steps:
+        if self.steps[e] < self.spin_until[e]:
             return pp.TURN_LEFT
         frontier = frontier_mask(explored, obstacle) & ~visited
         pending = None
@@ -245,6 +286,9 @@ class NavController:
             plan = self._plan(obstacle, robot_rc, tight=True)
             dist = plan[1]
             cand = frontier & np.isfinite(dist)
+        if not cand.any() and self.recoveries[e] < cfg.max_recoveries:
+            self._recover(e, xy)
+            return pp.TURN_LEFT
         if not cand.any():
             visited |= frontier
             self.no_frontier[e] += 1

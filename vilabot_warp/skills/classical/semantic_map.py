@@ -301,6 +301,14 @@ class SemanticMap:
             host[ids] = 0
             layer.assign(host)
 
+    def clear_cells(self, env: int, cells: np.ndarray) -> None:
+        """Forget the obstacle and explored marks of env ``env`` where ``cells`` (G, G) bool is
+        True (they read unseen again); the semantic layers keep what was seen."""
+        for layer in (self.obstacle, self.explored):
+            host = layer.numpy()
+            host[env][cells] = 0
+            layer.assign(host)
+
     def update(self, depth: np.ndarray, masks: np.ndarray, camera: np.ndarray, active=None) -> None:
         """Fold one observation per env into the maps.
 
