@@ -40,7 +40,15 @@ class PlaceConfig:
         backrest, a rim), m (at most the lift's top).
     past_edge_m: ... and reach this past its near edge on the arm's line, at most to the middle of
         its seen depth, m.
-    step_obstacle_max_m: too far for the arm: points below this height are obstacles to a step, m.
+    edge_tilt_min_rad: onto a receptacle, while its blob reaches the image's bottom row (its near
+        edge may lie below the view) tilt down, arm in, while the head is above this, rad. From
+        0.75 m at the stow tilt (-30 deg) the lowest ray meets a 0.45 m top 0.83 m out, so a low
+        receptacle's (bed, coffee table, tv stand) near edge was unseen: the controller took the
+        top's first visible row for the edge, stepped on into the furniture (a collision fails
+        the place) and, stuck, repeated the refused step until the time-out (10 of 24 PlaceObj
+        losses in the composed V1.1 run).
+    step_obstacle_min_m, step_obstacle_max_m: too far for the arm: points between these heights
+        are obstacles to a step (below: the floor), m.
     corridor_half_width_m: the corridor ahead that a step sweeps, half its width, m.
     base_front_m, step_margin_m: step only while the nearest obstacle in the corridor is farther
         than the base's front (its radius) + a step + this margin, m.
@@ -62,6 +70,8 @@ class PlaceConfig:
     handover_band_m: float = 0.2
     lift_clearance_m: float = 0.12
     past_edge_m: float = 0.15
+    edge_tilt_min_rad: float = float(np.deg2rad(-70.0))
+    step_obstacle_min_m: float = 0.08
     step_obstacle_max_m: float = 1.45
     corridor_half_width_m: float = 0.22
     base_front_m: float = 0.17
@@ -94,9 +104,18 @@ class PlaceController:
         self.intrinsics = intrinsics
         self.config = config or PlaceConfig()
         self.last_turns = np.zeros((num_envs, 2), np.int64)  # the last two turn codes (_NO_TURN: none)
+        # The highest point of the target seen this episode, m: after tilting down to see a near
+        # edge, a backrest or headboard (whose height the success test's box top is) may leave the view.
+        self.top_seen = np.full(num_envs, -np.inf)
+        # ... and the farthest point of it seen on the arm's line (start frame xy, NaN: none yet):
+        # a view tilted down to the near edge shows little beyond it.
+        self.far_seen = np.full((num_envs, 2), np.nan)
 
     def reset(self, env_ids) -> None:
-        self.last_turns[env_id_array(env_ids)] = _NO_TURN
+        ids = env_id_array(env_ids)
+        self.last_turns[ids] = _NO_TURN
+        self.top_seen[ids] = -np.inf
+        self.far_seen[ids] = np.nan
 
     def act(self, obs, active=None) -> torch.Tensor:
         """(N,) actions, decided for every env (``active`` is accepted and not needed: this is cheap)."""
@@ -114,10 +133,12 @@ class PlaceController:
         rec = ob.masks["target_receptacle"][e] & valid
         to_person = not rec.any()
         xy, yaw = ob.xy[e], ob.yaw[e]
-        _, blob = nearest_blob(ob.masks["person"][e] & valid if to_person else rec, ob.points[e], xy)
+        blob_mask, blob = nearest_blob(ob.masks["person"][e] & valid if to_person else rec, ob.points[e], xy)
         if len(blob) == 0:
             look_down = "tilt_down" in A and ob.tilt[e] > cfg.search_tilt_min_rad
             return A["tilt_down"] if look_down else A["turn_left"]
+        if not to_person:
+            self.top_seen[e] = max(self.top_seen[e], float(blob[:, 2].max()))
         fwd = np.array([np.cos(yaw), np.sin(yaw)])
         left = np.array([-fwd[1], fwd[0]])
         centre = blob[:, :2].mean(axis=0)
@@ -129,8 +150,15 @@ class PlaceController:
             return A[NAV_NAMES[act]]  # turn only with the arm in: a turn sweeps it sideways
         level = np.abs(blob[:, 2] - cfg.handover_lift_m) <= cfg.handover_band_m
         near, far = self._arm_line_span(blob[level] if to_person and level.any() else blob, xy, fwd, left)
+        if not to_person:
+            if np.isfinite(self.far_seen[e, 0]):
+                far = max(far, float((self.far_seen[e] - xy) @ fwd))
+            self.far_seen[e] = xy + far * fwd
+        if not to_person and self._edge_below_view(blob_mask, ob.points[e]) and "tilt_down" in A \
+                and ob.tilt[e] > cfg.edge_tilt_min_rad and ob.extension[e] < cfg.arm_in_m:
+            return A["tilt_down"]  # its near edge may be below the view: see it before measuring
         lift, ext = float(ob.lift[e]), float(ob.extension[e])
-        want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person)
+        want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person, self.top_seen[e])
         # Too far for the arm: step closer, but only with a step and a margin free ahead.
         step_room = cfg.base_front_m + FORWARD_STEP_M + cfg.step_margin_m
         if (want_reach > arm.ARM_REACH_M and ext < cfg.arm_in_m and "move_forward" in A
@@ -147,6 +175,16 @@ class PlaceController:
             return A["extend"]
         return A["release"]
 
+    def _edge_below_view(self, blob_mask, points) -> bool:
+        """The target's blob reaches the image's bottom row above the floor: what is below the view
+        may be its near edge (a low top seen from above), not the floor."""
+        bottom = blob_mask[-1]
+        if not bottom.any():
+            return False
+        z = points[-1, bottom, 2]
+        z = z[np.isfinite(z)]
+        return bool(len(z)) and float(np.median(z)) > self.config.step_obstacle_min_m
+
     def _arm_line_span(self, blob, xy, fwd, left) -> tuple[float, float]:
         """(near, far): how far ahead of the base the target's part on the arm's line starts and
         ends, m (``blob`` (P, 3) its points; ``fwd``, ``left`` the base's axes)."""
@@ -158,22 +196,24 @@ class PlaceController:
             ahead = side <= side.min() + cfg.arm_line_slack_m
         return float(along[ahead].min()), float(along[ahead].max())
 
-    def _arm_goal(self, blob, centre, xy, near, far, to_person) -> tuple[float, float]:
-        """(lift m, reach m from the base centre) to release at."""
+    def _arm_goal(self, blob, centre, xy, near, far, to_person, top_seen=-np.inf) -> tuple[float, float]:
+        """(lift m, reach m from the base centre) to release at (``top_seen``: the highest point of
+        the target seen so far, m)."""
         cfg = self.config
         if to_person:
             # Hand over at chest height, reaching no farther than needed to be near their centre.
             dist = float(np.linalg.norm(centre - xy)) + cfg.person_behind_m
             return cfg.handover_lift_m, min(dist - cfg.handover_radius_m, near - cfg.handover_gap_m)
         # Clear the highest part seen, then over the top past the edge.
-        want_lift = min(float(blob[:, 2].max()) + cfg.lift_clearance_m, arm.LIFT_MAX_M)
+        want_lift = min(max(float(blob[:, 2].max()), top_seen) + cfg.lift_clearance_m, arm.LIFT_MAX_M)
         return want_lift, min(near + cfg.past_edge_m, 0.5 * (near + far))
 
     def _clear_ahead(self, points, valid, xy, fwd, left) -> float:
         """How far ahead of the base centre the corridor a step sweeps is clear, m (inf: all of it).
         ``points`` (H, W, 3), ``valid`` (H, W): the env's unprojected depth and its returns."""
         cfg = self.config
-        obstacle = points[valid & (points[..., 2] < cfg.step_obstacle_max_m)]
+        z = points[..., 2]
+        obstacle = points[valid & (z > cfg.step_obstacle_min_m) & (z < cfg.step_obstacle_max_m)]
         obstacle = obstacle[np.isfinite(obstacle[:, 0])]
         orel = obstacle[:, :2] - xy
         corridor = np.abs(orel @ left) < cfg.corridor_half_width_m
