@@ -451,3 +451,39 @@ def test_nav_controller_clears_bump_marks_under_the_base():
     ctrl.bumps[0, half, half + 20] = True  # 1 m ahead: kept
     ctrl.act(_still_obs(1, intr))
     assert not ctrl.bumps[0, half - 1:half + 2, half - 1:half + 2].any() and ctrl.bumps[0, half, half + 20]
+
+
+def _table_view(edge_x: float, tilt: float):
+    """Depth and receptacle mask (H, W) of a 0.45 m table top from x = ``edge_x`` to 2.5 m (legs
+    only, nothing under it) over the floor, seen from 1.31 m at head tilt ``tilt``."""
+    rays = pixel_rays(INTR, 0.0, tilt)
+    eye_z = 1.31
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_top = np.where(rays[..., 2] < 0, (0.45 - eye_z) / rays[..., 2], np.inf)
+        x_top = t_top * rays[..., 0]
+        on_top = np.isfinite(t_top) & (x_top >= edge_x) & (x_top <= 2.5)
+        t_floor = np.where(rays[..., 2] < 0, -eye_z / rays[..., 2], np.inf)
+    t = np.where(on_top, t_top, t_floor)
+    depth = np.where(np.isfinite(t) & (t < INTR.max_range_m), t, 0.0).astype(np.float32)
+    return depth, on_top
+
+
+def test_place_tilts_down_to_see_a_low_tops_near_edge():
+    """From 0.5 m a low table's near edge is below the stow-tilt view (the top fills the bottom
+    row): PlaceObj looks down before stepping or reaching. From 1.0 m the floor shows below the
+    edge: no tilt. Undoing the fix makes it measure the top's first visible row as the edge."""
+    from vilabot_warp.skills.classical.place import PlaceController
+    from vilabot_warp.skills.place_obj import PlaceObj
+
+    names = PlaceObj.action_names
+    tilt = float(np.deg2rad(-30.0))
+    for edge_x, want_tilt in ((0.5, True), (1.0, False)):
+        depth, mask = _table_view(edge_x, tilt)
+        image = torch.zeros(1, 3, INTR.height, INTR.width)
+        image[0, 0], image[0, 1] = torch.from_numpy(depth), torch.from_numpy(mask.astype(np.float32))
+        proprio = torch.zeros(1, 10, dtype=torch.float64)
+        proprio[0, 3], proprio[0, 5], proprio[0, 6], proprio[0, 9] = 1.0, tilt, 0.6, 1.0
+        ctrl = PlaceController(1, ("target_receptacle", "person"), names, INTR)
+        ctrl.reset([0])
+        act = names[int(ctrl.act({"image": image, "proprio": proprio})[0])]
+        assert (act == "tilt_down") == want_tilt, (edge_x, act)
