@@ -44,9 +44,10 @@ class PlaceConfig:
         edge may lie below the view) tilt down, arm in, while the head is above this, rad. From
         0.75 m at the stow tilt (-30 deg) the lowest ray meets a 0.45 m top 0.83 m out, so a low
         receptacle's (bed, coffee table, tv stand) near edge was unseen: the controller took the
-        top's first visible row for the edge, stepped on into the furniture (a collision fails
-        the place) and, stuck, repeated the refused step until the time-out (10 of 24 PlaceObj
-        losses in the composed V1.1 run).
+        top's first visible row for the edge and stepped on into the furniture (a collision
+        fails the place). In the composed V1.1 run (110 episodes) 10 of the 24 PlaceObj losses
+        were time-outs at such low receptacles with a collision almost every step (the refused
+        move repeated), the rest quick failed releases.
     step_obstacle_min_m, step_obstacle_max_m: too far for the arm: points between these heights
         are obstacles to a step (below: the floor), m.
     corridor_half_width_m: the corridor ahead that a step sweeps, half its width, m.
