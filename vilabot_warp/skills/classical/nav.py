@@ -68,8 +68,9 @@ class NavConfig:
         the obstacle, explored and bump cells within ``recover_radius_m`` (m) of the robot and look
         around again (``initial_spin_steps`` turns). A person who walked past leaves a trail of
         obstacle cells, and bumps against what the camera cannot see (a person's legs below the
-        view) box the robot in: in the composed V2.1 run 27 of 34 FindObj failures were such
-        traps, ended by STOP_EXHAUSTED within ~100 steps of the stage start.
+        view) box the robot in: in the composed V2.1 run (110 episodes) 26 of the 34 FindObj
+        failures were such traps (22 bump marks, 4 a person's trail), most ended by
+        STOP_EXHAUSTED within 150 steps of the stage start.
     """
 
     map: MapConfig = field(default_factory=MapConfig)
