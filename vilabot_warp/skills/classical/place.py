@@ -119,11 +119,15 @@ class PlaceController:
         self.far_seen[ids] = np.nan
 
     def act(self, obs, active=None) -> torch.Tensor:
-        """(N,) actions, decided for every env (``active`` is accepted and not needed: this is cheap)."""
+        """(N,) actions; envs where ``active`` (N,) bool is False get turn_left undecided (the composed
+        run's envs in another stage: deciding for them was a tenth of its time, and their memory is
+        reset when their place stage starts)."""
         ob = Observation.from_obs(obs, self.channels, self.intrinsics)
-        out = np.array([self._decide(e, ob) for e in range(ob.num_envs)], np.int64)
+        active = np.ones(ob.num_envs, bool) if active is None else np.asarray(active, bool)
         left, right = self.actions["turn_left"], self.actions["turn_right"]
-        for e, a in enumerate(out):
+        out = np.full(ob.num_envs, left, np.int64)
+        for e in np.flatnonzero(active):
+            out[e] = a = self._decide(int(e), ob)
             turn = _LEFT if a == left else _RIGHT if a == right else _NO_TURN
             self.last_turns[e] = (self.last_turns[e, 1], turn)
         return torch.as_tensor(out, dtype=torch.long)
