@@ -21,7 +21,7 @@ from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
 from vilabot_warp.sensors.camera import camera_axes_w, focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
-from vilabot_warp.skills.classical.observation import ForwardMemory, Observation
+from vilabot_warp.skills.classical.observation import ForwardMemory, Observation, blobs
 from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
 
 #: The local map the walk around furniture plans on: cell size, m, and half its width, cells.
@@ -223,18 +223,10 @@ class GazeController:
     def _target_blob(self, e, sel, points, xy):
         """The blob to aim at: the one nearest the remembered object (the same instance as
         before), else the one nearest the base; never one of the instances given up on."""
-        from scipy import ndimage
-
         ref = centre_estimate(self.points[e])[:2] if len(self.points[e]) else np.asarray(xy)
-        labels, count = ndimage.label(sel)
         best = (np.zeros(sel.shape, bool), np.zeros((0, 3)))
         best_d = np.inf
-        for k in range(1, count + 1):
-            blob = labels == k
-            pts = points[blob]
-            pts = pts[np.isfinite(pts[:, 0])]
-            if len(pts) == 0:
-                continue
+        for blob, pts in blobs(sel, points):
             c = centre_estimate(pts)[:2]
             if len(self.dropped[e]) and np.linalg.norm(self.dropped[e] - c, axis=1).min() < 0.25:
                 continue

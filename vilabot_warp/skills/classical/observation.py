@@ -132,15 +132,21 @@ def nearest_blob(mask: np.ndarray, points: np.ndarray, xy: np.ndarray) -> tuple[
     """The connected blob of ``mask`` (H, W) whose points lie nearest ``xy`` horizontally
     (several instances of a category may show): its (H, W) bool mask and (P, 3) finite points
     (all False and (0, 3) when the mask is empty). ``points``: (H, W, 3) unprojected depth."""
-    labels, count = ndimage.label(mask)
     best = (np.zeros(mask.shape, bool), np.zeros((0, 3)))
     best_d = np.inf
+    for blob, pts in blobs(mask, points):
+        d = float(np.linalg.norm(pts[:, :2].mean(axis=0) - xy))
+        if d < best_d:
+            best, best_d = (blob, pts), d
+    return best
+
+
+def blobs(mask: np.ndarray, points: np.ndarray):
+    """Each connected blob of ``mask`` (H, W) that has finite points: ((H, W) bool, (P, 3) points)."""
+    labels, count = ndimage.label(mask)
     for k in range(1, count + 1):
         blob = labels == k
         pts = points[blob]
         pts = pts[np.isfinite(pts[:, 0])]
         if len(pts):
-            d = float(np.linalg.norm(pts[:, :2].mean(axis=0) - xy))
-            if d < best_d:
-                best, best_d = (blob, pts), d
-    return best
+            yield blob, pts
