@@ -66,7 +66,8 @@ def _parse_data(path: Path) -> dict[str, tuple[str, tuple[str, ...], tuple[str, 
 
 def build(wordnet: Path) -> list[tuple[str, str, str, str]]:
     """(lemma, definition, hypernym words, "1" if that is the lemma's most frequent sense else
-    "0", its kind: ``KINDS`` of its lexicographer file) rows from a WordNet 3.0 dict folder."""
+    "0", its kind: ``KINDS`` of its lexicographer file, every ancestor's first lemma) rows from
+    a WordNet 3.0 dict folder."""
     synsets = _parse_data(wordnet / "data.noun")
     rows = []
     with open(wordnet / "index.noun", encoding="latin-1") as f:
@@ -85,20 +86,40 @@ def build(wordnet: Path) -> list[tuple[str, str, str, str]]:
                 level = [h for o in level for h in synsets[o][2][:1]]
                 hypernyms += [synsets[h][1][0].replace("_", " ") for h in level]
             rows.append((lemma.replace("_", " "), synsets[chosen][3], ", ".join(hypernyms),
-                         "1" if chosen == offsets[0] else "0", KINDS[synsets[chosen][0]]))
+                         "1" if chosen == offsets[0] else "0", KINDS[synsets[chosen][0]],
+                         ", ".join(_ancestors(synsets, chosen))))
     return rows
 
 
+def _ancestors(synsets, offset: str) -> list[str]:
+    """Every hypernym of a synset up to the root, nearest first, by its first lemma ("iced
+    tea": tea, beverage, food, liquid, ...): what ``categories`` reads a name's kind from."""
+    out, level, seen = [], [offset], {offset}
+    while level:
+        level = [h for o in level for h in synsets[o][2] if h not in seen and not seen.add(h)]
+        out += [synsets[h][1][0].replace("_", " ") for h in level]
+    return list(dict.fromkeys(out))
+
+
 @functools.lru_cache(maxsize=1)
-def _table() -> dict[str, tuple[str, str, str, bool]]:
-    """lemma -> (definition, hypernym words, kind, it is the lemma's first sense), from the
-    shipped file (once a process)."""
+def _table() -> dict[str, tuple[str, str, str, bool, str]]:
+    """lemma -> (definition, hypernym words, kind, it is the lemma's first sense, ancestor
+    words), from the shipped file (once a process)."""
     table = {}
     with gzip.open(GLOSS_FILE, "rt", encoding="utf-8") as f:
         for line in f:
-            lemma, definition, hypernyms, first, kind = line.rstrip("\n").split("\t")
-            table[lemma] = (definition, hypernyms, kind, first == "1")
+            lemma, definition, hypernyms, first, kind, ancestors = line.rstrip("\n").split("\t")
+            table[lemma] = (definition, hypernyms, kind, first == "1", ancestors)
     return table
+
+
+def ancestors(name: str) -> tuple[str, ...]:
+    """Every WordNet hypernym of a listed name's sense (``lookup``), nearest first; () when
+    the dictionary does not know it."""
+    found = lookup(name)
+    if found is None:
+        return ()
+    return tuple(a for a in _table()[found[0]][4].split(", ") if a)
 
 
 def _singulars(words: str) -> list[str]:

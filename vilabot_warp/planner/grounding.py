@@ -172,6 +172,10 @@ class HomeIndex:
         object_anchor: (num_objects, num_catalogue_objects) likeness of each listed object to
             the catalogue objects it anchors to, -1 elsewhere; object_exact: (num_objects,) the
             name is a catalogue object outright.
+        object_glosses, object_gloss_vectors (num_objects, 384), object_made (num_objects,): a
+            name's dictionary description, its vector (zero without one), it is an artifact.
+        object_tags: catalogue tags each name that is no catalogue thing carries by its kind
+            (``categories.name_tags``; empty for catalogue things, whose tags are known).
     """
 
     objects: tuple[str, ...]
@@ -185,6 +189,7 @@ class HomeIndex:
     object_glosses: tuple[str, ...] = ()
     object_gloss_vectors: np.ndarray | None = None
     object_made: np.ndarray | None = None
+    object_tags: tuple[frozenset, ...] = ()
 
 
 def _surface_table(names, catalogue: CatalogueSurfaces) -> dict:
@@ -206,6 +211,7 @@ def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
     """The ``HomeIndex`` of a home; ``vectors_for(texts)`` embeds (and caches) name texts.
     A name that is no catalogue thing is also described by the dictionary (``glosses``); its
     anchors are found from its name's vector plus ``gloss_anchor`` x its description's."""
+    from vilabot_warp.planner.categories import name_tags
     from vilabot_warp.planner.glosses import description, made_thing
 
     objects = tuple(dict.fromkeys(canonical_name(n) for n in objects))
@@ -226,7 +232,8 @@ def build_home_index(objects, receptacles, objects_catalogue: CatalogueSurfaces,
     return HomeIndex(objects, receptacles, _surface_table(objects, objects_catalogue),
                      _surface_table(receptacles, receptacles_catalogue), object_vectors,
                      receptacle_vectors, anchors, exact, glosses, gloss_vectors,
-                     np.array([made_thing(n) for n in objects], bool))
+                     np.array([made_thing(n) for n in objects], bool),
+                     tuple(frozenset() if known else name_tags(n) for n, known in zip(objects, exact)))
 
 
 def best_match(vector: np.ndarray, names: tuple[str, ...], vectors: np.ndarray,

@@ -122,6 +122,11 @@ class OfflineConfig:
             attributes the definition states ("yellow oval fruit") count ``gloss_attribute_weight``.
         open_colour: a request for a colour no listed thing is known to have may be answered
             with a made thing of unknown colour (``glosses.made_thing``) rather than refused.
+        tag_weight, tag_penalty: a listed name that is no catalogue thing but whose kind gives
+            it catalogue tags (``categories``: "iced tea" is a beverage, so a drink) meets the
+            needs those tags meet: it scores the best such need (times ``tag_weight``; 0: not
+            used) plus ``use_weight`` x the request's cosine to the name or its definition, less
+            ``tag_penalty``.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
@@ -161,6 +166,8 @@ class OfflineConfig:
     kind_anchor: float = 0.7
     least_fit: float = 0.0
     open_colour: bool = True
+    tag_weight: float = 1.0
+    tag_penalty: float = 0.0
     num_threads: int | None = 1
 
 
@@ -405,7 +412,8 @@ class OfflinePlanner:
             asked = asked_attributes(a.tokens)
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
-        scores, fits = self.home_scores(catalogue, clause_vectors, home)
+        scores, fits = self.home_scores(catalogue, clause_vectors, home,
+                                        self.tag_scores(need_sims, kept.needs, home))
         says = np.zeros(len(objects))
         asked_colour = False
         if _asks_by_attribute(a):
@@ -457,12 +465,15 @@ class OfflinePlanner:
             return 1.0
         return -1.0 if all(FAMILY[v] == "colour" for v in asked) and thing in OBJECT_COLOURS else 0.0
 
-    def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex):
+    def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex,
+                    tagged: np.ndarray | None = None):
         """(scores, fits), each (num_listed_objects,): how well each listed object answers an
         implicit request whose catalogue objects score ``catalogue``. A name scores its best
         anchor less ``anchor_penalty`` x (1 - likeness) (``scores``, to choose by) or that
         anchor's own score (``fits``, for the refusal: the thing it stands for fits, or not); a
-        name that is no catalogue thing may score ``direct_weight`` x its cosine to the request."""
+        name that is no catalogue thing may score ``direct_weight`` x its cosine to the request,
+        or, by the needs its kind meets (``tagged``, ``tag_scores``), that need's score plus
+        ``use_weight`` x its cosine to the request less ``tag_penalty``."""
         anchored = home.object_anchor >= 0
         discounted = np.where(anchored, catalogue[None, :] - self.config.anchor_penalty * (1.0 - home.object_anchor),
                               -np.inf)
@@ -475,6 +486,11 @@ class OfflinePlanner:
             # What the dictionary says the thing is ("a device for cutting cans open").
             described = self.config.gloss_direct * (home.object_gloss_vectors @ clause_vectors.T).max(axis=1)
             direct = np.maximum(direct, described)
+        if tagged is not None:
+            # What its kind meets: "iced tea" is a beverage, and a drink meets thirst.
+            by_kind = tagged + self.config.use_weight * direct - self.config.tag_penalty
+            better = by_kind > scores
+            scores, fits = np.where(better, by_kind, scores), np.where(better, tagged + self.config.use_weight * direct, fits)
         direct = self.config.direct_weight * direct
         use_direct = ~home.object_exact & (direct > scores)
         return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
@@ -493,6 +509,32 @@ class OfflinePlanner:
                               f"(objects here: {_listing(home.objects)})")
         return name
 
+    def need_scores(self, need_sims: np.ndarray, kept_needs: np.ndarray | None = None) -> dict[str, float]:
+        """need -> how well the request says it: the mean of its two best-matching wordings."""
+        kept_needs = np.ones(len(self.need_phrases), bool) if kept_needs is None else kept_needs
+        need_score: dict[str, float] = {}
+        for need in sorted(set(self.need_of)):
+            rows = [i for i, n in enumerate(self.need_of) if n == need and kept_needs[i]]
+            if rows:
+                need_score[need] = float(np.sort(need_sims[rows])[::-1][:2].mean())
+        return need_score
+
+    def tag_scores(self, need_sims: np.ndarray, kept_needs: np.ndarray, home: HomeIndex) -> np.ndarray:
+        """(num_listed_objects,) the best need each listed name meets by the tags of its kind
+        (``categories``), times ``tag_weight``; -inf for a name whose kind meets none."""
+        from vilabot_warp.planner.categories import fits_need
+        from vilabot_warp.planner.query_needs import NEEDS
+
+        out = np.full(len(home.objects), -np.inf)
+        if not self.config.tag_weight or not any(home.object_tags):
+            return out
+        need_score = self.need_scores(need_sims, kept_needs)
+        for j, tags in enumerate(home.object_tags):
+            met = [need_score[n.name] for n in NEEDS if n.name in need_score and fits_need(tags, n.all_of, n.none_of)]
+            if met:
+                out[j] = self.config.tag_weight * max(met)
+        return out
+
     def object_scores(self, need_sims: np.ndarray, query_vectors: np.ndarray,
                       kept_needs: np.ndarray | None = None) -> np.ndarray:
         """(num_objects,) how well each catalogue object fits an implicit request: the best need
@@ -500,12 +542,7 @@ class OfflinePlanner:
         ``description_weight`` x the cosine of the query to the object's tag description, plus
         ``use_weight`` x its cosine to the best of the object's functional descriptions
         (``object_uses``: what the object is used for)."""
-        kept_needs = np.ones(len(self.need_phrases), bool) if kept_needs is None else kept_needs
-        need_score: dict[str, float] = {}
-        for need in sorted(set(self.need_of)):
-            rows = [i for i, n in enumerate(self.need_of) if n == need and kept_needs[i]]
-            if rows:
-                need_score[need] = float(np.sort(need_sims[rows])[::-1][:2].mean())
+        need_score = self.need_scores(need_sims, kept_needs)
         fit = np.zeros(len(self.object_names))
         for need, score in need_score.items():
             for o in self.fitting_of[need]:

@@ -1,0 +1,91 @@
+"""What kind of thing a name is, in the catalogue's own tags, from what the dictionary says it is.
+
+A need is met by the catalogue things carrying its tags (``query_needs.Need``: thirsty -> a
+drink that is not warm; a meal -> food that is no sweet, snack, fruit or drink). A name the
+catalogue does not know gets those tags from its WordNet hypernyms (``glosses.ancestors``):
+"iced tea" is a kind of tea, a beverage, so a drink, and meets thirst; "lasagna" is a dish, so
+food for a meal; "kiwi" an edible fruit; "torch" a source of illumination, for the dark. The
+need is then read off the tags the same way as for a catalogue thing, and no catalogue thing
+has to be like the name.
+
+``CATEGORY_TAGS`` is a small table of general English: for a WordNet category, the catalogue
+tags any member of it carries (what the category *is* for), written once from the categories'
+meaning and the catalogue's tags, not from any request or vocabulary of the dataset. It is
+checked on the catalogue itself (``tests/planner/test_categories.py``): a catalogue thing whose
+dictionary sense falls in a category carries the category's tags.
+"""
+
+from __future__ import annotations
+
+#: WordNet category (a hypernym's first lemma) -> catalogue tags every member of it carries.
+CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
+    # Food and drink.
+    "beverage": ("drink",),
+    "fruit juice": ("drink", "sweet"),
+    "soft drink": ("drink", "sweet", "cold"),
+    "edible fruit": ("food", "fruit", "healthy"),
+    "sweet": ("food", "sweet", "snack"),       # WordNet's confection ("candy", "jelly bean")
+    "candy": ("food", "sweet", "snack"),
+    "dessert": ("food", "sweet", "dessert"),
+    "frozen dessert": ("food", "sweet", "dessert", "cold"),
+    "pastry": ("food", "sweet"),
+    "snack food": ("food", "snack"),
+    "cracker": ("food", "salty", "snack"),
+    "dish": ("food", "meal"),
+    "bread": ("food", "breakfast"),
+    "cereal": ("food", "breakfast"),
+    # Things to eat and drink with, and to cook with.
+    "drinking vessel": ("drink", "vessel"),
+    "cutlery": ("kitchenware", "eating"),
+    "cooking utensil": ("kitchenware", "cooking"),
+    "cutting implement": ("cutting", "tool"),
+    "opener": ("opening", "tool"),
+    # Reading, writing, work, electronics.
+    "publication": ("reading", "leisure"),
+    "newspaper": ("reading", "news"),
+    "writing implement": ("writing", "work"),
+    "computer": ("work", "electronics"),
+    "telephone": ("electronics", "calling"),
+    "phone": ("electronics", "calling"),
+    "earphone": ("electronics", "music"),
+    "loudspeaker": ("electronics", "music"),
+    "radio receiver": ("electronics", "music"),
+    "optical instrument": ("vision",),
+    # Play and comfort.
+    "plaything": ("toy", "play"),
+    "game equipment": ("toy", "play"),
+    "bedclothes": ("warm", "cold_weather", "comfort"),
+    "cushion": ("comfort", "sleep"),
+    # Light, going out, washing and health.
+    "source of illumination": ("light",),
+    "key": ("leaving", "travel"),
+    "bag": ("bag", "travel"),
+    "towel": ("bath", "drying"),
+    "cleansing agent": ("hygiene", "washing"),
+    "cleaning implement": ("cleaning",),
+    "medicine": ("health", "medicine"),
+    "drug": ("health", "medicine"),
+}
+
+#: A name's own words that say its kind ("toy train", "rain boots").
+WORD_TAGS: dict[str, tuple[str, ...]] = {"toy": ("toy", "play"), "rain": ("rain",)}
+
+
+def name_tags(name: str) -> frozenset[str]:
+    """The catalogue tags a listed name carries by its kind: those of the nearest
+    ``CATEGORY_TAGS`` category its dictionary sense is (itself, else its nearest hypernym in
+    the table: a pretzel is a cracker before it is bread, so salty and no breakfast), and of
+    its own ``WORD_TAGS`` words; empty when neither says anything."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+    from vilabot_warp.planner.vocabulary import name_words
+
+    found = lookup(name)
+    kinds = ((found[0],) + ancestors(name)) if found is not None else ()
+    tags = set(next((CATEGORY_TAGS[k] for k in kinds if k in CATEGORY_TAGS), ()))
+    tags |= {t for w in name_words(name).lower().split() for t in WORD_TAGS.get(w, ())}
+    return frozenset(tags)
+
+
+def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:
+    """A thing with ``tags`` meets a need of ``all_of`` / ``none_of`` (``query_needs.Need``)."""
+    return bool(tags) and set(all_of) <= tags and not set(none_of) & tags
