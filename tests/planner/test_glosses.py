@@ -51,11 +51,11 @@ def test_build_reads_a_wordnet_folder(tmp_path):
     (tmp_path / "data.noun").write_text(header + "".join(f"{line}\n" for line in lines), encoding="latin-1")
     (tmp_path / "index.noun").write_text(f"{header}gadget n 2 1 @ 2 0 00000003 00000002  \n", encoding="latin-1")
     rows = glosses.build(tmp_path)
-    assert rows == [("gadget", "a small tool", "entity", "0", "artifact")]
+    assert rows == [("gadget", "a small tool", "entity", "0", "artifact", "entity")]
     out = tmp_path / "nouns.tsv.gz"
     glosses.write(rows, out)
     with gzip.open(out, "rt") as f:
-        assert f.read() == "gadget\ta small tool\tentity\t0\tartifact\n"
+        assert f.read() == "gadget\ta small tool\tentity\t0\tartifact\tentity\n"
 
 
 def _purpose(query):

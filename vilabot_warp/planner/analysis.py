@@ -104,6 +104,12 @@ class QueryAnalysis:
         return bool(firsts) and all(w in _QUESTION_OPENERS for w in firsts.values())
 
     @property
+    def purpose(self) -> bool:
+        """The request asks for a thing by what it is for: some word lies in a purpose after
+        an indefinite head ("something to punch holes in this paper")."""
+        return any(_position_in_purpose(self.tokens, self.clause_of, i) for i in range(len(self.tokens)))
+
+    @property
     def text(self) -> str:
         return " ".join(w for w in self.delexicalised if w)
 

@@ -127,6 +127,12 @@ class OfflineConfig:
             needs those tags meet: it scores the best such need (times ``tag_weight``; 0: not
             used) plus ``use_weight`` x the request's cosine to the name or its definition, less
             ``tag_penalty``.
+        min_lift, lift_neighbours: a purpose ("something to punch holes in this paper") is
+            answered by a name that is no catalogue thing only where the name fits it by
+            ``min_lift`` more than it fits requests in general (the mean of its
+            ``lift_neighbours`` best cosines to E's implicit requests; None: no such check); a
+            name near everything ("bath towel", "tomato soup") is no answer to a purpose that
+            nothing here serves, and the request is refused.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
@@ -168,6 +174,8 @@ class OfflineConfig:
     open_colour: bool = True
     tag_weight: float = 1.0
     tag_penalty: float = 0.0
+    min_lift: float | None = -0.03
+    lift_neighbours: int = 50
     num_threads: int | None = 1
 
 
@@ -412,8 +420,9 @@ class OfflinePlanner:
             asked = asked_attributes(a.tokens)
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
-        scores, fits = self.home_scores(catalogue, clause_vectors, home,
-                                        self.tag_scores(need_sims, kept.needs, home))
+        scores, fits, lift = self.home_scores(catalogue, clause_vectors, home,
+                                        self.tag_scores(need_sims, kept.needs, home),
+                                        self.example_vectors[self.example_implicit & kept.examples])
         says = np.zeros(len(objects))
         asked_colour = False
         if _asks_by_attribute(a):
@@ -442,6 +451,10 @@ class OfflinePlanner:
                 scores = np.where(open_colour, scores, -np.inf)
                 fits = np.where(open_colour, np.maximum(fits, catalogue.max()), fits)
         j = int(np.argmax(scores))
+        if (self.config.min_lift is not None and a.purpose and not home.object_exact[j]
+                and lift[j] < self.config.min_lift):
+            raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks "
+                              f"(objects here: {_listing(objects)})")
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
         # catalogue knows say little of whether it fits.
@@ -466,14 +479,17 @@ class OfflinePlanner:
         return -1.0 if all(FAMILY[v] == "colour" for v in asked) and thing in OBJECT_COLOURS else 0.0
 
     def home_scores(self, catalogue: np.ndarray, clause_vectors: np.ndarray, home: HomeIndex,
-                    tagged: np.ndarray | None = None):
+                    tagged: np.ndarray | None = None, background: np.ndarray | None = None):
         """(scores, fits), each (num_listed_objects,): how well each listed object answers an
         implicit request whose catalogue objects score ``catalogue``. A name scores its best
         anchor less ``anchor_penalty`` x (1 - likeness) (``scores``, to choose by) or that
         anchor's own score (``fits``, for the refusal: the thing it stands for fits, or not); a
         name that is no catalogue thing may score ``direct_weight`` x its cosine to the request,
         or, by the needs its kind meets (``tagged``, ``tag_scores``), that need's score plus
-        ``use_weight`` x its cosine to the request less ``tag_penalty``."""
+        ``use_weight`` x its cosine to the request less ``tag_penalty``; with ``background``
+        (requests in general, (M, 384)) the direct cosine counts only where it clears the name's
+        usual cosine (also returned: (scores, fits, lift); lift is +inf for a name not scored by
+        its direct cosine, or without ``background``)."""
         anchored = home.object_anchor >= 0
         discounted = np.where(anchored, catalogue[None, :] - self.config.anchor_penalty * (1.0 - home.object_anchor),
                               -np.inf)
@@ -491,9 +507,18 @@ class OfflinePlanner:
             by_kind = tagged + self.config.use_weight * direct - self.config.tag_penalty
             better = by_kind > scores
             scores, fits = np.where(better, by_kind, scores), np.where(better, tagged + self.config.use_weight * direct, fits)
+        lift = np.full(len(home.objects), np.inf)
+        if background is not None and len(background):
+            # How well each name fits requests in general (its hubness): the lift is how much
+            # more this request is its own than most are.
+            general = home.object_vectors @ background.T
+            if self.config.gloss_direct:
+                general = np.maximum(general, self.config.gloss_direct * (home.object_gloss_vectors @ background.T))
+            k = min(self.config.lift_neighbours, general.shape[1])
+            lift = direct - np.partition(general, general.shape[1] - k, axis=1)[:, -k:].mean(axis=1)
         direct = self.config.direct_weight * direct
         use_direct = ~home.object_exact & (direct > scores)
-        return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits)
+        return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits), np.where(use_direct, lift, np.inf)
 
     def _named_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str:
         """The listed object a goal mention names: itself, or the listed name nearest in meaning
