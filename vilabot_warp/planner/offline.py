@@ -132,7 +132,10 @@ class OfflineConfig:
             ``min_lift`` more than it fits requests in general (the mean of its
             ``lift_neighbours`` best cosines to E's implicit requests; None: no such check); a
             name near everything ("bath towel", "tomato soup") is no answer to a purpose that
-            nothing here serves, and the request is refused.
+            nothing here serves, and the request is refused. ``need_min_lift``: the same for
+            any other request that names no object (a need, an attribute), where a name known
+            to have the asked attribute is exempt. Both were chosen on DEV as the most refusals
+            of nothing-fits requests without losing a DEV exact plan (``validation --dev``).
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
@@ -176,6 +179,7 @@ class OfflineConfig:
     tag_penalty: float = 0.0
     min_lift: float | None = -0.03
     lift_neighbours: int = 50
+    need_min_lift: float | None = -0.07
     num_threads: int | None = 1
 
 
@@ -451,8 +455,10 @@ class OfflinePlanner:
                 scores = np.where(open_colour, scores, -np.inf)
                 fits = np.where(open_colour, np.maximum(fits, catalogue.max()), fits)
         j = int(np.argmax(scores))
-        if (self.config.min_lift is not None and a.purpose and not home.object_exact[j]
-                and lift[j] < self.config.min_lift):
+        least_lift = self.config.min_lift if a.purpose else self.config.need_min_lift
+        # A name answering by its own words must fit this request more than most (not so for a
+        # name known to have the asked attribute: it is the answer whatever its words).
+        if least_lift is not None and not home.object_exact[j] and says[j] <= 0 and lift[j] < least_lift:
             raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks "
                               f"(objects here: {_listing(objects)})")
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
