@@ -74,6 +74,25 @@ def gloss_attributes(gloss: str) -> list[str]:
     return out
 
 
+def kind_attribute(tags, made: bool, asked: tuple[str, ...]) -> float:
+    """+1 / -1 / 0 as ``names_attribute``, from what a name's kind says (``categories``): the
+    taste and temperature tags of its kind ("candy": sweet; "frozen dessert": cold; "dish":
+    served hot), and a made thing (a WordNet artifact) has no taste. Colours are not read
+    here: a kind says nothing of them."""
+    own = [t for t in tags if t in FAMILY and FAMILY[t] != "colour"]
+    total, counted = 0.0, 0
+    for value in asked:
+        if FAMILY[value] == "colour":
+            continue
+        counted += 1
+        same = [_canonical(w) for w in own if FAMILY[w] == FAMILY[value]]
+        if _canonical(value) in same:
+            total += 1.0
+        elif same or (made and FAMILY[value] == "taste"):
+            total -= 1.0
+    return total / counted if counted else 0.0
+
+
 def _canonical(value: str) -> str:
     """One word for the values that are the same for this purpose ("iced tea" is cold)."""
     return {"gray": "grey", "savory": "salty", "savoury": "salty", "chilled": "cold", "iced": "cold",

@@ -31,7 +31,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "pastry": ("food", "sweet"),
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
-    "dish": ("food", "meal"),
+    "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
     "bread": ("food", "breakfast"),
     "cereal": ("food", "breakfast"),
     # Things to eat and drink with, and to cook with.

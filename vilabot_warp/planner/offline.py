@@ -56,7 +56,7 @@ from vilabot_warp.planner.analysis import (
     analyse,
     purpose_objects,
 )
-from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, names_attribute
+from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, kind_attribute, names_attribute
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
@@ -127,6 +127,10 @@ class OfflineConfig:
             needs those tags meet: it scores the best such need (times ``tag_weight``; 0: not
             used) plus ``use_weight`` x the request's cosine to the name or its definition, less
             ``tag_penalty``.
+        kind_attribute_weight: weight of what a name's kind says of an asked taste or
+            temperature (``attributes.kind_attribute``: a jelly bean is a candy, so sweet; a
+            dish is served hot; a made thing has no taste), where its words and definition say
+            nothing.
         min_lift, lift_neighbours: a purpose ("something to punch holes in this paper") is
             answered by a name that is no catalogue thing only where the name fits it by
             ``min_lift`` more than it fits requests in general (the mean of its
@@ -176,6 +180,7 @@ class OfflineConfig:
     least_fit: float = 0.0
     open_colour: bool = True
     tag_weight: float = 1.0
+    kind_attribute_weight: float = 1.0
     tag_penalty: float = 0.0
     min_lift: float | None = -0.03
     lift_neighbours: int = 50
@@ -433,8 +438,8 @@ class OfflinePlanner:
             asked_colour = self.config.open_colour and all(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
             # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
             # or, naming another value of the same family, not to.
-            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g) for n, g in
-                             zip(objects, home.object_glosses)])
+            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m) for n, g, t, m in
+                             zip(objects, home.object_glosses, home.object_tags, home.object_made)])
             scores = scores + says
             # A thing known not to have it does not fit ("something blue": not a lemon).
             fits = np.where(says > 0, np.maximum(fits, catalogue.max()), np.where(says < 0, -np.inf, fits))
@@ -470,11 +475,15 @@ class OfflinePlanner:
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
 
-    def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str) -> float:
+    def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str, tags: frozenset = frozenset(),
+                        made: bool = False) -> float:
         """+1 / -1 / 0: ``name`` is known to have an asked attribute, known not to, or not known
-        (``attributes.names_attribute``: its words, else its dictionary gloss); for a catalogue
-        thing, what the catalogue knows (its usual colours, its taste tags) decides."""
+        (``attributes.names_attribute``: its words, else its dictionary gloss, else the tags
+        of its kind, ``attributes.kind_attribute``); for a catalogue thing, what the catalogue
+        knows (its usual colours, its taste tags) decides."""
         said = names_attribute(name, asked, gloss, self.config.gloss_attribute_weight)
+        if not said and self.config.kind_attribute_weight:
+            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
         thing = exact_thing(name, self.catalogue_objects)
         if said or thing is None or not self.config.open_colour:
             return said
