@@ -464,7 +464,9 @@ class OfflinePlanner:
         # A name answering by its own words must fit this request more than most (not so for a
         # name known to have the asked attribute: it is the answer whatever its words).
         if least_lift is not None and not home.object_exact[j] and says[j] <= 0 and lift[j] < least_lift:
-            raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks "
+            asks = "is for what" if a.purpose else "clearly fits what"
+            raise PlanRefusal("absent", f"nothing in this home {asks} {query.strip()!r} asks; "
+                              f"{objects[j].replace('_', ' ')} fits it no better than it fits most requests "
                               f"(objects here: {_listing(objects)})")
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
