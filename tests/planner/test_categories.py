@@ -75,3 +75,21 @@ def test_a_purpose_nothing_serves_is_refused(planner):
         assert planner.plan(query, home, ("counter",)).object == "bath_towel"
     finally:
         planner.config, planner._homes = start, {}
+
+
+def test_what_a_kind_says_of_a_taste_or_temperature():
+    from vilabot_warp.planner.attributes import kind_attribute
+
+    assert kind_attribute(frozenset({"food", "sweet", "snack"}), False, ("sweet",)) == 1.0
+    assert kind_attribute(frozenset({"food", "sweet", "snack"}), False, ("sour",)) == -1.0   # its taste is another
+    assert kind_attribute(frozenset({"food", "meal", "warm"}), False, ("hot",)) == 1.0       # a dish is served hot
+    assert kind_attribute(frozenset(), True, ("salty",)) == -1.0                            # a made thing has no taste
+    assert kind_attribute(frozenset(), True, ("cold",)) == 0.0                              # but may be cold
+    assert kind_attribute(frozenset({"food", "sweet"}), False, ("red",)) == 0.0             # nor colours
+
+
+def test_the_catalogue_knows_its_own_things(planner):
+    # WordNet's first "cake" is a block (a made thing, which has no taste): the catalogue's
+    # cake is sweet, and what a kind says never overrules it.
+    plan = planner.plan("I want something sweet after my meal", ("cake", "bowl", "wallet", "plate"), ("counter",))
+    assert plan == Plan(DELIVER, "cake")

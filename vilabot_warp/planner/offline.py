@@ -484,9 +484,11 @@ class OfflinePlanner:
         of its kind, ``attributes.kind_attribute``); for a catalogue thing, what the catalogue
         knows (its usual colours, its taste tags) decides."""
         said = names_attribute(name, asked, gloss, self.config.gloss_attribute_weight)
-        if not said and self.config.kind_attribute_weight:
-            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
         thing = exact_thing(name, self.catalogue_objects)
+        if not said and thing is None and self.config.kind_attribute_weight:
+            # Only for a name that is no catalogue thing: the catalogue knows its own things
+            # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
+            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
         if said or thing is None or not self.config.open_colour:
             return said
         spec = OBJECTS[self.object_names.index(thing)]
