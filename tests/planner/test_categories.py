@@ -93,3 +93,18 @@ def test_the_catalogue_knows_its_own_things(planner):
     # cake is sweet, and what a kind says never overrules it.
     plan = planner.plan("I want something sweet after my meal", ("cake", "bowl", "wallet", "plate"), ("counter",))
     assert plan == Plan(DELIVER, "cake")
+
+
+def test_a_food_has_the_colour_of_what_it_is_made_of():
+    from vilabot_warp.planner.attributes import ingredient_colour
+
+    assert ingredient_colour("Tomato Soup", ("red",)) == 1.0
+    assert ingredient_colour("tomato_soup", ("blue",)) == -1.0
+    assert ingredient_colour("coffee_mug", ("brown",)) == 0.0    # a mug is not made of coffee
+    assert ingredient_colour("lemon", ("yellow",)) == 0.0        # one word: its own gloss speaks
+
+
+def test_red_soup_among_made_things(planner):
+    # A red thing asked for: the soup is red by its tomatoes; the made things' colours are unknown.
+    plan = planner.plan("Get me something red.", ("Tomato Soup", "torch", "headset", "pretzels"), ("counter",))
+    assert plan == Plan(DELIVER, "tomato_soup")

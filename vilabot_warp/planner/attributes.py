@@ -74,6 +74,28 @@ def gloss_attributes(gloss: str) -> list[str]:
     return out
 
 
+def ingredient_colour(name: str, asked: tuple[str, ...]) -> float:
+    """+1 / -1 / 0 as ``names_attribute`` for the asked colours, from the food a longer name is
+    made of: "tomato soup" is the colour the dictionary gives a tomato ("mildly acid red or
+    yellow pulpy fruit"), "orange juice" that of an orange. Only a modifier that is a food
+    counts ("coffee mug" is not the colour of coffee: a mug is not made of it)."""
+    from vilabot_warp.planner.glosses import lookup
+    from vilabot_warp.planner.vocabulary import singular_words
+
+    colours = tuple(v for v in asked if FAMILY[v] == "colour")
+    tokens = singular_words(name).split()
+    head = lookup(name)
+    if not colours or len(tokens) < 2 or head is None or head[3] != "food":
+        return 0.0
+    for word in tokens[:-1]:
+        found = lookup(word)
+        if found is not None and found[3] == "food":
+            said = names_attribute(word, colours, f"{word}: {found[1]}", 1.0)
+            if said:
+                return said
+    return 0.0
+
+
 def kind_attribute(tags, made: bool, asked: tuple[str, ...]) -> float:
     """+1 / -1 / 0 as ``names_attribute``, from what a name's kind says (``categories``): the
     taste and temperature tags of its kind ("candy": sweet; "frozen dessert": cold; "dish":

@@ -56,7 +56,14 @@ from vilabot_warp.planner.analysis import (
     analyse,
     purpose_objects,
 )
-from vilabot_warp.planner.attributes import FAMILY, asked_attributes, catalogue_has, kind_attribute, names_attribute
+from vilabot_warp.planner.attributes import (
+    FAMILY,
+    asked_attributes,
+    catalogue_has,
+    ingredient_colour,
+    kind_attribute,
+    names_attribute,
+)
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
@@ -131,6 +138,8 @@ class OfflineConfig:
             temperature (``attributes.kind_attribute``: a jelly bean is a candy, so sweet; a
             dish is served hot; a made thing has no taste), where its words and definition say
             nothing.
+        ingredient_colour: a food named by what it is made of has that food's colour
+            (``attributes.ingredient_colour``: "tomato soup" is red, as a tomato is).
         min_lift, lift_neighbours: a purpose ("something to punch holes in this paper") is
             answered by a name that is no catalogue thing only where the name fits it by
             ``min_lift`` more than it fits requests in general (the mean of its
@@ -181,6 +190,7 @@ class OfflineConfig:
     open_colour: bool = True
     tag_weight: float = 1.0
     kind_attribute_weight: float = 1.0
+    ingredient_colour: bool = True
     tag_penalty: float = 0.0
     min_lift: float | None = -0.03
     lift_neighbours: int = 50
@@ -489,6 +499,8 @@ class OfflinePlanner:
             # Only for a name that is no catalogue thing: the catalogue knows its own things
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
             said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
+        if not said and thing is None and self.config.ingredient_colour:
+            said = ingredient_colour(name, asked)
         if said or thing is None or not self.config.open_colour:
             return said
         spec = OBJECTS[self.object_names.index(thing)]
