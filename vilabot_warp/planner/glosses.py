@@ -8,10 +8,11 @@ together", "iced tea: tea chilled and served with ice". The planner reads a list
 definition beside the name itself (``grounding``): for the name's meaning (what it is like and
 what it is for) and for the attributes a request may ask by (``attributes.gloss_attributes``).
 
-The shipped file ``wordnet_nouns.tsv.gz`` (beside this module; plain gzip TSV, ~1 MB) holds,
+The shipped file ``wordnet_nouns.tsv.gz`` (beside this module; plain gzip TSV, 2.2 MB) holds,
 for every WordNet noun with a sense that is a thing one can hold (an artifact or a food; else
-a substance, an object, a plant or a written work), that sense's definition and the first
-words of its hypernyms ("a kind of ..."). The most frequent such sense is taken (WordNet orders
+a substance, an object, a plant or a written work), that sense's definition, the first words
+of its hypernyms ("a kind of ...") and every hypernym up to the root (``ancestors``: what
+``categories`` reads a name's kind from). The most frequent such sense is taken (WordNet orders
 senses by frequency): "kiwi" is the fruit, not the bird or the New Zealander. It is built once
 from Debian's ``wordnet-base`` (Princeton WordNet 3.0) by
 
