@@ -4,7 +4,10 @@ Whatever the engine, every episode's line is the same (``ComposedRunner`` makes 
 on its own seed only) and reaches ``emit`` in this process as soon as its worker reports it, so a
 run killed at any moment loses only the episodes in flight (a Ray task reports when it ends, so
 there the episodes of the tasks in flight). Workers use one torch thread each: the cores are the
-parallelism.
+parallelism, and
+likewise one Taichi thread (its ray caster would otherwise start a thread per core in every
+worker: with 2 workers on 2 cores, the 11-camera cast plus observation took 50-53 ms a step in
+each against 32-36 ms with one thread each, measured side by side on the 2-core VM).
 """
 
 from __future__ import annotations
@@ -25,12 +28,22 @@ def _save_trace(trace, trace_dir: Path | None):
     return str(path)
 
 
-def _worker(settings, episodes, plans, trace_keys, trace_dir, out) -> None:
+def _one_thread_each(settings) -> None:
+    """A worker's share of the cores: one torch thread, and one Taichi thread where the run casts
+    with Taichi on the CPU (``init_taichi`` keeps its first call's thread count)."""
     import torch
 
+    torch.set_num_threads(1)
+    if settings.caster_backend in ("auto", "taichi"):
+        from vilabot_warp.sensors.taichi_backend import init_taichi
+
+        init_taichi("cpu", cpu_threads=1)
+
+
+def _worker(settings, episodes, plans, trace_keys, trace_dir, out) -> None:
     from vilabot_warp.eval.composed_eval import run_episodes
 
-    torch.set_num_threads(1)
+    _one_thread_each(settings)
     try:
         run_episodes(settings, episodes, plans, trace_keys,
                      lambda record, trace: out.put(("record", record, _save_trace(trace, trace_dir))))
@@ -95,11 +108,9 @@ def run_processes(settings, episodes, plans, trace_keys, trace_dir, emit, worker
 
 
 def _ray_chunk(settings, episodes, plans, trace_keys, trace_dir):
-    import torch
-
     from vilabot_warp.eval.composed_eval import run_episodes
 
-    torch.set_num_threads(1)
+    _one_thread_each(settings)
     done = []
     run_episodes(settings, episodes, plans, trace_keys,
                  lambda record, trace: done.append((record, _save_trace(trace, trace_dir))))

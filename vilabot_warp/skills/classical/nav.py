@@ -181,9 +181,11 @@ class NavController:
         self._note_bumps(ob)
         self._clear_footprint_bumps(ob, active)
         self.map.update(ob.depth, ob.stack(self.mapped_channels), ob.camera, active)
-        obstacle = self.map.obstacle.numpy().astype(bool)
-        explored = self.map.explored.numpy().astype(bool)
-        semantic = self.map.semantic.numpy().astype(bool)
+        # The layers hold only 0 and 1, so a bool view reads them without copying every env's
+        # 480^2 cells each step (the copies were 4% of a composed run); nothing below writes them.
+        obstacle = self.map.obstacle.numpy().view(np.bool_)
+        explored = self.map.explored.numpy().view(np.bool_)
+        semantic = self.map.semantic.numpy().view(np.bool_)
         actions = np.full(n, pp.TURN_LEFT, np.int64)
         g = self.config.map.size_cells
         for e in (int(i) for i in np.flatnonzero(active)):

@@ -9,15 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+import warp as wp
 
 from vilabot_warp.conventions import TURN_STEP_RAD, wrap_angle
+from vilabot_warp.sensors.warp_backend import init_warp
 
 #: Discrete navigation actions (the paper's four).
 STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT = 0, 1, 2, 3
-
-_NEIGHBOURS = ((0, 1, 1.0), (1, 0, 1.0), (1, 1, float(np.sqrt(2.0))), (1, -1, float(np.sqrt(2.0))))
 
 
 def disk(radius_cells: float) -> np.ndarray:
@@ -36,6 +34,76 @@ def inflate(obstacle: np.ndarray, radius_cells: int) -> np.ndarray:
     return ndimage.binary_dilation(obstacle, structure=disk(radius_cells))
 
 
+@wp.kernel
+def grid_dijkstra_kernel(
+    free: wp.array2d(dtype=wp.uint8),
+    sources: wp.array(dtype=wp.int32),
+    bucket_head: wp.array(dtype=wp.int32),
+    entry_next: wp.array(dtype=wp.int32),
+    entry_cell: wp.array(dtype=wp.int32),
+    dist: wp.array(dtype=wp.float64),
+    next_cell: wp.array(dtype=wp.int64),
+    done: wp.array(dtype=wp.uint8),
+):
+    """One thread: Dijkstra over the 8-connected free cells from ``sources`` (flat indices), with
+    the queue as buckets one cell wide (Dinitz): every edge costs at least 1, so the cells of bucket
+    k (distance in [k, k + 1)) are final when it is reached and may leave it in any order, and a
+    relaxation only ever lands in a later bucket. O(cells), no heap.
+
+    ``dist`` must start at +inf, ``next_cell`` at -1, ``done`` at 0, ``bucket_head`` at -1; each
+    bucket is a stack of entries (``entry_next`` links them), one entry per improvement."""
+    h = free.shape[0]
+    w = free.shape[1]
+    used = int(0)
+    for s in range(sources.shape[0]):
+        c = sources[s]
+        if dist[c] > wp.float64(0.0):
+            dist[c] = wp.float64(0.0)
+            entry_cell[used] = c
+            entry_next[used] = bucket_head[0]
+            bucket_head[0] = used
+            used += 1
+    diag = wp.sqrt(wp.float64(2.0))
+    left = used  # entries not yet taken out
+    k = int(0)
+    while left > 0 and k < bucket_head.shape[0]:
+        e = bucket_head[k]
+        if e < 0:
+            k += 1
+            continue
+        bucket_head[k] = entry_next[e]
+        left -= 1
+        c = int(entry_cell[e])
+        if done[c] != wp.uint8(0):
+            continue  # an older entry of a cell improved since
+        done[c] = wp.uint8(1)
+        d = dist[c]
+        row = c // w
+        col = c - row * w
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                rr = row + dr
+                cc = col + dc
+                if (dr == 0 and dc == 0) or rr < 0 or rr >= h or cc < 0 or cc >= w:
+                    continue
+                v = rr * w + cc
+                if free[rr, cc] == wp.uint8(0) or done[v] != wp.uint8(0):
+                    continue
+                step = wp.float64(1.0)
+                if dr != 0 and dc != 0:
+                    step = diag
+                nd = d + step
+                if nd < dist[v]:
+                    dist[v] = nd
+                    next_cell[v] = wp.int64(c)
+                    kb = int(wp.floor(nd))
+                    entry_cell[used] = v
+                    entry_next[used] = bucket_head[kb]
+                    bucket_head[kb] = used
+                    used += 1
+                    left += 1
+
+
 def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Geodesic distance from the nearest source over free cells, and each cell's next step.
 
@@ -46,29 +114,30 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np
         dist: (h, w) float64 distance in cells to the nearest source; inf where unreachable.
         next_cell: (h, w) int64 flat index of the neighbour one step closer to that source
             (-1 at sources and unreachable cells).
+
+    A native bucket-queue Dijkstra (``grid_dijkstra_kernel``, one Warp thread): scipy's csgraph
+    on a graph rebuilt each call took 13.4 ms on a 200 x 200 window, the planners' usual size, and
+    was a fifth of a composed run; ``tests/skills/test_path_planning.py`` checks it against scipy.
     """
-    free = np.asarray(free, dtype=bool)
+    init_warp()
+    free = np.ascontiguousarray(free, dtype=bool)
     h, w = free.shape
-    idx = np.arange(h * w).reshape(h, w)
-    rows, cols, weights = [], [], []
-    for dr, dc, cost in _NEIGHBOURS:
-        r0, r1 = max(0, -dr), h - max(0, dr)
-        c0, c1 = max(0, -dc), w - max(0, dc)
-        a = free[r0:r1, c0:c1]
-        b = free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
-        both = a & b
-        rows.append(idx[r0:r1, c0:c1][both])
-        cols.append(idx[r0 + dr : r1 + dr, c0 + dc : c1 + dc][both])
-        weights.append(np.full(int(both.sum()), cost))
-    graph = coo_matrix(
-        (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w)
-    ).tocsr()
-    src = np.flatnonzero(sources & free)
+    src = np.flatnonzero(sources & free).astype(np.int32)
     if src.size == 0:
         return np.full((h, w), np.inf), np.full((h, w), -1, np.int64)
-    dist, pred, _ = dijkstra(graph, directed=False, indices=src, min_only=True, return_predecessors=True)
-    pred = np.where(pred < 0, -1, pred).astype(np.int64)
-    return dist.reshape(h, w), pred.reshape(h, w)
+    n = h * w
+    dist = wp.array(np.full(n, np.inf), dtype=wp.float64, device="cpu")
+    next_cell = wp.array(np.full(n, -1, np.int64), dtype=wp.int64, device="cpu")
+    # A distance is at most sqrt 2 per cell of the path (a path visits each cell once), and each
+    # improvement of a cell's distance (at most 8, one per neighbour) takes one entry.
+    buckets = wp.array(np.full(int(np.sqrt(2.0) * n) + 2, -1, np.int32), dtype=wp.int32, device="cpu")
+    entries = 8 * n + src.size
+    wp.launch(grid_dijkstra_kernel, dim=1,
+              inputs=[wp.array(free.view(np.uint8), dtype=wp.uint8, device="cpu"),
+                      wp.array(src, dtype=wp.int32, device="cpu"), buckets,
+                      wp.empty(entries, dtype=wp.int32, device="cpu"), wp.empty(entries, dtype=wp.int32, device="cpu")],
+              outputs=[dist, next_cell, wp.zeros(n, dtype=wp.uint8, device="cpu")], device="cpu")
+    return dist.numpy().reshape(h, w), next_cell.numpy().reshape(h, w)
 
 
 def trace_path(next_cell: np.ndarray, start_rc: tuple[int, int], max_cells: int = 100000) -> np.ndarray:
