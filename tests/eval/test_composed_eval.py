@@ -200,3 +200,51 @@ def test_a_rerun_may_extend_the_run_but_not_change_what_an_episode_is(tmp_path):
     for changed in ({"seed": 1}, {"code": "def"}, {"seg": "pred"}):
         with pytest.raises(UserError, match=next(iter(changed))):
             write_config(tmp_path, {**base, **changed})
+
+
+def test_an_env_whose_home_has_nothing_left_takes_over_another_homes_episodes_with_the_same_lines(reference,
+                                                                                                demo_dir, tmp_path,
+                                                                                                monkeypatch):
+    """A batch over two homes (the demo home and a twin under another name) given only the demo
+    home's three episodes: the twin's env has none of its own from the start, so it moves to the
+    demo home and takes over part of its queue. Every line equals the reference run's, where one
+    env ran all three."""
+    from vilabot_warp.eval import composed_eval as ce
+    from vilabot_warp.eval.composed_runner import SKILLS, ComposedRunner
+    from vilabot_warp.eval.skill_eval import make_policy
+    from vilabot_warp.planner.dataset_builder import load_non_tasks, load_split
+    from vilabot_warp.planner.offline import OfflinePlanner
+    from vilabot_warp.skills.registry import make_env
+
+    homes = tmp_path / "homes"
+    homes.mkdir()
+    shutil.copy(demo_dir / "demo_home.usda", homes / "demo_home.usda")
+    shutil.copy(demo_dir / "demo_home.usda", homes / "demo_twin.usda")
+    settings = ce.EvalSettings(tasks=("V2.1",), seg="gt", policies=ce.parse_skills("heuristic"),
+                               scenes=("demo_home", "demo_twin"), home_seed=None, scenes_dir=str(homes),
+                               episodes_per_scene=3, caster_backend="taichi")
+    world, cfg = ce.build_homes(settings)
+    episodes = [ep for ep in ce.draw_all(settings, world) if ep.scene == "demo_home"]
+    plans = ce.plan_all(episodes, OfflinePlanner(load_split("train"), non_tasks=load_non_tasks("train")))
+    env = make_env(cfg, world=world, skills=SKILLS)
+    policies = {name: make_policy(policy, env, name) for name, policy in settings.policies}
+    runner = ComposedRunner(env, policies, lambda ep: plans[ep.key], seed=settings.seed)
+
+    moved = []
+    start = ComposedRunner._start
+
+    def spy(self, i, queues):
+        slot = start(self, i, queues)
+        if slot is not None and slot.episode.home != i % len(self.env.scenes):
+            moved.append((i, slot.episode.episode))
+        return slot
+
+    monkeypatch.setattr(ComposedRunner, "_start", spy)
+    lines = []
+    runner.run(episodes, lambda record, trace: lines.append(record))
+    assert moved and all(i == 1 for i, _ in moved), moved
+    expected = {r["episode"]: r for r in map(json.loads, (reference / "episodes.jsonl").read_text().splitlines())}
+    assert sorted(r["episode"] for r in lines) == sorted(expected)
+    for r in lines:
+        want = expected[r["episode"]]
+        assert {k: r[k] for k in r if k in want} == {k: want[k] for k in r if k in want}

@@ -12,8 +12,11 @@ FindObj, PickObj (gaze and grasp), FindTar (the receptacle, or the person found 
 (the place / hand-over, i.e. the whole plan).
 
 Every episode's result depends only on its own seed: env ``i`` of the batch runs episodes of home
-``i mod H`` one after another, the policies keep per-env memory that a stage start resets, and
-nothing is shared between envs, so any split of the episodes over workers gives the same lines.
+``i mod H`` one after another and, once that home's queue is empty, takes over episodes of the home
+with the most left (the env moves to that home; homes differ in episode length, and without this
+the batch ran on with a few envs busy and the rest casting for nothing). The policies keep per-env
+memory that a stage start resets and nothing is shared between envs, so any split of the episodes
+over workers, and any env an episode lands on, gives the same lines.
 """
 
 from __future__ import annotations
@@ -68,7 +71,7 @@ class ComposedRunner:
     """Runs composed episodes on a ``HomeEnv`` built over all six skills (``auto_reset`` off).
 
     Args:
-        env: the batched env; env ``i`` lives in home ``i mod len(env.scenes)``.
+        env: the batched env; env ``i`` starts in home ``i mod len(env.scenes)``.
         policies: skill name -> (act(obs[, active]) -> actions, reset(env_ids)).
         plan_of: episode -> (Plan or None, refusal reason or None): the planner's answer.
         seed: the episode seed (for the told receptacle).
@@ -89,7 +92,7 @@ class ComposedRunner:
             queues[ep.home].append(ep)
         slots: list[_Slot | None] = [None] * env.num_envs
         for i in range(env.num_envs):
-            slots[i] = self._start(i, queues[i % len(env.scenes)])
+            slots[i] = self._start(i, queues)
         obs = env.refresh()  # the first view of every env's first episode
         with torch.inference_mode():
             while any(s is not None for s in slots):
@@ -109,7 +112,7 @@ class ComposedRunner:
                         moved = True
                         if not self._advance(i, slot, ok, int(extras["episode_steps"][i]), timed_out):
                             on_done(self._record(i, slot, timed_out), self._finish_trace(i, slot))
-                            slots[i] = self._start(i, queues[i % len(env.scenes)])
+                            slots[i] = self._start(i, queues)
                 if moved:
                     obs = env.refresh()
 
@@ -117,14 +120,18 @@ class ComposedRunner:
     def _stages(self, slot: _Slot):
         return STAGES[TASKS[slot.episode.task][0]]
 
-    def _start(self, i: int, queue: deque) -> _Slot | None:
-        """Env ``i`` starts the next episode of its home's queue at FindPer (None: nothing left)."""
+    def _start(self, i: int, queues: list[deque]) -> _Slot | None:
+        """Env ``i`` starts the next episode at FindPer (None: nothing left): of its own home's
+        queue, else of the home with the most episodes left (lowest index on a tie)."""
         env = self.env
+        own = queues[i % len(env.scenes)]
+        queue = own if own else max(queues, key=len)
         while queue:
             ep = queue.popleft()
             plan, refusal = self.plan_of(ep)
             slot = _Slot(episode=ep, plan=plan, refusal=refusal)
             scene = env.scenes[ep.home]
+            env.state.scene[i] = ep.home  # the env moves to the episode's home
             env.state.episode[i] = ep.episode
             env.state.skill[i] = env.task_index("find_per")
             goal = self._tasks["find_per"].stage_goal(scene, StageGoal(person=ep.person), np.array(ep.start_xy),
