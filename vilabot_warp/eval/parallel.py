@@ -3,10 +3,9 @@
 Whatever the engine, every episode's line is the same (``ComposedRunner`` makes each episode depend
 on its own seed only) and reaches ``emit`` in this process as soon as its worker reports it, so a
 run killed at any moment loses only the episodes in flight (a Ray task reports when it ends, so
-there the episodes of the tasks in flight). Workers use one torch thread each: the cores are the
-parallelism, and
-likewise one Taichi thread (its ray caster would otherwise start a thread per core in every
-worker: with 2 workers on 2 cores, the 11-camera cast plus observation took 50-53 ms a step in
+there the episodes of the tasks in flight). Workers use one torch thread and one Taichi thread
+each: the cores are the parallelism (Taichi's caster would otherwise start a thread per core in
+every worker: with 2 workers on 2 cores, the 11-camera cast plus observation took 50-53 ms a step in
 each against 32-36 ms with one thread each, measured side by side on the 2-core VM).
 """
 
