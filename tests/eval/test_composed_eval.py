@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from vilabot_warp.eval.results import RecordWriter, canonicalise, read_records
@@ -76,6 +77,35 @@ def test_episodes_are_seeded_and_satisfiable_in_their_home():
         assert not ep.told and ep.target in reachable_targets(scene)
         assert satisfiable(by_id[ep.request_id], "relocate", set(objects), reachable_targets(scene))
         assert set(ep.accepted) <= set(objects) and ep.person in scene.people
+
+
+def test_episodes_ask_for_objects_within_reach():
+    """An episode's request accepts an object with an instance whose centre is within 0.8 m of
+    a free cell (brute force over every free cell of the home; the filter searches a window)."""
+    from vilabot_warp.eval.composed_episodes import reachable_objects
+
+    scene, _, a, _, _ = _episodes_draw_same_twice()
+    cells = scene.origin + (np.argwhere(scene.free)[:, ::-1] + 0.5) * scene.cell_m
+    brute = [int(o) for o in scene.objects
+             if np.linalg.norm(cells - scene.center[int(o), :2], axis=1).min() <= 0.8]
+    assert reachable_objects(scene) == brute and brute
+    in_reach = {scene.class_name(o) for o in brute}
+    assert all(set(ep.accepted) & in_reach for ep in a)
+
+
+def test_an_object_farther_than_reach_from_every_free_cell_is_out_of_reach():
+    """A 4 x 4 m home of 0.1 m cells, free only in its left metre (x < 1): an object at x = 1.7
+    (0.75 m from the last free cell centre, 0.95) is in reach, one at x = 1.9 (0.95 m) is not."""
+    from types import SimpleNamespace
+
+    from vilabot_warp.eval.composed_episodes import reachable_objects
+
+    free = np.zeros((40, 40), bool)
+    free[:, :10] = True
+    center = np.zeros((3, 3))
+    center[1], center[2] = (1.7, 2.0, 0.5), (1.9, 2.0, 0.5)
+    scene = SimpleNamespace(free=free, origin=np.zeros(2), cell_m=0.1, objects=[1, 2], center=center)
+    assert reachable_objects(scene) == [1]
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,11 @@ asking (V2). The plan is the planner's answer to the request, given the home's o
 receptacle list R (the paper's tuple); what the plan names is what the skills then seek.
 
 A request can be satisfied when one of the objects it accepts rests in this home on a receptacle
-with viewpoints, and for V1 when its target receptacle is here, has viewpoints and a top the lift
-reaches (a request to put something on a 1.8 m fridge top cannot succeed).
+with viewpoints, within reach: its centre no farther than GazeAtObj's 0.8 m from a cell the base
+can stand on (a toy in the middle of a bed is out of reach from every side: 52 of the 527 objects
+of the test homes were, and GazeAtObj failed on each), and for V1 when its target receptacle is
+here, has viewpoints and a top the lift reaches (a request to put something on a 1.8 m fridge top
+cannot succeed).
 """
 
 from __future__ import annotations
@@ -77,6 +80,26 @@ def home_vocabulary(scene: SceneIndex) -> tuple[tuple[str, ...], tuple[str, ...]
     return tuple(objects), tuple(receptacles)
 
 
+def reachable_objects(scene: SceneIndex) -> list[int]:
+    """The instance ids of ``scene.objects`` whose centre lies within ``GAZE_DISTANCE_M`` (the
+    GazeAtObj success test's reach) of the centre of a free cell of the home's grid."""
+    from vilabot_warp.skills.gaze_at_obj import GAZE_DISTANCE_M
+
+    reach = int(np.ceil(GAZE_DISTANCE_M / scene.cell_m)) + 1
+    out = []
+    for o in scene.objects:
+        c = scene.center[int(o), :2]
+        col, row = np.floor((c - scene.origin) / scene.cell_m).astype(int)
+        r0, c0 = max(row - reach, 0), max(col - reach, 0)
+        rows, cols = np.nonzero(scene.free[r0:row + reach + 1, c0:col + reach + 1])
+        if len(rows) == 0:
+            continue
+        cells = scene.origin + (np.stack([cols + c0, rows + r0], axis=1) + 0.5) * scene.cell_m
+        if float(np.linalg.norm(cells - c, axis=1).min()) <= GAZE_DISTANCE_M:
+            out.append(int(o))
+    return out
+
+
 def reachable_targets(scene: SceneIndex) -> set[str]:
     """Receptacle classes with viewpoints and a top the lift reaches."""
     return {scene.class_name(int(r)) for r in scene.receptacles if scene.aabb[int(r), 1, 2] <= MAX_TARGET_TOP_M}
@@ -103,7 +126,8 @@ def draw_episode(scene: SceneIndex, home: int, task: str, episode: int, records:
     variant, told, may_walk = TASKS[task]
     objects, receptacles = home_vocabulary(scene)
     targets = reachable_targets(scene)
-    fits = [r for r in records if satisfiable(r, variant, set(objects), targets)]
+    in_reach = {scene.class_name(o) for o in reachable_objects(scene)}
+    fits = [r for r in records if satisfiable(r, variant, in_reach, targets)]
     name = scene.scene.name
     if not fits:
         raise UserError(f"home {name!r} cannot host {task}: no test request it can satisfy")
@@ -133,7 +157,8 @@ def told_receptacle(scene: SceneIndex, episode: ComposedEpisode, object_class: s
     the receptacle under one of its instances, drawn from the episode's seed); None for V*.2."""
     if not episode.told:
         return None
-    ids = [int(o) for o in scene.objects if scene.class_name(int(o)) == object_class]
+    ids = [o for o in reachable_objects(scene) if scene.class_name(o) == object_class] or \
+        [int(o) for o in scene.objects if scene.class_name(int(o)) == object_class]
     if not ids:
         return None
     rng = rng_for(seed, episode.scene, "composed", episode.task, episode.episode, "told", object_class)

@@ -6,13 +6,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from scipy.spatial import cKDTree
 
-from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD
+from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.robot import arm
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.nav import NAV_NAMES
-from vilabot_warp.skills.classical.observation import Observation, nearest_blob
+from vilabot_warp.skills.classical.observation import Observation, blobs, nearest_blob
 from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
 
 _NO_TURN, _LEFT, _RIGHT = 0, 1, 2  # the turn memory's codes
@@ -48,6 +49,20 @@ class PlaceConfig:
         fails the place). In the composed V1.1 run (110 episodes) 10 of the 24 PlaceObj losses
         were time-outs at such low receptacles with a collision almost every step (the refused
         move repeated), the rest quick failed releases.
+    top_tilt_max_rad: onto a receptacle, while its blob reaches the image's top row (a headboard or
+        backrest may rise above the view) tilt up, arm in, once per episode, while the head is below
+        this, rad. From a bed's foot at the stow tilt the top row meets the headboard 0.4 m under
+        its top: the controller lifted over the pillows, and the extend into the bed's box (whose
+        top is the headboard's) was refused. In the composed V1.1 run (1,100 episodes) 76 of the
+        119 PlaceObj time-outs were at beds, 20 at couches.
+    part_gap_m: the target's top is the highest point of its blob and of the blobs of its
+        category that come within this of it horizontally: pillows on a bed (0.45 m long, in
+        front of the headboard) split its mask in two, and the nearest blob alone is the
+        mattress, m.
+    held_clear_m: a held object hangs from the gripper point: depth points within this of it are
+        the object, not an obstacle to a step (the catalogue's largest objects, a pan and a pillow,
+        reach 0.27 m from their centre), m. Counting them stopped every step towards a receptacle
+        beyond the arm's reach (the release fell short of its edge).
     step_obstacle_min_m, step_obstacle_max_m: too far for the arm: points between these heights
         are obstacles to a step (below: the floor), m.
     corridor_half_width_m: the corridor ahead that a step sweeps, half its width, m.
@@ -72,6 +87,9 @@ class PlaceConfig:
     lift_clearance_m: float = 0.12
     past_edge_m: float = 0.15
     edge_tilt_min_rad: float = float(np.deg2rad(-70.0))
+    top_tilt_max_rad: float = 0.0
+    part_gap_m: float = 0.6
+    held_clear_m: float = 0.3
     step_obstacle_min_m: float = 0.08
     step_obstacle_max_m: float = 1.45
     corridor_half_width_m: float = 0.22
@@ -93,6 +111,11 @@ class PlaceController:
     only to a reach its points say is clear, and the base steps forward only while the corridor
     ahead is free for more than a step. Gripper geometry is the robot's
     (``vilabot_warp.robot.arm``).
+
+    A motion that did not happen (the joint or the base where it was, short of its limit) was
+    refused: that collision has failed the place already, so the controller releases at once
+    rather than repeat it until the episode's time runs out (119 of the 1,100 composed V1.1
+    episodes did, a quarter of the run's steps).
     """
 
     def __init__(self, num_envs: int, channels: tuple[str, ...], action_names: tuple[str, ...],
@@ -111,12 +134,28 @@ class PlaceController:
         # ... and the farthest point of it seen on the arm's line (start frame xy, NaN: none yet):
         # a view tilted down to the near edge shows little beyond it.
         self.far_seen = np.full((num_envs, 2), np.nan)
+        # The head tilt at which the target last showed (NaN: not yet), and the lowest tilt the
+        # edge search may use (NaN: edge_tilt_min_rad): tilting down to a near edge can lose a
+        # thin top (a counter on legs) from view, and the search must look up again, not turn.
+        self.seen_tilt = np.full(num_envs, np.nan)
+        self.tilt_floor = np.full(num_envs, np.nan)
+        self.top_checked = np.zeros(num_envs, bool)  # the look-up for a top above the view is done
+        # The last arm goal and where the base stood for it: (lift m, reach m, x m, y m, yaw rad).
+        self.goal = np.full((num_envs, 5), np.nan)
+        # The last action and the joints and base before it: was the motion refused?
+        self.last_action = np.full(num_envs, -1, np.int64)
+        self.last_pose = np.zeros((num_envs, 4))  # (x, y, lift, extension)
 
     def reset(self, env_ids) -> None:
         ids = env_id_array(env_ids)
         self.last_turns[ids] = _NO_TURN
         self.top_seen[ids] = -np.inf
         self.far_seen[ids] = np.nan
+        self.seen_tilt[ids] = np.nan
+        self.tilt_floor[ids] = np.nan
+        self.top_checked[ids] = False
+        self.goal[ids] = np.nan
+        self.last_action[ids] = -1
 
     def act(self, obs, active=None) -> torch.Tensor:
         """(N,) actions; envs where ``active`` (N,) bool is False get turn_left undecided (the composed
@@ -127,10 +166,29 @@ class PlaceController:
         left, right = self.actions["turn_left"], self.actions["turn_right"]
         out = np.full(ob.num_envs, left, np.int64)
         for e in np.flatnonzero(active):
-            out[e] = a = self._decide(int(e), ob)
+            e = int(e)
+            out[e] = a = self.actions["release"] if self._refused(e, ob) else self._decide(e, ob)
             turn = _LEFT if a == left else _RIGHT if a == right else _NO_TURN
             self.last_turns[e] = (self.last_turns[e, 1], turn)
+            self.last_action[e] = a
+            self.last_pose[e] = (ob.xy[e, 0], ob.xy[e, 1], ob.lift[e], ob.extension[e])
         return torch.as_tensor(out, dtype=torch.long)
+
+    def _refused(self, e: int, ob: Observation) -> bool:
+        """The last action was a step, lift or extend short of its limit that left the base or the
+        joint where it was: the env refused it (a bump, or the gripper into furniture)."""
+        A, a = self.actions, int(self.last_action[e])
+        x, y, lift, ext = self.last_pose[e]
+        tol = 1e-4
+        if a == A.get("move_forward"):
+            return float(np.hypot(ob.xy[e, 0] - x, ob.xy[e, 1] - y)) < tol
+        if a == A["extend"]:
+            return abs(ob.extension[e] - ext) < tol and ext < arm.ARM_EXTENSION_MAX_M - tol
+        if a == A["lift_up"]:
+            return abs(ob.lift[e] - lift) < tol and lift < arm.LIFT_MAX_M - tol
+        if a == A.get("lift_down"):
+            return abs(ob.lift[e] - lift) < tol and lift > arm.LIFT_MIN_M + tol
+        return False
 
     def _decide(self, e: int, ob: Observation) -> int:
         A, cfg = self.actions, self.config
@@ -139,11 +197,22 @@ class PlaceController:
         to_person = not rec.any()
         xy, yaw = ob.xy[e], ob.yaw[e]
         blob_mask, blob = nearest_blob(ob.masks["person"][e] & valid if to_person else rec, ob.points[e], xy)
+        tilt = float(ob.tilt[e])
         if len(blob) == 0:
-            look_down = "tilt_down" in A and ob.tilt[e] > cfg.search_tilt_min_rad
+            if "tilt_up" in A and np.isfinite(self.seen_tilt[e]) and tilt < self.seen_tilt[e] - 1e-3:
+                self.tilt_floor[e] = self.seen_tilt[e]  # tilting down lost it: look back, go no lower
+                return A["tilt_up"]
+            if np.isfinite(self.goal[e, 0]) and self._still(e, ob) and abs(tilt - self.seen_tilt[e]) < 1e-3:
+                # Seen from here a step ago and gone, the view unmoved: the held object, raised
+                # with the lift, hides it. Carry on with the goal measured then.
+                return self._arm_step(e, ob, float(self.goal[e, 0]), float(self.goal[e, 1]))
+            floor = cfg.search_tilt_min_rad if np.isnan(self.tilt_floor[e]) else \
+                max(cfg.search_tilt_min_rad, self.tilt_floor[e])
+            look_down = "tilt_down" in A and tilt > floor + 1e-3
             return A["tilt_down"] if look_down else A["turn_left"]
+        self.seen_tilt[e] = tilt
         if not to_person:
-            self.top_seen[e] = max(self.top_seen[e], float(blob[:, 2].max()))
+            self.top_seen[e] = max(self.top_seen[e], self._top_of(blob, rec, ob.points[e]))
         fwd = np.array([np.cos(yaw), np.sin(yaw)])
         left = np.array([-fwd[1], fwd[0]])
         centre = blob[:, :2].mean(axis=0)
@@ -159,16 +228,30 @@ class PlaceController:
             if np.isfinite(self.far_seen[e, 0]):
                 far = max(far, float((self.far_seen[e] - xy) @ fwd))
             self.far_seen[e] = xy + far * fwd
+        arm_in = ob.extension[e] < cfg.arm_in_m
+        if not to_person and not self.top_checked[e] and arm_in:
+            if blob_mask[0].any() and "tilt_up" in A and tilt < cfg.top_tilt_max_rad - 1e-3:
+                return A["tilt_up"]  # a headboard or backrest may rise above the view: see its top
+            self.top_checked[e] = True
+        edge_floor = cfg.edge_tilt_min_rad if np.isnan(self.tilt_floor[e]) else \
+            max(cfg.edge_tilt_min_rad, self.tilt_floor[e])
         if not to_person and self._edge_below_view(blob_mask, ob.points[e]) and "tilt_down" in A \
-                and ob.tilt[e] > cfg.edge_tilt_min_rad and ob.extension[e] < cfg.arm_in_m:
+                and tilt > edge_floor + 1e-3 and arm_in:
             return A["tilt_down"]  # its near edge may be below the view: see it before measuring
-        lift, ext = float(ob.lift[e]), float(ob.extension[e])
+        lift = float(ob.lift[e])
         want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person, self.top_seen[e])
+        self.goal[e] = (want_lift, want_reach, xy[0], xy[1], yaw)
         # Too far for the arm: step closer, but only with a step and a margin free ahead.
         step_room = cfg.base_front_m + FORWARD_STEP_M + cfg.step_margin_m
-        if (want_reach > arm.ARM_REACH_M and ext < cfg.arm_in_m and "move_forward" in A
-                and self._clear_ahead(ob.points[e], valid, xy, fwd, left) > step_room):
+        if (want_reach > arm.ARM_REACH_M and arm_in and "move_forward" in A
+                and self._clear_ahead(ob.points[e], valid, xy, fwd, left, ob.holding[e], lift) > step_room):
             return A["move_forward"]
+        return self._arm_step(e, ob, want_lift, want_reach)
+
+    def _arm_step(self, e: int, ob: Observation, want_lift: float, want_reach: float) -> int:
+        """Lift (arm in) to ``want_lift`` m, extend to ``want_reach`` m from the base centre, release."""
+        A, cfg = self.actions, self.config
+        lift, ext = float(ob.lift[e]), float(ob.extension[e])
         if abs(lift - want_lift) > cfg.lift_tol_m and ext < cfg.arm_in_m:
             if lift < want_lift:
                 return A["lift_up"]
@@ -179,6 +262,24 @@ class PlaceController:
                 and ext < arm.ARM_EXTENSION_MAX_M - cfg.full_extension_tol_m):
             return A["extend"]
         return A["release"]
+
+    def _top_of(self, blob, mask, points) -> float:
+        """The highest point of the target's blob ``blob`` (P, 3) and of the other blobs of its
+        category's ``mask`` (H, W) within ``part_gap_m`` of it, m: objects on a bed (pillows)
+        split its mask, and the headboard beyond them is the box top the arm must clear."""
+        top = float(blob[:, 2].max())
+        tree = cKDTree(blob[:: max(1, len(blob) // 500), :2])
+        for _, pts in blobs(mask, points):
+            high = float(pts[:, 2].max())
+            if high > top and tree.query(pts[:: max(1, len(pts) // 200), :2])[0].min() <= self.config.part_gap_m:
+                top = high
+        return top
+
+    def _still(self, e: int, ob: Observation) -> bool:
+        """The base stands where it stood for the last arm goal."""
+        x, y, yaw = self.goal[e, 2:]
+        return bool(np.hypot(ob.xy[e, 0] - x, ob.xy[e, 1] - y) < 1e-4
+                    and abs(float(wrap_angle(float(ob.yaw[e]) - yaw))) < 1e-4)
 
     def _edge_below_view(self, blob_mask, points) -> bool:
         """The target's blob reaches the image's bottom row above the floor: what is below the view
@@ -213,13 +314,17 @@ class PlaceController:
         want_lift = min(max(float(blob[:, 2].max()), top_seen) + cfg.lift_clearance_m, arm.LIFT_MAX_M)
         return want_lift, min(near + cfg.past_edge_m, 0.5 * (near + far))
 
-    def _clear_ahead(self, points, valid, xy, fwd, left) -> float:
+    def _clear_ahead(self, points, valid, xy, fwd, left, holding=False, lift=0.0) -> float:
         """How far ahead of the base centre the corridor a step sweeps is clear, m (inf: all of it).
-        ``points`` (H, W, 3), ``valid`` (H, W): the env's unprojected depth and its returns."""
+        ``points`` (H, W, 3), ``valid`` (H, W): the env's unprojected depth and its returns;
+        ``holding``, ``lift``: an object hangs from the retracted gripper at this height."""
         cfg = self.config
         z = points[..., 2]
         obstacle = points[valid & (z > cfg.step_obstacle_min_m) & (z < cfg.step_obstacle_max_m)]
         obstacle = obstacle[np.isfinite(obstacle[:, 0])]
+        if holding:
+            grip = np.array([*(xy + (arm.ARM_ROOT_FORWARD_M + arm.GRIPPER_LENGTH_M) * fwd), lift])
+            obstacle = obstacle[np.linalg.norm(obstacle - grip, axis=1) > cfg.held_clear_m]
         orel = obstacle[:, :2] - xy
         corridor = np.abs(orel @ left) < cfg.corridor_half_width_m
         return float((orel[corridor] @ fwd).min()) if corridor.any() else np.inf
