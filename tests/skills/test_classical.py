@@ -5,12 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+import warp as wp
 
 from vilabot_warp.sensors.camera import focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.frontier import frontier_mask
-from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
+from vilabot_warp.skills.classical.semantic_map import (
+    MapConfig,
+    SemanticMap,
+    basis_ray,
+    camera_basis_kernel,
+    camera_ray,
+    unproject,
+)
 
 INTR = CameraIntrinsics(width=40, height=30, hfov_deg=42.0, max_range_m=10.0)
 
@@ -488,3 +496,31 @@ def test_place_tilts_down_to_see_a_low_tops_near_edge():
         ctrl.reset([0])
         act = names[int(ctrl.act({"image": image, "proprio": proprio})[0])]
         assert (act == "tilt_down") == want_tilt, (edge_x, act)
+
+
+
+@wp.kernel
+def _both_rays(camera: wp.array2d(dtype=wp.float32), basis: wp.array2d(dtype=wp.vec3), f: float,
+               per_pixel: wp.array3d(dtype=wp.vec3), per_frame: wp.array3d(dtype=wp.vec3)):
+    b, v, u = wp.tid()
+    cx = 0.5 * float(per_pixel.shape[2])
+    cy = 0.5 * float(per_pixel.shape[1])
+    per_pixel[b, v, u] = camera_ray(u, v, cx, cy, f, camera[b, 3], camera[b, 4])
+    per_frame[b, v, u] = basis_ray(u, v, cx, cy, f, basis[b, 0], basis[b, 1], basis[b, 2])
+
+
+def test_map_kernels_rays_from_the_per_frame_axes_equal_the_per_pixel_ones_bit_for_bit():
+    """The map kernels take the camera's axes once per frame (``camera_basis_kernel``) instead of
+    four sines and cosines a pixel; the rays must be the very same floats, or a rerun's maps differ."""
+    rng = np.random.default_rng(3)
+    n, h, w = 64, 12, 16
+    camera = np.zeros((n, 5), np.float32)
+    camera[:, 3] = rng.uniform(-7.0, 7.0, n)
+    camera[:, 4] = rng.uniform(-1.5, 1.5, n)
+    cam = wp.array(camera, dtype=wp.float32, device="cpu")
+    basis = wp.empty((n, 3), dtype=wp.vec3, device="cpu")
+    wp.launch(camera_basis_kernel, dim=n, inputs=[cam], outputs=[basis], device="cpu")
+    per_pixel = wp.zeros((n, h, w), dtype=wp.vec3, device="cpu")
+    per_frame = wp.zeros((n, h, w), dtype=wp.vec3, device="cpu")
+    wp.launch(_both_rays, dim=(n, h, w), inputs=[cam, basis, 17.3], outputs=[per_pixel, per_frame], device="cpu")
+    assert np.array_equal(per_pixel.numpy().view(np.uint32), per_frame.numpy().view(np.uint32))

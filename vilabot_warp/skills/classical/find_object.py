@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from vilabot_warp.skills.classical.nav import NavController
+from vilabot_warp.skills.classical.path_planning import within
 
 
 class FindObjectController(NavController):
@@ -27,5 +27,5 @@ class FindObjectController(NavController):
         rec = semantic[self.channel_index["start_receptacle"]]
         if not obj.any() or not rec.any():
             return np.zeros_like(obj)
-        near_rec = ndimage.distance_transform_edt(~rec) * self.config.map.cell_m <= self.on_m
+        near_rec = within(rec, self.on_m, self.config.map.cell_m)
         return obj & near_rec

@@ -8,6 +8,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from vilabot_warp.skills.classical.path_planning import dilate
+
 _CROSS = ndimage.generate_binary_structure(2, 1)
 
 
@@ -20,7 +22,7 @@ def frontier_mask(explored: np.ndarray, obstacle: np.ndarray, min_size_cells: in
     explored = np.asarray(explored, dtype=bool)
     obstacle = np.asarray(obstacle, dtype=bool)
     free_seen = explored & ~obstacle
-    frontier = free_seen & ndimage.binary_dilation(~explored, structure=_CROSS)
+    frontier = free_seen & dilate(~explored, _CROSS)
     if min_size_cells > 1 and frontier.any():
         labels, n = ndimage.label(frontier, structure=np.ones((3, 3), bool))
         sizes = np.bincount(labels.reshape(-1), minlength=n + 1)

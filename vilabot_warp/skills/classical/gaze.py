@@ -21,7 +21,7 @@ from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
 from vilabot_warp.sensors.camera import camera_axes_w, focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
-from vilabot_warp.skills.classical.observation import ForwardMemory, Observation, blobs
+from vilabot_warp.skills.classical.observation import ForwardMemory, Observation, blobs, unique_rows
 from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
 
 #: The local map the walk around furniture plans on: cell size, m, and half its width, cells.
@@ -242,7 +242,7 @@ class GazeController:
         if len(old) and _horizontal(centre_estimate(old), centre_estimate(pts)[:2]) > 0.25:
             old = np.zeros((0, 3))
         merged = np.concatenate([pts, old]) if len(old) else pts
-        _, first = np.unique(np.floor(merged / 0.01).astype(np.int64), axis=0, return_index=True)
+        _, first = unique_rows(np.floor(merged / 0.01).astype(np.int64), return_index=True)
         merged = merged[np.sort(first)]
         if len(merged) > 4 * self.config.max_points:
             merged = merged[:: len(merged) // (4 * self.config.max_points) + 1]
@@ -255,9 +255,9 @@ class GazeController:
         p = p[np.isfinite(p[:, 0]) & (p[:, 2] > 0.05) & (p[:, 2] < 1.8)]
         if len(p) == 0:
             return
-        cells = np.unique(np.floor(p[:, :2] / 0.05).astype(np.int64), axis=0)
+        cells = unique_rows(np.floor(p[:, :2] / 0.05).astype(np.int64))
         both = np.concatenate([np.floor(self.obstacles[e] / 0.05).astype(np.int64), cells])
-        self.obstacles[e] = (np.unique(both, axis=0) + 0.5) * 0.05
+        self.obstacles[e] = (unique_rows(both) + 0.5) * 0.05
 
     def _walk_to_ring(self, e: int, xy, yaw: float, centre, avoid_here: bool) -> list[str]:
         """The turns and the forward step toward the next waypoint of the shortest path to a free

@@ -280,13 +280,15 @@ class NavController:
         if self.inspect_channel is not None:
             pending = self._mark_inspected(e, win, semantic, xy, cam_yaw)
             if pending.any():
-                stand = ndimage.distance_transform_edt(~pending) * cell <= cfg.inspect_stand_m
+                stand = pp.within(pending, cfg.inspect_stand_m, cell)
                 frontier = frontier | (stand & ~obstacle & ~visited)
-        plan = plan or self._plan(obstacle, robot_rc)
+        # Only the nearest candidate matters here: the search stops once it is found (the same
+        # goal, distance and path as a full search; see ``grid_dijkstra``'s ``stop_at``).
+        plan = plan or self._plan(obstacle, robot_rc, stop_at=frontier)
         dist = plan[1]
         cand = frontier & np.isfinite(dist)
         if not cand.any():
-            plan = self._plan(obstacle, robot_rc, tight=True)
+            plan = self._plan(obstacle, robot_rc, tight=True, stop_at=frontier)
             dist = plan[1]
             cand = frontier & np.isfinite(dist)
         if not cand.any() and self.recoveries[e] < cfg.max_recoveries:
@@ -309,7 +311,7 @@ class NavController:
             # Arrived at a frontier: strike off the frontier around here and move on.
             mark = np.zeros(dist.shape, bool)
             mark[goal] = True
-            visited |= ndimage.binary_dilation(mark, structure=self._visit_disk)
+            visited |= pp.dilate(mark, self._visit_disk)
             return pp.TURN_LEFT
         return self._step_to(goal, plan, win, xy, base_yaw, e, _EXPLORE)
 
@@ -380,15 +382,16 @@ class NavController:
             pending[rc[seen, 0], rc[seen, 1]] = False
         return pending
 
-    def _plan(self, obstacle, robot_rc, tight: bool = False):
+    def _plan(self, obstacle, robot_rc, tight: bool = False, stop_at=None):
         """Geodesic distance from the robot over the inflated map of the window (grown by
-        ``tight_inflate_m`` instead of ``inflate_m`` when ``tight``).
+        ``tight_inflate_m`` instead of ``inflate_m`` when ``tight``); with ``stop_at``, only as
+        far as the nearest of those cells (``pp.grid_dijkstra``).
 
         Returns its free mask, distances (cells, inf where unreachable) and each cell's next step
         back toward the robot.
         """
         structure = self._tight_disk if tight else self._inflate_disk
-        free = ~ndimage.binary_dilation(obstacle, structure=structure)
+        free = ~pp.dilate(obstacle, structure)
         rr, cc = robot_rc
         # The robot stands where it is: keep the cells around it enterable so it can leave.
         k = structure.shape[0] // 2
@@ -397,7 +400,7 @@ class NavController:
         free[r0:r1, c0:c1] |= ~obstacle[r0:r1, c0:c1]
         src = np.zeros_like(free)
         src[rr, cc] = free[rr, cc] = True
-        dist, nxt = pp.grid_dijkstra(free, src)
+        dist, nxt = pp.grid_dijkstra(free, src, stop_at=stop_at)
         return free, dist, nxt
 
     def _target_far(self, win, target, xy) -> bool:

@@ -150,3 +150,26 @@ def blobs(mask: np.ndarray, points: np.ndarray):
         pts = pts[np.isfinite(pts[:, 0])]
         if len(pts):
             yield blob, pts
+
+
+def unique_rows(rows: np.ndarray, return_index: bool = False):
+    """``np.unique(rows, axis=0[, return_index=True])`` of an (n, k) int64 array, the same rows in
+    the same (lexicographic) order and the same first indices, through one int64 key per row where
+    the columns' ranges fit in 62 bits (numpy's row-wise unique sorts a void view, ~10x slower: it
+    was most of GazeAtObj's step)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if rows.ndim != 2 or len(rows) == 0:
+        return np.unique(rows, axis=0, return_index=return_index)
+    low = rows.min(axis=0)
+    span = rows.max(axis=0) - low + 1
+    if float(np.prod(span.astype(np.float64))) >= 2.0**62:
+        return np.unique(rows, axis=0, return_index=return_index)
+    key = np.zeros(len(rows), np.int64)
+    for k in range(rows.shape[1]):  # mixed radix, first column most significant: lexicographic
+        key = key * span[k] + (rows[:, k] - low[k])
+    if return_index:
+        _, first = np.unique(key, return_index=True)
+        return rows[first], first
+    _, first = np.unique(key, return_index=True)
+    return rows[first]
+

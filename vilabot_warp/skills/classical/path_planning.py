@@ -7,8 +7,9 @@ metres.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
-from scipy import ndimage
 import warp as wp
 
 from vilabot_warp.conventions import TURN_STEP_RAD, wrap_angle
@@ -31,7 +32,89 @@ def inflate(obstacle: np.ndarray, radius_cells: int) -> np.ndarray:
     obstacle = np.asarray(obstacle, dtype=bool)
     if radius_cells <= 0:
         return obstacle.copy()
-    return ndimage.binary_dilation(obstacle, structure=disk(radius_cells))
+    return dilate(obstacle, disk(radius_cells))
+
+
+def _row_runs(structure: np.ndarray) -> tuple[tuple[int, int], ...]:
+    """(row offset, half-width) of each non-empty row of an up-down symmetric structure whose rows
+    are single runs centred on the middle column; anything else is refused (``dilate`` would be
+    wrong for it)."""
+    structure = np.asarray(structure, dtype=bool)
+    return _row_runs_of(structure.shape, structure.tobytes())
+
+
+@functools.lru_cache(maxsize=256)
+def _row_runs_of(shape: tuple[int, int], data: bytes) -> tuple[tuple[int, int], ...]:
+    """``_row_runs`` of the structure with these bytes, worked out once (a few structures recur
+    every step, and reading one took a third of ``dilate``)."""
+    structure = np.frombuffer(data, dtype=bool).reshape(shape)
+    h, w = shape
+    if h % 2 == 0 or w % 2 == 0:
+        raise ValueError(f"structure must have odd sides, got {structure.shape}")
+    if not np.array_equal(structure, structure[::-1]):
+        raise ValueError("the structure must be symmetric top to bottom")
+    runs = []
+    for k, row in enumerate(structure):
+        cols = np.flatnonzero(row)
+        if cols.size == 0:
+            continue
+        half = w // 2 - int(cols[0])
+        if half < 0 or int(cols[-1]) != w // 2 + half or cols.size != 2 * half + 1:
+            raise ValueError("each row of the structure must be one run centred on the middle column")
+        runs.append((k - h // 2, half))
+    return tuple(runs)
+
+
+def dilate(mask: np.ndarray, structure: np.ndarray) -> np.ndarray:
+    """``scipy.ndimage.binary_dilation(mask, structure)`` cell for cell (cells outside the grid
+    count as False), for a structure whose rows are runs centred on the middle column (a disk, a
+    cross): per row of the structure, a horizontal run test from prefix sums, shifted by the row's
+    offset. The planners inflate a ~200^2 window by a 9^2 disk every plan; scipy's generic
+    dilation took 1.8 ms there and this 0.3 ms, and 22 against 1 ms for the 37^2 stand-off disk
+    (2-core VM); ``tests/skills/test_path_planning.py`` checks it against scipy."""
+    mask = np.asarray(mask, dtype=bool)
+    h, w = mask.shape
+    out = np.zeros((h, w), bool)
+    runs = _row_runs(structure)
+    if not runs or mask.size == 0:
+        return out
+    pad = max(half for _, half in runs)
+    # count[:, j] = the trues in mask[:, : j - pad] (0 left of the grid, the row's total right of
+    # it), so the run of columns [x - k, x + k] holds count[x + k + pad + 1] - count[x - k + pad].
+    count = np.zeros((h, w + 2 * pad + 1), np.int32)
+    np.cumsum(mask, axis=1, out=count[:, pad + 1 : pad + 1 + w])
+    count[:, pad + 1 + w :] = count[:, pad + w : pad + w + 1]
+    hit: dict[int, np.ndarray] = {}
+    for dy, half in runs:
+        if abs(dy) >= h:
+            continue
+        if half not in hit:
+            hit[half] = (count[:, pad + 1 + half : pad + 1 + half + w] - count[:, pad - half : pad - half + w]) > 0
+        row_hit = hit[half]
+        # Rows dy and -dy are alike (the structure is symmetric), so the shift's sign is moot.
+        if dy >= 0:
+            out[: h - dy] |= row_hit[dy:]
+        else:
+            out[-dy:] |= row_hit[: h + dy]
+    return out
+
+
+def within(mask: np.ndarray, radius_m: float, cell_m: float) -> np.ndarray:
+    """Cells whose centre lies within ``radius_m`` of a True cell's centre: for a mask with a True
+    cell, ``ndimage.distance_transform_edt(~mask) * cell_m <= radius_m`` bit for bit (the same
+    float64 sqrt of the same integer offsets, compared the same way), by ``dilate``; 0.3-1 ms
+    where the transform took 2-4 ms on a planning window."""
+    return dilate(mask, _within_structure(float(radius_m), float(cell_m)))
+
+
+@functools.lru_cache(maxsize=64)
+def _within_structure(radius_m: float, cell_m: float) -> np.ndarray:
+    """The offsets (cells) whose centre distance times ``cell_m`` is at most ``radius_m``."""
+    r = int(radius_m / cell_m) + 1
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1]
+    structure = np.sqrt((yy * yy + xx * xx).astype(np.float64)) * cell_m <= radius_m
+    structure.flags.writeable = False  # shared by every call
+    return structure
 
 
 @wp.kernel
@@ -41,6 +124,8 @@ def grid_dijkstra_kernel(
     bucket_head: wp.array(dtype=wp.int32),
     entry_next: wp.array(dtype=wp.int32),
     entry_cell: wp.array(dtype=wp.int32),
+    stop_at: wp.array2d(dtype=wp.uint8),
+    use_stop: int,
     dist: wp.array(dtype=wp.float64),
     next_cell: wp.array(dtype=wp.int64),
     done: wp.array(dtype=wp.uint8),
@@ -51,7 +136,10 @@ def grid_dijkstra_kernel(
     relaxation only ever lands in a later bucket. O(cells), no heap.
 
     ``dist`` must start at +inf, ``next_cell`` at -1, ``done`` at 0, ``bucket_head`` at -1; each
-    bucket is a stack of entries (``entry_next`` links them), one entry per improvement."""
+    bucket is a stack of entries (``entry_next`` links them), one entry per improvement.
+
+    With ``use_stop`` set, the search ends with the bucket in which the first ``stop_at`` cell is
+    finalised (see ``grid_dijkstra``); the order of the work before is the same."""
     h = free.shape[0]
     w = free.shape[1]
     used = int(0)
@@ -66,9 +154,12 @@ def grid_dijkstra_kernel(
     diag = wp.sqrt(wp.float64(2.0))
     left = used  # entries not yet taken out
     k = int(0)
+    found = int(0)
     while left > 0 and k < bucket_head.shape[0]:
         e = bucket_head[k]
         if e < 0:
+            if found != 0:
+                break  # every cell nearer than k + 1 is final, the nearest stop cell among them
             k += 1
             continue
         bucket_head[k] = entry_next[e]
@@ -80,6 +171,8 @@ def grid_dijkstra_kernel(
         d = dist[c]
         row = c // w
         col = c - row * w
+        if use_stop != 0 and stop_at[row, col] != wp.uint8(0):
+            found = 1
         for dr in range(-1, 2):
             for dc in range(-1, 2):
                 rr = row + dr
@@ -104,12 +197,21 @@ def grid_dijkstra_kernel(
                     left += 1
 
 
-def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def grid_dijkstra(free: np.ndarray, sources: np.ndarray,
+                  stop_at: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Geodesic distance from the nearest source over free cells, and each cell's next step.
 
     Args:
         free: (h, w) bool, cells that may be entered.
         sources: (h, w) bool, where the distance is 0 (only free sources count).
+        stop_at: optional (h, w) bool, the cells the caller wants the nearest of (an explorer's
+            frontier). The search then ends once the first of them to be reached is final, with
+            its distance bucket [k, k + 1): every cell nearer than k + 1 holds its final distance
+            and next step, every other cell inf or a distance of at least k + 1. So the nearest
+            reachable ``stop_at`` cell (ties: the lowest flat index, as ``np.argmin`` takes it),
+            its distance and its path are those of the full search, at a fraction of the work
+            (the nearest frontier is usually a few metres off in a window of the whole home).
+            When no ``stop_at`` cell is reachable the search runs to the end.
     Returns:
         dist: (h, w) float64 distance in cells to the nearest source; inf where unreachable.
         next_cell: (h, w) int64 flat index of the neighbour one step closer to that source
@@ -126,6 +228,9 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np
     if src.size == 0:
         return np.full((h, w), np.inf), np.full((h, w), -1, np.int64)
     n = h * w
+    if stop_at is not None and np.shape(stop_at) != (h, w):
+        raise ValueError(f"stop_at must have the grid's shape {(h, w)}, got {np.shape(stop_at)}")
+    stop = np.zeros((1, 1), bool) if stop_at is None else np.ascontiguousarray(stop_at, dtype=bool)
     dist = wp.array(np.full(n, np.inf), dtype=wp.float64, device="cpu")
     next_cell = wp.array(np.full(n, -1, np.int64), dtype=wp.int64, device="cpu")
     # A distance is at most sqrt 2 per cell of the path (a path visits each cell once), and each
@@ -135,7 +240,8 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray) -> tuple[np.ndarray, np
     wp.launch(grid_dijkstra_kernel, dim=1,
               inputs=[wp.array(free.view(np.uint8), dtype=wp.uint8, device="cpu"),
                       wp.array(src, dtype=wp.int32, device="cpu"), buckets,
-                      wp.empty(entries, dtype=wp.int32, device="cpu"), wp.empty(entries, dtype=wp.int32, device="cpu")],
+                      wp.empty(entries, dtype=wp.int32, device="cpu"), wp.empty(entries, dtype=wp.int32, device="cpu"),
+                      wp.array(stop.view(np.uint8), dtype=wp.uint8, device="cpu"), int(stop_at is not None)],
               outputs=[dist, next_cell, wp.zeros(n, dtype=wp.uint8, device="cpu")], device="cpu")
     return dist.numpy().reshape(h, w), next_cell.numpy().reshape(h, w)
 

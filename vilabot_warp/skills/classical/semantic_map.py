@@ -72,6 +72,28 @@ def camera_ray(u: int, v: int, cx: float, cy: float, f: float, yaw: float, pitch
 
 
 @wp.kernel
+def camera_basis_kernel(camera: wp.array2d(dtype=wp.float32), basis: wp.array2d(dtype=wp.vec3)):
+    """One thread per env: the camera's forward, right and up axes (``camera_ray``'s), once per
+    frame: the map kernels took half their time in the four sines and cosines of every pixel."""
+    b = wp.tid()
+    cyaw = wp.cos(camera[b, 3])
+    syaw = wp.sin(camera[b, 3])
+    cp = wp.cos(camera[b, 4])
+    sp = wp.sin(camera[b, 4])
+    basis[b, 0] = wp.vec3(cyaw * cp, syaw * cp, sp)
+    basis[b, 1] = wp.vec3(syaw, -cyaw, 0.0)
+    basis[b, 2] = wp.vec3(-cyaw * sp, -syaw * sp, cp)
+
+
+@wp.func
+def basis_ray(u: int, v: int, cx: float, cy: float, f: float, fwd: wp.vec3, right: wp.vec3, up: wp.vec3) -> wp.vec3:
+    """``camera_ray`` from the camera's axes (``camera_basis_kernel``): the same floats, bit for bit."""
+    xn = (float(u) + 0.5 - cx) / f
+    yn = (cy - (float(v) + 0.5)) / f
+    return fwd + xn * right + yn * up
+
+
+@wp.kernel
 def unproject_kernel(
     depth: wp.array3d(dtype=wp.float32),
     camera: wp.array2d(dtype=wp.float32),
@@ -98,6 +120,7 @@ def mark_points_kernel(
     depth: wp.array3d(dtype=wp.float32),
     masks: wp.array4d(dtype=wp.uint8),
     camera: wp.array2d(dtype=wp.float32),
+    basis: wp.array2d(dtype=wp.vec3),
     active: wp.array(dtype=wp.int32),
     cx: float,
     cy: float,
@@ -111,38 +134,44 @@ def mark_points_kernel(
     explored: wp.array3d(dtype=wp.uint8),
     semantic: wp.array4d(dtype=wp.uint8),
 ):
-    """One thread per (env, row, col) pixel: unproject and mark the cell the point falls in.
+    """One thread per (env, image row): unproject each pixel and mark the cell its point falls in.
 
-    camera rows: (x m, y m, z m above floor, yaw rad, pitch rad) in the map frame.
+    camera rows: (x m, y m, z m above floor, yaw rad, pitch rad) in the map frame; basis rows: its
+    axes (``camera_basis_kernel``). A thread walks a whole row because on the CPU a thread per
+    pixel spent half the kernel starting threads (8.3 against 4.2 ms for 11 cameras at 160x120);
+    every write sets a flag, so the maps do not depend on the order.
     """
-    b, v, u = wp.tid()
+    b, v = wp.tid()
     if active[b] == 0:
         return
-    d = depth[b, v, u]
-    if d <= 0.0 or d > max_depth:
-        return
-    ray = camera_ray(u, v, cx, cy, f, camera[b, 3], camera[b, 4])
-    px = camera[b, 0] + d * ray[0]
-    py = camera[b, 1] + d * ray[1]
-    pz = camera[b, 2] + d * ray[2]
+    fwd = basis[b, 0]
+    right = basis[b, 1]
+    up = basis[b, 2]
     g = obstacle.shape[1]
-    col = int(wp.floor(px / cell_m)) + half
-    row = int(wp.floor(py / cell_m)) + half
-    if row < 0 or row >= g or col < 0 or col >= g:
-        return
-    if pz < max_h:
-        explored[b, row, col] = wp.uint8(1)
-        if pz >= min_h:
-            obstacle[b, row, col] = wp.uint8(1)
-    for ch in range(masks.shape[1]):
-        if masks[b, ch, v, u] != wp.uint8(0):
-            semantic[b, ch, row, col] = wp.uint8(1)
+    for u in range(depth.shape[2]):
+        d = depth[b, v, u]
+        if d > 0.0 and d <= max_depth:
+            ray = basis_ray(u, v, cx, cy, f, fwd, right, up)
+            px = camera[b, 0] + d * ray[0]
+            py = camera[b, 1] + d * ray[1]
+            pz = camera[b, 2] + d * ray[2]
+            col = int(wp.floor(px / cell_m)) + half
+            row = int(wp.floor(py / cell_m)) + half
+            if row >= 0 and row < g and col >= 0 and col < g:
+                if pz < max_h:
+                    explored[b, row, col] = wp.uint8(1)
+                    if pz >= min_h:
+                        obstacle[b, row, col] = wp.uint8(1)
+                for ch in range(masks.shape[1]):
+                    if masks[b, ch, v, u] != wp.uint8(0):
+                        semantic[b, ch, row, col] = wp.uint8(1)
 
 
 @wp.kernel
 def mark_free_rays_kernel(
     depth: wp.array3d(dtype=wp.float32),
     camera: wp.array2d(dtype=wp.float32),
+    basis: wp.array2d(dtype=wp.vec3),
     active: wp.array(dtype=wp.int32),
     cx: float,
     cy: float,
@@ -167,13 +196,16 @@ def mark_free_rays_kernel(
     ex = camera[b, 0]
     ey = camera[b, 1]
     ez = camera[b, 2]
+    fwd = basis[b, 0]
+    right = basis[b, 1]
+    up = basis[b, 2]
     # float(...) makes these Warp dynamic variables (mutable inside the loop).
     nearest_block = float(1.0e9)  # noqa: UP018
     farthest_floor = float(0.0)  # noqa: UP018
     for v in range(depth.shape[1]):
         d = depth[b, v, u]
         if d > 0.0 and d <= max_depth:
-            ray = camera_ray(u, v, cx, cy, f, yaw, pitch)
+            ray = basis_ray(u, v, cx, cy, f, fwd, right, up)
             hx = d * ray[0]
             hy = d * ray[1]
             pz = ez + d * ray[2]
@@ -341,18 +373,20 @@ class SemanticMap:
         masks_wp = wp.array(masks, dtype=wp.uint8, device=dev)
         camera_wp = wp.array(camera, dtype=wp.float32, device=dev)
         active_wp = wp.array(act, dtype=wp.int32, device=dev)
+        basis_wp = wp.empty((b, 3), dtype=wp.vec3, device=dev)
+        wp.launch(camera_basis_kernel, dim=b, inputs=[camera_wp], outputs=[basis_wp], device=dev)
         wp.launch(
             mark_free_rays_kernel,
             dim=(b, w),
-            inputs=[depth_wp, camera_wp, active_wp, cx, cy, f, cfg.cell_m, self.half,
+            inputs=[depth_wp, camera_wp, basis_wp, active_wp, cx, cy, f, cfg.cell_m, self.half,
                     cfg.obstacle_min_height_m, cfg.max_depth_m],
             outputs=[self.explored],
             device=dev,
         )
         wp.launch(
             mark_points_kernel,
-            dim=(b, h, w),
-            inputs=[depth_wp, masks_wp, camera_wp, active_wp, cx, cy, f, cfg.cell_m, self.half,
+            dim=(b, h),
+            inputs=[depth_wp, masks_wp, camera_wp, basis_wp, active_wp, cx, cy, f, cfg.cell_m, self.half,
                     cfg.obstacle_min_height_m, cfg.obstacle_max_height_m, cfg.max_depth_m],
             outputs=[self.obstacle, self.explored, self.semantic],
             device=dev,
