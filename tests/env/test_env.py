@@ -167,3 +167,29 @@ def test_an_extended_arm_cannot_be_driven_into_furniture(world):
     s.extension[0] = 0.0  # retracted: the base itself may drive on
     env.step(torch.tensor([env.action_index("move_forward")]))
     assert s.base_xy[0, 1] > 1.6 and s.collisions[0] == 1
+
+
+def test_casting_only_the_live_envs_gives_them_the_same_observations(world):
+    """``set_live``: a step casts only the live envs' cameras (gt), keeping the others' last
+    images; ``refresh(ids)`` re-casts only ``ids``. The live envs' observations must equal those
+    of an env that casts every camera, step for step."""
+    full, part = make(world, n=4, auto_reset=False), make(world, n=4, auto_reset=False)
+    full.reset(), part.reset()
+    part.set_live([True, False, True, True])
+    g = torch.Generator().manual_seed(5)
+    for k in range(15):
+        actions = torch.randint(1, full.num_actions, (4,), generator=g)
+        obs_full, *_ = full.step(actions)
+        obs_part, *_ = part.step(actions)
+        for i in (0, 2, 3):
+            torch.testing.assert_close(obs_part["image"][i], obs_full["image"][i], rtol=0, atol=0)
+        if k == 7:  # the state edited by hand for env 2 only, then re-cast for it alone
+            for env in (full, part):
+                env.state.head_tilt[2] = -0.5
+            obs_full = full.refresh()
+            obs_part = part.refresh([2])
+            torch.testing.assert_close(obs_part["image"][2], obs_full["image"][2], rtol=0, atol=0)
+    part.set_live(None)  # all cameras again
+    obs_full, *_ = full.step(torch.zeros(4, dtype=torch.long))
+    obs_part, *_ = part.step(torch.zeros(4, dtype=torch.long))
+    torch.testing.assert_close(obs_part["image"], obs_full["image"], rtol=0, atol=0)

@@ -34,6 +34,7 @@ evaluators, describing the step just taken (before any auto-reset): ``time_outs`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 
@@ -122,6 +123,8 @@ class HomeEnv:
         self.episode = EpisodeState.zeros(n, len(self.channel_names), embed, tuple(self.grids.free.shape[1:]),
                                           self.device)
         self.images = None
+        # Envs whose observation somebody reads (None: all); see ``set_live``.
+        self.live: torch.Tensor | None = None
         self._ran = torch.arange(n, device=self.device)
         self._reset_idx(self._ran)
         self._render()
@@ -254,11 +257,21 @@ class HomeEnv:
         task = self.task_of(env_id)
         return task.sample_episode(scene, rng_for(self.seed, scene.scene.name, task.name, int(episode), 0))
 
-    def refresh(self) -> TensorDict:
-        """Re-render after the state was edited by hand (tests, scripted checks)."""
+    def refresh(self, env_ids=None) -> TensorDict:
+        """Re-render after the state was edited by hand (tests, scripted checks, a composed run's
+        next stage); with ``env_ids``, only those envs (the others' state is as last rendered)."""
         gripper.carry(self.state, self.tables.inst_center)
-        self._render()
+        self._render(env_ids)
         return self._get_observations()
+
+    def set_live(self, live) -> None:
+        """Say which envs' observations will be read ((N,) bool; None: all). With ground-truth
+        segmentation, ``step`` then casts only those cameras and keeps the others' last images:
+        a composed run's envs that have run out of episodes idle for the batch's last few hundred
+        steps, and casting them was most of those steps. Each camera's image depends on its own
+        pose only, so the live envs see the very same pixels. With predicted segmentation every
+        camera is still cast (a network's outputs need not be the same for a smaller batch)."""
+        self.live = None if live is None else torch.as_tensor(live, dtype=torch.bool, device=self.device).clone()
 
     def action_index(self, name: str, env_id: int = 0) -> int:
         """The action index of a named action in env ``env_id``'s current skill's action set."""
@@ -307,7 +320,7 @@ class HomeEnv:
         if len(ids) and self.cfg.auto_reset:
             self._reset_idx(ids)
         humans.update_humans(s, self.episode)
-        self._render()
+        self._render(None if self.live is None else torch.nonzero(self.live).flatten())
         return self._get_observations(), reward, done, extras
 
     # ---- step hooks ------------------------------------------------------------------------------
@@ -488,9 +501,30 @@ class HomeEnv:
         return started
 
     # ---- sensing ---------------------------------------------------------------------------------
-    def _render(self) -> None:
-        """Ray-cast every camera of the batch in one call; keeps depth, class and instance images."""
-        self.images, self.depth, self.class_image, self.instance_image = render_batch(self)
+    def _render(self, env_ids=None) -> None:
+        """Ray-cast every camera of the batch in one call, or only ``env_ids``'s (gt segmentation:
+        the others keep their last images); keeps depth, class and instance images."""
+        ids = None if env_ids is None else torch.as_tensor(env_ids, dtype=torch.long, device=self.device).reshape(-1)
+        if ids is None or self.images is None or self.cfg.segmentation != "gt":
+            self.images, self.depth, self.class_image, self.instance_image = render_batch(self)
+            return
+        if len(ids) == 0:
+            return
+        images, depth, class_image, instance_image = render_batch(self, ids)
+        # New arrays, not writes into the old ones: a caller may still hold the last frame.
+        self.depth, self.class_image, self.instance_image = (
+            _with_rows(old, ids, new) for old, new in ((self.depth, depth), (self.class_image, class_image),
+                                                       (self.instance_image, instance_image)))
+        self.images = dataclasses.replace(self.images, depth=self.depth.cpu().numpy(),
+                                          class_id=self.class_image.cpu().numpy(),
+                                          instance_id=self.instance_image.cpu().numpy(), rgb=None)
 
     def _get_observations(self) -> TensorDict:
         return observations(self)
+
+
+def _with_rows(old: torch.Tensor, ids: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+    """A copy of ``old`` with rows ``ids`` replaced by ``rows``."""
+    out = old.clone()
+    out[ids] = rows
+    return out

@@ -36,8 +36,9 @@ def episode_lighting(env) -> Lighting:
     return dataclasses.replace(light, noise_seed=seeds)
 
 
-def render_batch(env):
-    """(images, depth (N, H, W) m, class ids (N, H, W) int32, instance ids (N, H, W) int32) of ``env``."""
+def render_batch(env, env_ids=None):
+    """(images, depth (N, H, W) m, class ids (N, H, W) int32, instance ids (N, H, W) int32) of
+    ``env``, or of the envs ``env_ids`` ((K,) long) only (N = K then)."""
     s = env.state
     eye = arm.camera_eye_w(s.base_xy)
     poses = CameraPoses(eye_w=eye.cpu().numpy().astype(np.float32),
@@ -54,6 +55,13 @@ def render_batch(env):
     motion[:, 1, 3] = s.human_dyaw
     dyn = DynamicInstances(instance_id=ids.cpu().numpy().astype(np.int32),
                            motion=motion.cpu().numpy().astype(np.float32))
+    if env_ids is not None:
+        rows = np.asarray(env_ids.cpu() if torch.is_tensor(env_ids) else env_ids, np.int64)
+        poses = CameraPoses(eye_w=poses.eye_w[rows], yaw=poses.yaw[rows], pitch=poses.pitch[rows],
+                            scene_index=poses.scene_index[rows])
+        dyn = DynamicInstances(instance_id=dyn.instance_id[rows], motion=dyn.motion[rows])
+        if env.cfg.segmentation == "pred":
+            raise UserError("render_batch: a subset of the cameras is cast only with gt segmentation")
     predicted = env.cfg.segmentation == "pred"
     images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)

@@ -94,27 +94,34 @@ class ComposedRunner:
         for i in range(env.num_envs):
             slots[i] = self._start(i, queues)
         obs = env.refresh()  # the first view of every env's first episode
-        with torch.inference_mode():
-            while any(s is not None for s in slots):
-                actions = self._act(obs, slots)
-                if self.trace_keys:
+        # Only the envs with an episode are cast (with gt segmentation; see ``HomeEnv.set_live``).
+        env.set_live([s is not None for s in slots])
+        try:
+            with torch.inference_mode():
+                while any(s is not None for s in slots):
+                    actions = self._act(obs, slots)
+                    if self.trace_keys:
+                        for i, slot in enumerate(slots):
+                            if slot is not None and slot.recorder is not None:
+                                slot.recorder.record(env, i, slot.stage)
+                    obs, _, dones, extras = env.step(actions)
+                    moved = []  # a new episode or a stowed arm: the camera must see it before acting
                     for i, slot in enumerate(slots):
-                        if slot is not None and slot.recorder is not None:
-                            slot.recorder.record(env, i, slot.stage)
-                obs, _, dones, extras = env.step(actions)
-                moved = False  # a new episode or a stowed arm: the camera must see it before acting
-                for i, slot in enumerate(slots):
-                    if slot is None:
-                        continue
-                    timed_out = int(env.state.clock[i]) >= MAX_STEPS
-                    if bool(dones[i]) or timed_out:
-                        ok = bool(extras["success"][i]) and bool(dones[i])
-                        moved = True
-                        if not self._advance(i, slot, ok, int(extras["episode_steps"][i]), timed_out):
-                            on_done(self._record(i, slot, timed_out), self._finish_trace(i, slot))
-                            slots[i] = self._start(i, queues)
-                if moved:
-                    obs = env.refresh()
+                        if slot is None:
+                            continue
+                        timed_out = int(env.state.clock[i]) >= MAX_STEPS
+                        if bool(dones[i]) or timed_out:
+                            ok = bool(extras["success"][i]) and bool(dones[i])
+                            moved.append(i)
+                            if not self._advance(i, slot, ok, int(extras["episode_steps"][i]), timed_out):
+                                on_done(self._record(i, slot, timed_out), self._finish_trace(i, slot))
+                                slots[i] = self._start(i, queues)
+                    if moved:
+                        env.set_live([s is not None for s in slots])
+                        # The others' state is as the step left it and rendered it.
+                        obs = env.refresh(moved)
+        finally:
+            env.set_live(None)  # the env casts every camera again for whoever uses it next
 
     # ---- one env's plan cursor -------------------------------------------------------------------
     def _stages(self, slot: _Slot):

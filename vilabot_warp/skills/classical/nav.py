@@ -147,6 +147,7 @@ class NavController:
         self.path: list[np.ndarray | None] = [None] * num_envs
         self.path_step = np.zeros(num_envs, np.int64)
         self.path_mode = np.zeros(num_envs, np.int64)
+        self._scratch = pp.DijkstraScratch()  # the planner's work arrays, reused by every plan
 
     def reset(self, env_ids) -> None:
         ids = env_id_array(env_ids)
@@ -400,7 +401,7 @@ class NavController:
         free[r0:r1, c0:c1] |= ~obstacle[r0:r1, c0:c1]
         src = np.zeros_like(free)
         src[rr, cc] = free[rr, cc] = True
-        dist, nxt = pp.grid_dijkstra(free, src, stop_at=stop_at)
+        dist, nxt = pp.grid_dijkstra(free, src, stop_at=stop_at, scratch=self._scratch)
         return free, dist, nxt
 
     def _target_far(self, win, target, xy) -> bool:

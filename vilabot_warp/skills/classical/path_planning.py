@@ -197,8 +197,42 @@ def grid_dijkstra_kernel(
                     left += 1
 
 
-def grid_dijkstra(free: np.ndarray, sources: np.ndarray,
-                  stop_at: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+class DijkstraScratch:
+    """``grid_dijkstra``'s work arrays, kept from call to call and grown to the largest grid
+    seen: a planner calls it several times a step, and allocating and filling fresh arrays (and
+    the page faults of touching them) cost about a tenth of each call."""
+
+    def __init__(self):
+        self.cells = 0
+
+    def arrays(self, n: int) -> dict[str, np.ndarray]:
+        """Views of the work arrays for a grid of ``n`` cells (contents undefined)."""
+        if n > self.cells:
+            self.cells = n
+            self._dist = np.empty(n, np.float64)
+            self._next = np.empty(n, np.int64)
+            self._done = np.empty(n, np.uint8)
+            self._buckets = np.empty(_bucket_count(n), np.int32)
+            self._entry_next = np.empty(9 * n, np.int32)  # 8 improvements a cell, plus the sources
+            self._entry_cell = np.empty(9 * n, np.int32)
+        return {"dist": self._dist[:n], "next_cell": self._next[:n], "done": self._done[:n],
+                "buckets": self._buckets[: _bucket_count(n)], "entry_next": self._entry_next,
+                "entry_cell": self._entry_cell}
+
+
+def _cpu_view(a: np.ndarray, dtype) -> wp.array:
+    """A Warp array over ``a``'s memory (CPU: no copy)."""
+    return wp.array(a, dtype=dtype, device="cpu", copy=False)
+
+
+def _bucket_count(n: int) -> int:
+    """Buckets a grid of ``n`` cells needs: a distance is at most sqrt 2 per cell of the path
+    (a path visits each cell once)."""
+    return int(np.sqrt(2.0) * n) + 2
+
+
+def grid_dijkstra(free: np.ndarray, sources: np.ndarray, stop_at: np.ndarray | None = None,
+                  scratch: DijkstraScratch | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Geodesic distance from the nearest source over free cells, and each cell's next step.
 
     Args:
@@ -212,6 +246,7 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray,
             its distance and its path are those of the full search, at a fraction of the work
             (the nearest frontier is usually a few metres off in a window of the whole home).
             When no ``stop_at`` cell is reachable the search runs to the end.
+        scratch: work arrays to reuse (a caller that plans often keeps one); None: fresh ones.
     Returns:
         dist: (h, w) float64 distance in cells to the nearest source; inf where unreachable.
         next_cell: (h, w) int64 flat index of the neighbour one step closer to that source
@@ -231,19 +266,21 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray,
     if stop_at is not None and np.shape(stop_at) != (h, w):
         raise ValueError(f"stop_at must have the grid's shape {(h, w)}, got {np.shape(stop_at)}")
     stop = np.zeros((1, 1), bool) if stop_at is None else np.ascontiguousarray(stop_at, dtype=bool)
-    dist = wp.array(np.full(n, np.inf), dtype=wp.float64, device="cpu")
-    next_cell = wp.array(np.full(n, -1, np.int64), dtype=wp.int64, device="cpu")
-    # A distance is at most sqrt 2 per cell of the path (a path visits each cell once), and each
-    # improvement of a cell's distance (at most 8, one per neighbour) takes one entry.
-    buckets = wp.array(np.full(int(np.sqrt(2.0) * n) + 2, -1, np.int32), dtype=wp.int32, device="cpu")
-    entries = 8 * n + src.size
+    work = (scratch or DijkstraScratch()).arrays(n)
+    work["dist"].fill(np.inf)
+    work["next_cell"].fill(-1)
+    work["done"].fill(0)
+    work["buckets"].fill(-1)
+    # Each improvement of a cell's distance (at most 8, one per neighbour) takes one entry.
+    wrap = _cpu_view
     wp.launch(grid_dijkstra_kernel, dim=1,
-              inputs=[wp.array(free.view(np.uint8), dtype=wp.uint8, device="cpu"),
-                      wp.array(src, dtype=wp.int32, device="cpu"), buckets,
-                      wp.empty(entries, dtype=wp.int32, device="cpu"), wp.empty(entries, dtype=wp.int32, device="cpu"),
-                      wp.array(stop.view(np.uint8), dtype=wp.uint8, device="cpu"), int(stop_at is not None)],
-              outputs=[dist, next_cell, wp.zeros(n, dtype=wp.uint8, device="cpu")], device="cpu")
-    return dist.numpy().reshape(h, w), next_cell.numpy().reshape(h, w)
+              inputs=[wrap(free.view(np.uint8), wp.uint8), wrap(src, wp.int32), wrap(work["buckets"], wp.int32),
+                      wrap(work["entry_next"], wp.int32), wrap(work["entry_cell"], wp.int32),
+                      wrap(stop.view(np.uint8), wp.uint8), int(stop_at is not None)],
+              outputs=[wrap(work["dist"], wp.float64), wrap(work["next_cell"], wp.int64), wrap(work["done"], wp.uint8)],
+              device="cpu")
+    # Copies: the scratch is overwritten by the next call, the caller may keep these.
+    return work["dist"].reshape(h, w).copy(), work["next_cell"].reshape(h, w).copy()
 
 
 def trace_path(next_cell: np.ndarray, start_rc: tuple[int, int], max_cells: int = 100000) -> np.ndarray:
