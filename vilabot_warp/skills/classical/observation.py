@@ -167,9 +167,5 @@ def unique_rows(rows: np.ndarray, return_index: bool = False):
     key = np.zeros(len(rows), np.int64)
     for k in range(rows.shape[1]):  # mixed radix, first column most significant: lexicographic
         key = key * span[k] + (rows[:, k] - low[k])
-    if return_index:
-        _, first = np.unique(key, return_index=True)
-        return rows[first], first
     _, first = np.unique(key, return_index=True)
-    return rows[first]
-
+    return (rows[first], first) if return_index else rows[first]
