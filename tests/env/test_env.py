@@ -189,6 +189,8 @@ def test_casting_only_the_live_envs_gives_them_the_same_observations(world):
             obs_full = full.refresh()
             obs_part = part.refresh([2])
             torch.testing.assert_close(obs_part["image"][2], obs_full["image"][2], rtol=0, atol=0)
+    # The idle env was not cast: its image is the first frame's, while the full env's moved on.
+    assert not torch.equal(obs_part["image"][1], obs_full["image"][1])
     part.set_live(None)  # all cameras again
     obs_full, *_ = full.step(torch.zeros(4, dtype=torch.long))
     obs_part, *_ = part.step(torch.zeros(4, dtype=torch.long))

@@ -56,12 +56,12 @@ def render_batch(env, env_ids=None):
     dyn = DynamicInstances(instance_id=ids.cpu().numpy().astype(np.int32),
                            motion=motion.cpu().numpy().astype(np.float32))
     if env_ids is not None:
+        if env.cfg.segmentation == "pred":
+            raise UserError("render_batch: a subset of the cameras is cast only with gt segmentation")
         rows = np.asarray(env_ids.cpu() if torch.is_tensor(env_ids) else env_ids, np.int64)
         poses = CameraPoses(eye_w=poses.eye_w[rows], yaw=poses.yaw[rows], pitch=poses.pitch[rows],
                             scene_index=poses.scene_index[rows])
         dyn = DynamicInstances(instance_id=dyn.instance_id[rows], motion=dyn.motion[rows])
-        if env.cfg.segmentation == "pred":
-            raise UserError("render_batch: a subset of the cameras is cast only with gt segmentation")
     predicted = env.cfg.segmentation == "pred"
     images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)

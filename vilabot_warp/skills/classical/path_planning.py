@@ -279,8 +279,10 @@ def grid_dijkstra(free: np.ndarray, sources: np.ndarray, stop_at: np.ndarray | N
                       wrap(stop.view(np.uint8), wp.uint8), int(stop_at is not None)],
               outputs=[wrap(work["dist"], wp.float64), wrap(work["next_cell"], wp.int64), wrap(work["done"], wp.uint8)],
               device="cpu")
-    # Copies: the scratch is overwritten by the next call, the caller may keep these.
-    return work["dist"].reshape(h, w).copy(), work["next_cell"].reshape(h, w).copy()
+    dist, next_cell = work["dist"].reshape(h, w), work["next_cell"].reshape(h, w)
+    if scratch is None:
+        return dist, next_cell
+    return dist.copy(), next_cell.copy()  # the next call overwrites the scratch; the caller may keep these
 
 
 def trace_path(next_cell: np.ndarray, start_rc: tuple[int, int], max_cells: int = 100000) -> np.ndarray:
