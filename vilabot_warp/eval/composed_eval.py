@@ -106,8 +106,10 @@ def build_homes(settings: EvalSettings, progress: bool = False, with_caster: boo
     return build_world(cfg, scenes=homes, with_caster=with_caster), cfg
 
 
-def run_episodes(settings: EvalSettings, episodes, plans: dict, trace_keys, emit) -> None:
-    """Run ``episodes`` (one worker's share) and call ``emit(record, trace)`` as each ends."""
+def run_episodes(settings: EvalSettings, episodes, plans: dict, trace_keys, emit, cursors=None) -> None:
+    """Run ``episodes`` (one worker's share) and call ``emit(record, trace)`` as each ends.
+    ``cursors``: one per home these episodes visit, shared by workers given the same episodes, which
+    then take them from one queue per home (``HomeQueues``)."""
     from vilabot_warp.eval.composed_runner import ComposedRunner
     from vilabot_warp.eval.skill_eval import make_policy
     from vilabot_warp.skills.registry import make_env
@@ -125,7 +127,7 @@ def run_episodes(settings: EvalSettings, episodes, plans: dict, trace_keys, emit
     def done(record, trace):
         emit({**record, "seg": settings.seg, "skills": settings.skills_label}, trace)
 
-    runner.run(episodes, done)
+    runner.run(episodes, done, cursors)
 
 
 def draw_all(settings: EvalSettings, world) -> list:

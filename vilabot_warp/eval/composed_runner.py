@@ -14,18 +14,20 @@ FindObj, PickObj (gaze and grasp), FindTar (the receptacle, or the person found 
 Every episode's result depends only on its own seed: env ``i`` of the batch runs episodes of home
 ``i mod H`` one after another and, once that home's queue is empty, takes over episodes of the home
 with the most left (the env moves to that home; homes differ in episode length, and without this
-the batch ran on with a few envs busy and the rest casting for nothing). The policies keep per-env
-memory that a stage start resets and nothing is shared between envs, so any split of the episodes
-over workers, and any env an episode lands on, gives the same lines.
+the batch ran on with a few envs busy and the rest casting for nothing). Worker processes share
+those queues (``HomeQueues`` over a shared cursor per home), so they end together instead of one
+finishing its fixed share while the other runs on. The policies keep per-env memory that a stage
+start resets and nothing is shared between envs, so any split of the episodes over workers, and
+any env an episode lands on, gives the same lines.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import inspect
 import math
-from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import torch
@@ -67,6 +69,38 @@ def _plan_ok(episode: ComposedEpisode, plan) -> bool:
     return TASKS[episode.task][0] != "relocate" or plan.receptacle == episode.target
 
 
+class HomeQueues:
+    """The episodes still to run, per home, in their given order, taken one at a time.
+
+    Args:
+        episodes: the episodes (``episode.home`` indexes ``0..num_homes-1``).
+        num_homes: H.
+        cursors: how many of each home's episodes are taken, (H,) ints; a ``multiprocessing.Array``
+            shared by worker processes that were all given the same ``episodes``, or None (this
+            process alone).
+    """
+
+    def __init__(self, episodes: Sequence[ComposedEpisode], num_homes: int, cursors=None):
+        self._lists = [[] for _ in range(num_homes)]
+        for ep in episodes:
+            self._lists[ep.home].append(ep)
+        if cursors is not None and len(cursors) != num_homes:
+            raise ValueError(f"{len(cursors)} shared cursors for {num_homes} homes")
+        self._cursors = [0] * num_homes if cursors is None else cursors
+        self._lock = contextlib.nullcontext() if cursors is None else cursors.get_lock()
+
+    def take(self, home: int) -> ComposedEpisode | None:
+        """The next episode of ``home``, else of the home with the most left (lowest index on a
+        tie); None when no home has any left."""
+        with self._lock:
+            left = [len(eps) - c for eps, c in zip(self._lists, self._cursors)]
+            h = home if left[home] else max(range(len(left)), key=left.__getitem__)
+            if not left[h]:
+                return None
+            self._cursors[h] += 1
+            return self._lists[h][self._cursors[h] - 1]
+
+
 class ComposedRunner:
     """Runs composed episodes on a ``HomeEnv`` built over all six skills (``auto_reset`` off).
 
@@ -84,12 +118,11 @@ class ComposedRunner:
         self._takes_active = {k: "active" in inspect.signature(act).parameters for k, (act, _) in policies.items()}
         self._tasks = {t.name: t for t in env.tasks}
 
-    def run(self, episodes, on_done: Callable[[dict, object], None]) -> None:
-        """Run ``episodes``; ``on_done(record, trace_or_None)`` as each ends (in the order they end)."""
+    def run(self, episodes, on_done: Callable[[dict, object], None], cursors=None) -> None:
+        """Run ``episodes``; ``on_done(record, trace_or_None)`` as each ends (in the order they end).
+        ``cursors``: shared with other processes running the same ``episodes`` (``HomeQueues``)."""
         env = self.env
-        queues = [deque() for _ in env.scenes]
-        for ep in episodes:
-            queues[ep.home].append(ep)
+        queues = HomeQueues(episodes, len(env.scenes), cursors)
         slots: list[_Slot | None] = [None] * env.num_envs
         for i in range(env.num_envs):
             slots[i] = self._start(i, queues)
@@ -127,14 +160,12 @@ class ComposedRunner:
     def _stages(self, slot: _Slot):
         return STAGES[TASKS[slot.episode.task][0]]
 
-    def _start(self, i: int, queues: list[deque]) -> _Slot | None:
+    def _start(self, i: int, queues: HomeQueues) -> _Slot | None:
         """Env ``i`` starts the next episode at FindPer (None: nothing left): of its own home's
         queue, else of the home with the most episodes left (lowest index on a tie)."""
         env = self.env
-        own = queues[i % len(env.scenes)]
-        queue = own if own else max(queues, key=len)
-        while queue:
-            ep = queue.popleft()
+        ep = queues.take(i % len(env.scenes))
+        if ep is not None:
             plan, refusal = self.plan_of(ep)
             slot = _Slot(episode=ep, plan=plan, refusal=refusal)
             scene = env.scenes[ep.home]

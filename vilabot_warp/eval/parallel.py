@@ -39,13 +39,13 @@ def _one_thread_each(settings) -> None:
         init_taichi("cpu", cpu_threads=1)
 
 
-def _worker(settings, episodes, plans, trace_keys, trace_dir, out) -> None:
+def _worker(settings, episodes, plans, trace_keys, trace_dir, out, cursors=None) -> None:
     from vilabot_warp.eval.composed_eval import run_episodes
 
     _one_thread_each(settings)
     try:
         run_episodes(settings, episodes, plans, trace_keys,
-                     lambda record, trace: out.put(("record", record, _save_trace(trace, trace_dir))))
+                     lambda record, trace: out.put(("record", record, _save_trace(trace, trace_dir))), cursors)
         out.put(("done", None, None))
     except Exception as error:  # noqa: BLE001 (reported to the driver, which says it in one line)
         out.put(("error", f"{type(error).__name__}: {error}\n{traceback.format_exc()}", None))
@@ -69,16 +69,17 @@ def run_local(settings, episodes, plans, trace_keys, trace_dir, emit) -> None:
 
 
 def run_processes(settings, episodes, plans, trace_keys, trace_dir, emit, workers: int) -> None:
-    """In ``workers`` spawned processes, worker w taking every w-th episode."""
+    """In ``workers`` spawned processes that take the episodes from one shared queue per home, so
+    that they end together. (A fixed share each, every w-th episode, left one core idle at the end
+    while the other worker ran on.)"""
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
-    shares = [episodes[w::workers] for w in range(workers)]
+    # One cursor per home the episodes visit, indexed as ``run_episodes`` renumbers those homes.
+    cursors = ctx.Array("q", len({ep.home for ep in episodes}))
     procs = []
-    for share in shares:
-        if not share:
-            continue
-        sub = {ep.key: plans[ep.key] for ep in share}
-        p = ctx.Process(target=_worker, args=(settings, share, sub, trace_keys, trace_dir, out), daemon=True)
+    for _ in range(min(workers, len(episodes))):
+        p = ctx.Process(target=_worker, args=(settings, episodes, plans, trace_keys, trace_dir, out, cursors),
+                        daemon=True)
         p.start()
         procs.append(p)
     running = len(procs)
