@@ -107,9 +107,9 @@ def build_homes(settings: EvalSettings, progress: bool = False, with_caster: boo
 
 
 def run_episodes(settings: EvalSettings, episodes, plans: dict, trace_keys, emit, cursors=None) -> None:
-    """Run ``episodes`` (one worker's share) and call ``emit(record, trace)`` as each ends.
-    ``cursors``: one per home these episodes visit, shared by workers given the same episodes, which
-    then take them from one queue per home (``HomeQueues``)."""
+    """Run ``episodes`` and call ``emit(record, trace)`` as each ends. ``cursors``: one per home
+    these episodes visit, shared by workers that were all given the same episodes and take them
+    from one queue per home (``HomeQueues``); None: run every one of ``episodes`` here."""
     from vilabot_warp.eval.composed_runner import ComposedRunner
     from vilabot_warp.eval.skill_eval import make_policy
     from vilabot_warp.skills.registry import make_env

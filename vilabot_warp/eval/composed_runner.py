@@ -165,24 +165,24 @@ class ComposedRunner:
         queue, else of the home with the most episodes left (lowest index on a tie)."""
         env = self.env
         ep = queues.take(i % len(env.scenes))
-        if ep is not None:
-            plan, refusal = self.plan_of(ep)
-            slot = _Slot(episode=ep, plan=plan, refusal=refusal)
-            scene = env.scenes[ep.home]
-            env.state.scene[i] = ep.home  # the env moves to the episode's home
-            env.state.episode[i] = ep.episode
-            env.state.skill[i] = env.task_index("find_per")
-            goal = self._tasks["find_per"].stage_goal(scene, StageGoal(person=ep.person), np.array(ep.start_xy),
-                                                      scene.center[ep.person, :2])
-            start = start_spec(ep)
-            env.set_episode(i, dataclasses.replace(goal, start_xy=start.start_xy, start_yaw=start.start_yaw,
-                                                   head_tilt=start.head_tilt, lift=start.lift, person=ep.person),
-                            render=False)
-            self.policies["find_per"][1](torch.tensor([i]))
-            if ep.key in self.trace_keys:
-                slot.recorder = TraceRecorder(ep.scene, ep.episode, ep.task, ep.query, ep.person)
-            return slot
-        return None
+        if ep is None:
+            return None
+        plan, refusal = self.plan_of(ep)
+        slot = _Slot(episode=ep, plan=plan, refusal=refusal)
+        scene = env.scenes[ep.home]
+        env.state.scene[i] = ep.home  # the env moves to the episode's home
+        env.state.episode[i] = ep.episode
+        env.state.skill[i] = env.task_index("find_per")
+        goal = self._tasks["find_per"].stage_goal(scene, StageGoal(person=ep.person), np.array(ep.start_xy),
+                                                  scene.center[ep.person, :2])
+        start = start_spec(ep)
+        env.set_episode(i, dataclasses.replace(goal, start_xy=start.start_xy, start_yaw=start.start_yaw,
+                                               head_tilt=start.head_tilt, lift=start.lift, person=ep.person),
+                        render=False)
+        self.policies["find_per"][1](torch.tensor([i]))
+        if ep.key in self.trace_keys:
+            slot.recorder = TraceRecorder(ep.scene, ep.episode, ep.task, ep.query, ep.person)
+        return slot
 
     def _advance(self, i: int, slot: _Slot, ok: bool, steps: int, timed_out: bool) -> bool:
         """The current stage of env ``i`` ended; start the next one. False: the episode is over."""

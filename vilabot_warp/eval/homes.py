@@ -18,8 +18,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
-# cache_dir: where built homes are kept (VILABOT_CACHE; --no-home-cache skips it).
-from vilabot_warp.paths import cache_dir
+from vilabot_warp.paths import cache_dir  # where built homes are kept (VILABOT_CACHE; --no-home-cache skips it)
 
 
 def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
