@@ -13,7 +13,8 @@ of one run with each other (``load_average`` says how busy the machine was).
 
 Variants (``VARIANTS``): ``default`` is ``TrainConfig.for_skill`` at the training size with
 ``--torch-threads``; ``landed`` is ``TrainConfig.landed`` (the config before the throughput work)
-at 160x120; the others change one setting of ``default``.
+at 160x120; the others change one setting of ``default`` (``channels-first``: the actor's CNN in
+the default memory layout, as before 2026-12-18).
 """
 
 from __future__ import annotations
@@ -48,6 +49,11 @@ def _epochs(epochs, minis):
     return make
 
 
+def _channels_first(n, goal, steps, hw):
+    c = _default(n, goal, steps, hw)
+    return dataclasses.replace(c, actor=dataclasses.replace(c.actor, channels_last=False))
+
+
 def _cnn_critic(n, goal, steps, hw):
     from train.config import CriticConfig
 
@@ -63,10 +69,12 @@ VARIANTS = {
     "default@80x60": ("80x60", _default, None),
     "default@160x120": ("160x120", _default, None),
     "default-2threads": (None, _default, 2),
+    "channels-first": (None, _channels_first, None),
     "cnn-critic": (None, _cnn_critic, None),
     "4x4-updates": (None, _epochs(4, 4), None),
 }
-DEFAULT_VARIANTS = ("default", "landed", "default@80x60", "default-2threads", "cnn-critic", "4x4-updates")
+DEFAULT_VARIANTS = ("default", "channels-first", "landed", "default@80x60", "default-2threads", "cnn-critic",
+                    "4x4-updates")
 
 
 def main(argv=None) -> int:

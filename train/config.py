@@ -80,10 +80,12 @@ class ActorConfig(CriticConfig):
 @dataclass(frozen=True)
 class ImageActorConfig(ActorConfig):
     """The actor of ``TrainConfig.for_skill``: ``ImageCNNModel``, which resamples any render to
-    ``image_hw`` (height, width), the size it was trained at."""
+    ``image_hw`` (height, width), the size it was trained at; it feeds its CNN channels-last
+    images (a faster backward pass on the CPU; ``channels_last=False``: the default layout)."""
 
     class_name: str = IMAGE_CNN_MODEL
     image_hw: tuple[int, int] = (TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH)
+    channels_last: bool = True
 
 
 @dataclass(frozen=True)

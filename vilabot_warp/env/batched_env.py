@@ -44,7 +44,7 @@ from tensordict import TensorDict
 from vilabot_warp.conventions import rng_for, wrap_angle
 from vilabot_warp.env import humans
 from vilabot_warp.env.config import EnvConfig
-from vilabot_warp.env.episodes import write_geodesic, write_goal, write_start
+from vilabot_warp.env.episodes import write_geodesics, write_goals, write_starts
 from vilabot_warp.env.scene_index import SceneIndex
 from vilabot_warp.env.sensing import observations, render_batch
 from vilabot_warp.env.state import EnvState, EpisodeState
@@ -225,7 +225,7 @@ class HomeEnv:
     def set_episode(self, env_id: int, spec: EpisodeSpec, render: bool = True) -> TensorDict | None:
         """Start env ``env_id`` on a hand-made episode of its current skill (scripted checks, the
         composed evaluation's first stage); re-renders unless ``render`` is False."""
-        self._write_spec(int(env_id), self.scenes[int(self.state.scene[env_id])], spec)
+        self._write_specs([int(env_id)], [spec])
         if render:
             self._render()
             return self._get_observations()
@@ -244,8 +244,8 @@ class HomeEnv:
         s.path_length[i] = 0.0
         s.start_xy[i] = s.base_xy[i]
         s.start_yaw[i] = s.base_yaw[i]
-        write_goal(self.episode, i, spec, self.channel_names, self.tables.class_ids, bool(self.tasks[k].embeddings))
-        write_geodesic(s, self.episode, self.grids, i, self.scenes[int(s.scene[i])], spec, task)
+        write_goals(self.episode, [i], [spec], self.channel_names, self.tables.class_ids, [bool(self.tasks[k].embeddings)])
+        write_geodesics(s, self.episode, self.grids, [i], [self.scenes[int(s.scene[i])]], [spec], [task])
         if render:
             self._render()
             return self._get_observations()
@@ -448,14 +448,16 @@ class HomeEnv:
             # Each home hands its envs disjoint episode numbers.
             moved = env_ids[s.step[env_ids] > 0]
             s.episode[moved] += self._episode_stride
-        for i in env_ids.tolist():
-            self._reset_one(i)
+        ids = env_ids.tolist()
+        self._write_specs(ids, [self._draw_spec(i) for i in ids])
 
-    def _reset_one(self, i: int) -> None:
+    def _draw_spec(self, i: int) -> EpisodeSpec:
+        """Env ``i``'s next episode: its skill's draw for its home and episode number (redrawn
+        when a draw finds no episode), with the person's walk where people walk."""
         s = self.state
         scene = self.scenes[int(s.scene[i])]
         task = self.task_of(i)
-        spec, last = None, None
+        last = None
         for attempt in range(MAX_EPISODE_DRAWS):
             rng = rng_for(self.seed, scene.scene.name, task.name, int(s.episode[i]), attempt)
             try:
@@ -467,20 +469,26 @@ class HomeEnv:
                 spec.walk_path = humans.plan_walk(scene, spec.person, rng, self.cfg.human_speed_m_per_step)
                 if spec.walk_path is not None:
                     spec = task.on_person_walk(spec, scene)
-            break
-        if spec is None:
-            raise UserError(f"home {scene.scene.name!r} cannot host skill {task.name}: {last}")
-        self._write_spec(i, scene, spec)
+            return spec
+        raise UserError(f"home {scene.scene.name!r} cannot host skill {task.name}: {last}")
 
-    def _write_spec(self, i: int, scene: SceneIndex, spec: EpisodeSpec) -> None:
-        """Env ``i`` starts ``spec``: the robot's start, then its current skill's goal."""
-        task = self.task_of(i)
-        write_start(self.state, self.episode, i, scene, spec)
-        write_goal(self.episode, i, spec, self.channel_names, self.tables.class_ids, bool(task.embeddings))
-        if spec.held:
-            held = torch.full((self.num_envs,), spec.held, dtype=torch.long, device=self.device)
-            gripper.attach(self.state, self.tables.inst_center, self._ran == i, held)
-        write_geodesic(self.state, self.episode, self.grids, i, scene, spec, task.name)
+    def _write_specs(self, ids: list[int], specs: list[EpisodeSpec]) -> None:
+        """Envs ``ids`` start ``specs``: the robots' starts, then their current skills' goals."""
+        if not ids:
+            return
+        scenes = [self.scenes[k] for k in self.state.scene[ids].tolist()]
+        tasks = [self.task_of(i) for i in ids]
+        write_starts(self.state, self.episode, ids, scenes, specs)
+        write_goals(self.episode, ids, specs, self.channel_names, self.tables.class_ids,
+                    [bool(t.embeddings) for t in tasks])
+        holding = [(i, sp.held) for i, sp in zip(ids, specs) if sp.held]
+        if holding:
+            mask = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+            held = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+            for i, instance in holding:
+                mask[i], held[i] = True, int(instance)
+            gripper.attach(self.state, self.tables.inst_center, mask, held)
+        write_geodesics(self.state, self.episode, self.grids, ids, scenes, specs, [t.name for t in tasks])
 
     # ---- people ----------------------------------------------------------------------------------
     def start_walk(self, env_ids) -> torch.Tensor:

@@ -94,6 +94,17 @@ def set_walk(episode: EpisodeState, i: int, path, t0: int) -> None:
     episode.walk_t0[i] = t0
 
 
+def set_walks(episode: EpisodeState, ids, paths, t0: int) -> None:
+    """``set_walk`` for several envs: ``paths[k]`` (or None) for env ``ids[k]``. The envs whose
+    person stays (most of them) are written at once."""
+    staying = [i for i, path in zip(ids, paths) if path is None or len(path) < 2]
+    if staying:
+        episode.walk_len[torch.as_tensor(staying, dtype=torch.long, device=episode.walk_len.device)] = 0
+    for i, path in zip(ids, paths):
+        if path is not None and len(path) >= 2:
+            set_walk(episode, i, path, t0)
+
+
 def update_humans(state: EnvState, episode: EpisodeState) -> None:
     """Move each walking person to their walk's row for the current clock (the last row once done)."""
     walking = episode.walk_len > 1

@@ -86,19 +86,26 @@ def move_base(
     collided = torch.zeros(xy.shape[0], dtype=torch.bool, device=xy.device)
     stopped = torch.zeros_like(collided)
 
+    # The three candidates of a sub-step (the full step, and sliding along x or along y) are
+    # tested in one call on (3, N) points: a third of the small torch ops of testing each.
+    scene3 = scene.repeat(3)
+    blockers3 = None
+    if blockers_xy is not None and blockers_xy.shape[1] > 0:
+        blockers3 = blockers_xy.repeat(3, 1, 1)
+
     def ok(p: torch.Tensor) -> torch.Tensor:
-        good = grids.is_free(scene, p)
-        if blockers_xy is not None and blockers_xy.shape[1] > 0:
-            d = torch.linalg.norm(blockers_xy - p[:, None, :], dim=-1)
+        good = grids.is_free(scene3, p)
+        if blockers3 is not None:
+            d = torch.linalg.norm(blockers3 - p[:, None, :], dim=-1)
             good &= ~torch.nan_to_num(d < blocker_radius_m, nan=False).any(dim=1)
         return good
 
     zero = torch.zeros_like(step[:, 0])
+    step_x = torch.stack([step[:, 0], zero], dim=-1)
+    step_y = torch.stack([zero, step[:, 1]], dim=-1)
     for _ in range(num_sub):
-        full = pos + step
-        slide_x = pos + torch.stack([step[:, 0], zero], dim=-1)
-        slide_y = pos + torch.stack([zero, step[:, 1]], dim=-1)
-        ok_full, ok_x, ok_y = ok(full), ok(slide_x), ok(slide_y)
+        full, slide_x, slide_y = pos + step, pos + step_x, pos + step_y
+        ok_full, ok_x, ok_y = ok(torch.cat([full, slide_x, slide_y])).view(3, -1)
         nxt = torch.where(ok_full[:, None], full,
                           torch.where(ok_x[:, None], slide_x, torch.where(ok_y[:, None], slide_y, pos)))
         moving = ~stopped
