@@ -58,7 +58,7 @@ def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_we
 _GLOSS_WORDS = {"salted": "salty", "salt": "salty", "sugar": "sweet", "sugary": "sweet", "sweetened": "sweet",
                 "honey": "sweet", "candy": "sweet", "acid": "sour", "acidic": "sour", "tart": "sour",
                 "ice": "cold", "chilled": "cold", "frozen": "cold", "iced": "cold", "refrigerated": "cold",
-                "heated": "hot", "steaming": "hot", "pepper": "spicy", "peppery": "spicy"}
+                "heated": "hot", "warmth": "warm", "steaming": "hot", "pepper": "spicy", "peppery": "spicy"}
 
 
 def gloss_attributes(gloss: str) -> list[str]:
@@ -96,7 +96,7 @@ def ingredient_colour(name: str, asked: tuple[str, ...]) -> float:
     return 0.0
 
 
-def kind_attribute(tags, made: bool, asked: tuple[str, ...]) -> float:
+def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tuple[str, ...] = ("taste",)) -> float:
     """+1 / -1 / 0 as ``names_attribute``, from what a name's kind says (``categories``): the
     taste and temperature tags of its kind ("candy": sweet; "frozen dessert": cold; "dish":
     served hot), and a made thing (a WordNet artifact) has no taste. Colours are not read
@@ -110,7 +110,7 @@ def kind_attribute(tags, made: bool, asked: tuple[str, ...]) -> float:
         same = [_canonical(w) for w in own if FAMILY[w] == FAMILY[value]]
         if _canonical(value) in same:
             total += 1.0
-        elif same or (made and FAMILY[value] == "taste"):
+        elif same or (made and FAMILY[value] in made_families):
             total -= 1.0
     return total / counted if counted else 0.0
 
@@ -132,3 +132,18 @@ def catalogue_has(value: str, thing) -> bool:
 
 #: Catalogue tags and the attribute words that mean them.
 _TAG_WORDS = {"cold": ("chilled", "iced", "frozen"), "warm": ("hot",), "salty": ("savoury", "savory")}
+
+
+def usual_colour(name: str, asked: tuple[str, ...], against: bool = False) -> float:
+    """+1 when an asked colour is one the name's kind usually has (``categories.usual_colours``:
+    a wok is a pan, and pans are mostly black), else 0: a made thing comes in any colour, so
+    its kind's usual colour makes it likely, and another colour does not rule it out (with
+    ``against``, it does: -1)."""
+    from vilabot_warp.planner.categories import usual_colours
+
+    colours = [v for v in asked if FAMILY[v] == "colour"]
+    usual = {_canonical(c) for c in usual_colours(name)}
+    if not colours or not usual:
+        return 0.0
+    total = sum(1.0 if _canonical(v) in usual else (-1.0 if against else 0.0) for v in colours)
+    return total / len(colours)

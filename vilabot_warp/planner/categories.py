@@ -55,6 +55,13 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "plaything": ("toy", "play"),
     "game equipment": ("toy", "play"),
     "bedclothes": ("warm", "cold_weather", "comfort"),
+    # Clothing and devices for the cold: a made thing has no temperature of its own
+    # (``attributes.kind_attribute``), except these, which keep one warm.
+    "sweater": ("warm", "cold_weather"),       # jumpers, cardigans
+    "scarf": ("warm", "cold_weather"),
+    "mitten": ("warm", "cold_weather"),
+    "overgarment": ("warm", "cold_weather"),   # coats, jackets, cloaks, shawls
+    "heater": ("warm", "cold_weather"),        # space heaters, heating pads
     "cushion": ("comfort", "sleep"),
     # Light, going out, washing and health.
     "source of illumination": ("light",),
@@ -89,3 +96,47 @@ def name_tags(name: str) -> frozenset[str]:
 def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:
     """A thing with ``tags`` meets a need of ``all_of`` / ``none_of`` (``query_needs.Need``)."""
     return bool(tags) and set(all_of) <= tags and not set(none_of) & tags
+
+
+#: WordNet category (a hypernym's first lemma, or a lemma itself) -> the colours things of it
+#: usually are, for made things, whose colour a dictionary definition rarely states (a dustpan
+#: may be any colour; most frying pans are black and most cups white). General knowledge of
+#: household things, written once; "white goods" is WordNet's own name for linen and for
+#: appliances "typically finished in white enamel". Checked on the catalogue's usual colours
+#: (``tests/planner/test_categories.py``). A usual colour is a likelihood, not a fact: it may
+#: make a thing the answer to its colour, never rule it out for another (``typical_colour``).
+CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
+    "white goods": ("white",),            # sheets, towels, napkins; fridges, washing machines
+    "crockery": ("white",),               # cups, bowls of china
+    "plate": ("white",),
+    "porcelain": ("white",),
+    "paper": ("white",),                  # tissues, notepads, toilet paper
+    "pillow": ("white",),
+    "candle": ("white",),
+    "cutlery": ("silver",),
+    "knife": ("silver",),
+    "key": ("silver",),
+    "pan": ("black",),                    # frying pans, skillets, woks
+    "electronic equipment": ("black",),   # phones, radios, television sets, printers
+    "electro-acoustic transducer": ("black",),  # headphones, speakers, microphones
+    "remote control": ("black",),
+    "umbrella": ("black",),
+    "tire": ("black",),
+    "teddy bear": ("brown",),
+    "wallet": ("brown",),
+    "jean": ("blue",),                    # jeans are denim
+    "denim": ("blue",),
+    "pencil": ("yellow",),
+    "sponge": ("yellow",),
+}
+
+
+def usual_colours(name: str) -> tuple[str, ...]:
+    """The colours a listed name's kind usually has: those of the nearest ``CATEGORY_COLOURS``
+    category its dictionary sense is (itself, else its nearest hypernym in the table); () when
+    the dictionary does not know it or its kind has no usual colour."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+
+    found = lookup(name)
+    kinds = ((found[0],) + ancestors(name)) if found is not None else ()
+    return next((CATEGORY_COLOURS[k] for k in kinds if k in CATEGORY_COLOURS), ())

@@ -63,6 +63,7 @@ from vilabot_warp.planner.attributes import (
     ingredient_colour,
     kind_attribute,
     names_attribute,
+    usual_colour,
 )
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
@@ -195,6 +196,9 @@ class OfflineConfig:
     min_lift: float | None = -0.03
     lift_neighbours: int = 50
     need_min_lift: float | None = -0.07
+    usual_colour_weight: float = 1.0
+    made_lacks: tuple[str, ...] = ("taste", "temperature")
+    usual_colour_against: bool = False
     num_threads: int | None = 1
 
 
@@ -448,7 +452,8 @@ class OfflinePlanner:
             asked_colour = self.config.open_colour and all(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
             # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
             # or, naming another value of the same family, not to.
-            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m) for n, g, t, m in
+            lacks = self.config.made_lacks if _attribute_after_head(a) else ("taste",)
+            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m, lacks) for n, g, t, m in
                              zip(objects, home.object_glosses, home.object_tags, home.object_made)])
             scores = scores + says
             # A thing known not to have it does not fit ("something blue": not a lemon).
@@ -488,19 +493,23 @@ class OfflinePlanner:
         return objects[j]
 
     def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str, tags: frozenset = frozenset(),
-                        made: bool = False) -> float:
+                        made: bool = False, lacks: tuple[str, ...] = ("taste",)) -> float:
         """+1 / -1 / 0: ``name`` is known to have an asked attribute, known not to, or not known
         (``attributes.names_attribute``: its words, else its dictionary gloss, else the tags
-        of its kind, ``attributes.kind_attribute``); for a catalogue thing, what the catalogue
-        knows (its usual colours, its taste tags) decides."""
+        of its kind, ``attributes.kind_attribute``, where a made thing has none of the families
+        ``lacks``); for a catalogue thing, what the catalogue knows (its usual colours, its
+        taste tags) decides."""
         said = names_attribute(name, asked, gloss, self.config.gloss_attribute_weight)
         thing = exact_thing(name, self.catalogue_objects)
         if not said and thing is None and self.config.kind_attribute_weight:
             # Only for a name that is no catalogue thing: the catalogue knows its own things
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
-            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
+            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked, lacks)
         if not said and thing is None and self.config.ingredient_colour:
             said = ingredient_colour(name, asked)
+        if not said and thing is None and self.config.usual_colour_weight:
+            # A made thing's colour is rarely in its definition; its kind's usual one may be.
+            said = self.config.usual_colour_weight * usual_colour(name, asked, self.config.usual_colour_against)
         if said or thing is None or not self.config.open_colour:
             return said
         spec = OBJECTS[self.object_names.index(thing)]
@@ -695,6 +704,16 @@ def _asks_by_attribute(a: QueryAnalysis) -> bool:
             if after_head or before_one:
                 return True
     return False
+
+
+def _attribute_after_head(a: QueryAnalysis) -> bool:
+    """The request asks for the thing that has the attribute itself: the word follows an
+    indefinite head ("something cold", "anything nice and hot"). "A cold one" stands for a thing
+    of a kind the speaker has in mind ("I want to open a cold one": a drink, to open with a made
+    thing), so there a made thing is not ruled out by having no temperature."""
+    t = a.tokens
+    return any(word in FAMILY and any(t[j] in _INDEFINITE for j in range(max(0, i - 3), i))
+               for i, word in enumerate(t))
 
 
 def _listing(names, limit: int = 12) -> str:
