@@ -197,6 +197,8 @@ class OfflineConfig:
     lift_neighbours: int = 50
     need_min_lift: float | None = -0.07
     usual_colour_weight: float = 1.0
+    purpose_min_standing: float | None = 1.5
+    stated_need_margin: float = 0.05
     made_lacks: tuple[str, ...] = ("taste", "temperature")
     usual_colour_against: bool = False
     num_threads: int | None = 1
@@ -443,8 +445,8 @@ class OfflinePlanner:
             asked = asked_attributes(a.tokens)
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
-        scores, fits, lift = self.home_scores(catalogue, clause_vectors, home,
-                                        self.tag_scores(need_sims, kept.needs, home),
+        tagged = self.tag_scores(need_sims, kept.needs, home)
+        scores, fits, lift, standing = self.home_scores(catalogue, clause_vectors, home, tagged,
                                         self.example_vectors[self.example_implicit & kept.examples])
         says = np.zeros(len(objects))
         asked_colour = False
@@ -482,6 +484,18 @@ class OfflinePlanner:
             asks = "is for what" if a.purpose else "clearly fits what"
             raise PlanRefusal("absent", f"nothing in this home {asks} {query.strip()!r} asks; "
                               f"{objects[j].replace('_', ' ')} fits it no better than it fits most requests "
+                              f"(objects here: {_listing(objects)})")
+        least_standing = self.config.purpose_min_standing if a.purpose else None
+        # A name whose kind meets the need the request states best ("something to quench my
+        # thirst": orange juice is a drink) is known to serve it, however its words stand.
+        stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
+        if np.isfinite(tagged[j]) and tagged[j] >= self.config.tag_weight * stated - self.config.stated_need_margin:
+            least_standing = None
+        # A purpose is served by a thing made for it, whose words or definition say so: by
+        # whatever route a name that is no catalogue thing scored, its own words must stand out.
+        if least_standing is not None and not home.object_exact[j] and says[j] <= 0 and standing[j] < least_standing:
+            raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks; "
+                              f"{objects[j].replace('_', ' ')} is no more for it than for most requests "
                               f"(objects here: {_listing(objects)})")
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
@@ -556,9 +570,16 @@ class OfflinePlanner:
                 general = np.maximum(general, self.config.gloss_direct * (home.object_gloss_vectors @ background.T))
             k = min(self.config.lift_neighbours, general.shape[1])
             lift = direct - np.partition(general, general.shape[1] - k, axis=1)[:, -k:].mean(axis=1)
+        standing = np.full(len(home.objects), np.inf)
+        if background is not None and len(background):
+            # How unusual this request's cosine is for the name, in its own spread over requests
+            # in general: a thing for this purpose stands out (the can opener for "open this
+            # tin"), a name merely near most requests does not (``purpose_min_standing``).
+            standing = (direct - general.mean(axis=1)) / np.maximum(general.std(axis=1), 1e-6)
         direct = self.config.direct_weight * direct
         use_direct = ~home.object_exact & (direct > scores)
-        return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits), np.where(use_direct, lift, np.inf)
+        return (np.where(use_direct, direct, scores), np.where(use_direct, direct, fits),
+                np.where(use_direct, lift, np.inf), standing)
 
     def _named_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str:
         """The listed object a goal mention names: itself, or the listed name nearest in meaning
