@@ -110,9 +110,17 @@ def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tupl
         same = [_canonical(w) for w in own if FAMILY[w] == FAMILY[value]]
         if _canonical(value) in same:
             total += 1.0
-        elif same or (made and FAMILY[value] in made_families):
+        elif same or (made and FAMILY[value] in made_families) or (
+                FAMILY[value] == "temperature" and "temperature" in made_families and _solid_food(tags)):
             total -= 1.0
     return total / counted if counted else 0.0
+
+
+def _solid_food(tags) -> bool:
+    """A food of a known kind that is not a drink (fruit, bread, candy, a cracker): it is hot or
+    cold only where its kind says so (a dish is served hot, a frozen dessert is cold); a drink
+    may be served chilled whatever its kind."""
+    return "food" in tags and "drink" not in tags
 
 
 def _canonical(value: str) -> str:
