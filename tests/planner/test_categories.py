@@ -71,7 +71,7 @@ def test_a_purpose_nothing_serves_is_refused(planner):
     assert planner.plan(query, home + ("dustpan",), ("counter",)) == Plan(DELIVER, "dustpan")
     start = planner.config
     try:
-        planner.config, planner._homes = dataclasses.replace(start, min_lift=None), {}
+        planner.config, planner._homes = dataclasses.replace(start, min_lift=None, purpose_min_standing=None), {}
         assert planner.plan(query, home, ("counter",)).object == "bath_towel"
     finally:
         planner.config, planner._homes = start, {}

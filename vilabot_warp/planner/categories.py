@@ -62,6 +62,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "mitten": ("warm", "cold_weather"),
     "overgarment": ("warm", "cold_weather"),   # coats, jackets, cloaks, shawls
     "heater": ("warm", "cold_weather"),        # space heaters, heating pads
+    "handwear": ("warm", "cold_weather"),      # gloves, mittens
     "cushion": ("comfort", "sleep"),
     # Light, going out, washing and health.
     "source of illumination": ("light",),
@@ -75,7 +76,12 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
 }
 
 #: A name's own words that say its kind ("toy train", "rain boots").
-WORD_TAGS: dict[str, tuple[str, ...]] = {"toy": ("toy", "play"), "rain": ("rain",)}
+WORD_TAGS: dict[str, tuple[str, ...]] = {
+    "toy": ("toy", "play"), "rain": ("rain",),
+    # Cloth that keeps one warm ("wool socks", "fleece jacket").
+    "wool": ("warm", "cold_weather"), "woollen": ("warm", "cold_weather"), "woolen": ("warm", "cold_weather"),
+    "fleece": ("warm", "cold_weather"),
+}
 
 
 def name_tags(name: str) -> frozenset[str]:
@@ -128,6 +134,19 @@ CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
     "denim": ("blue",),
     "pencil": ("yellow",),
     "sponge": ("yellow",),
+    "fire extinguisher": ("red",),
+    "brick": ("red",),
+    "piano": ("black",),
+    "camera": ("black",),
+    "sunglasses": ("black",),
+    "coal": ("black",),
+    "ink": ("black", "blue"),
+    "cotton": ("white",),
+    "bandage": ("white",),
+    "toothpaste": ("white",),
+    "golf ball": ("white",),
+    "tennis ball": ("yellow",),
+    "basketball": ("orange",),
 }
 
 
