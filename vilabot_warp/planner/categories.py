@@ -159,3 +159,33 @@ def usual_colours(name: str) -> tuple[str, ...]:
     found = lookup(name)
     kinds = ((found[0],) + ancestors(name)) if found is not None else ()
     return next((CATEGORY_COLOURS[k] for k in kinds if k in CATEGORY_COLOURS), ())
+
+
+def kind_chain(name: str) -> tuple[str, ...]:
+    """The words a listed name's dictionary sense is defined as, then every hypernym of it
+    ("muffins": muffin, quick bread, bread, baked goods, ...); () when the dictionary does not
+    know it."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+
+    found = lookup(name)
+    return ((found[0],) + ancestors(name)) if found is not None else ()
+
+
+def acted_kinds(words) -> set[str]:
+    """The kinds that what a purpose acts on is (``analysis.purpose_objects``' words): each
+    word's own sense, and for a food its nearest kind where that is a food too ("loaf" -> loaf,
+    bread; "food" -> food, not "solid"), so that a thing of that kind is taken as more of what is acted on, not
+    as what serves the purpose. A made thing counts as itself only ("tin": a cookie tin opens
+    no tin, but a can opener is no tin)."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+
+    out: set[str] = set()
+    for word in words:
+        found = lookup(word)
+        if found is None:
+            continue
+        out.add(found[0])
+        kind = ancestors(word)[:1]
+        if found[3] == "food" and kind and (lookup(kind[0]) or ("", "", "", ""))[3] == "food":
+            out.update(kind)
+    return out

@@ -73,6 +73,7 @@ from vilabot_warp.planner.grounding import (
     exact_thing,
     thing_hubness,
 )
+from vilabot_warp.planner.categories import acted_kinds, kind_chain
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import OBJECT_COLOURS, use_phrases
@@ -197,6 +198,7 @@ class OfflineConfig:
     lift_neighbours: int = 50
     need_min_lift: float | None = -0.07
     usual_colour_weight: float = 1.0
+    acted_kind: bool = True
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
     made_lacks: tuple[str, ...] = ("taste", "temperature")
@@ -466,6 +468,11 @@ class OfflinePlanner:
         acted = purpose_objects(a.tokens, a.clause_of)
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
         held += [j for j, n in enumerate(objects) if {name_words(n).split()[-1], singular_words(n).split()[-1]} & acted]
+        if self.config.acted_kind:
+            # Nor is a kind of it ("to slice the loaf": the muffins are bread as the loaf is; "to
+            # cut the cake": the cupcakes): ``categories.acted_kinds``.
+            kinds = acted_kinds(acted)
+            held += [j for j, n in enumerate(objects) if kinds & set(kind_chain(n))]
         if len(set(held)) < len(objects):
             scores[held] = -np.inf
         if asked_colour and not (says > 0).any():
@@ -476,24 +483,26 @@ class OfflinePlanner:
             if open_colour.any() and np.isfinite(scores[open_colour]).any():
                 scores = np.where(open_colour, scores, -np.inf)
                 fits = np.where(open_colour, np.maximum(fits, catalogue.max()), fits)
-        j = int(np.argmax(scores))
         least_lift = self.config.min_lift if a.purpose else self.config.need_min_lift
         # A name answering by its own words must fit this request more than most (not so for a
         # name known to have the asked attribute: it is the answer whatever its words).
-        if least_lift is not None and not home.object_exact[j] and says[j] <= 0 and lift[j] < least_lift:
+        lifted = home.object_exact | (says > 0) | (lift >= least_lift if least_lift is not None else True)
+        least_standing = self.config.purpose_min_standing if a.purpose else None
+        # A purpose is served by a thing made for it, whose words or definition say so: by
+        # whatever route a name that is no catalogue thing scored, its own words must stand out;
+        # but a name whose kind meets the need the request states best ("something to quench my
+        # thirst": orange juice is a drink) is known to serve it, however its words stand.
+        stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
+        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin)
+        standing_out = home.object_exact | (says > 0) | meets | (
+            standing >= least_standing if least_standing is not None else True)
+        j = int(np.argmax(scores))
+        if not lifted[j]:
             asks = "is for what" if a.purpose else "clearly fits what"
             raise PlanRefusal("absent", f"nothing in this home {asks} {query.strip()!r} asks; "
                               f"{objects[j].replace('_', ' ')} fits it no better than it fits most requests "
                               f"(objects here: {_listing(objects)})")
-        least_standing = self.config.purpose_min_standing if a.purpose else None
-        # A name whose kind meets the need the request states best ("something to quench my
-        # thirst": orange juice is a drink) is known to serve it, however its words stand.
-        stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
-        if np.isfinite(tagged[j]) and tagged[j] >= self.config.tag_weight * stated - self.config.stated_need_margin:
-            least_standing = None
-        # A purpose is served by a thing made for it, whose words or definition say so: by
-        # whatever route a name that is no catalogue thing scored, its own words must stand out.
-        if least_standing is not None and not home.object_exact[j] and says[j] <= 0 and standing[j] < least_standing:
+        if not standing_out[j]:
             raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks; "
                               f"{objects[j].replace('_', ' ')} is no more for it than for most requests "
                               f"(objects here: {_listing(objects)})")
