@@ -99,6 +99,17 @@ def name_tags(name: str) -> frozenset[str]:
     return frozenset(tags)
 
 
+#: ``CATEGORY_TAGS`` kinds whose members have no marked taste unless their own words or
+#: definition give one: plain bread is neither sweet nor sour ("croissant", "bagel"), while a
+#: "muffin" is "a sweet quick bread" by its definition, which is read first.
+PLAIN_KINDS = frozenset({"bread"})
+
+
+def nearest_category(name: str) -> str | None:
+    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``)."""
+    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS), None)
+
+
 def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:
     """A thing with ``tags`` meets a need of ``all_of`` / ``none_of`` (``query_needs.Need``)."""
     return bool(tags) and set(all_of) <= tags and not set(none_of) & tags
