@@ -122,3 +122,11 @@ def test_a_kind_meeting_the_stated_need_is_not_held_to_standing(planner):
     assert _plan(planner, query, home).object == "orange_juice"
     with pytest.raises(PlanRefusal):  # without the exemption, the standing check refuses it
         _plan(planner, query, home, stated_need_margin=-10.0)
+
+
+def test_a_cup_may_be_as_hot_as_what_it_holds(planner):
+    from vilabot_warp.planner.categories import holds_food
+
+    assert holds_food("teacup") and holds_food("thermos") and not holds_food("stapler")
+    # A teacup is not ruled out as a made thing with no temperature: it holds the hot tea.
+    assert _plan(planner, "I want something hot to drink", ("teacup", "stapler", "kite", "lemon")).object == "teacup"

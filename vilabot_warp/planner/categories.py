@@ -105,6 +105,16 @@ def name_tags(name: str) -> frozenset[str]:
 PLAIN_KINDS = frozenset({"bread"})
 
 
+#: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:
+#: the catalogue's own mug is a warm drink, a cup a drink ("teacup", "thermos", "soup bowl").
+HOLDER_KINDS = frozenset({"vessel", "cup", "crockery"})
+
+
+def holds_food(name: str) -> bool:
+    """A listed name is a kind of ``HOLDER_KINDS``: a cup, mug, bottle, bowl or pot."""
+    return bool(HOLDER_KINDS & set(kind_chain(name)))
+
+
 def nearest_category(name: str) -> str | None:
     """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``)."""
     return next((k for k in kind_chain(name) if k in CATEGORY_TAGS), None)

@@ -73,7 +73,7 @@ from vilabot_warp.planner.grounding import (
     exact_thing,
     thing_hubness,
 )
-from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, kind_chain, nearest_category
+from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import OBJECT_COLOURS, use_phrases
@@ -527,6 +527,8 @@ class OfflinePlanner:
         if not said and thing is None and self.config.kind_attribute_weight:
             # Only for a name that is no catalogue thing: the catalogue knows its own things
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
+            # A cup or a bowl may be as hot as what it holds: only its taste is ruled out.
+            lacks = tuple(f for f in lacks if f != "temperature" or not holds_food(name))
             said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked, lacks,
                                                                     nearest_category(name) in PLAIN_KINDS)
         if not said and thing is None and self.config.ingredient_colour:
