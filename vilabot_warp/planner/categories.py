@@ -62,7 +62,10 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "mitten": ("warm", "cold_weather"),
     "overgarment": ("warm", "cold_weather"),   # coats, jackets, cloaks, shawls
     "heater": ("warm", "cold_weather"),        # space heaters, heating pads
-    "handwear": ("warm", "cold_weather"),      # gloves, mittens
+    "handwear": ("warm", "cold_weather"),      # mittens
+    "glove": ("warm", "cold_weather"),         # WordNet's first glove is the baseball one
+    "sock": ("warm", "cold_weather"),
+    "beanie": ("warm", "cold_weather"),
     "cushion": ("comfort", "sleep"),
     # Light, going out, washing and health.
     "source of illumination": ("light",),
