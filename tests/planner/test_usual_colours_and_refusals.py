@@ -130,3 +130,11 @@ def test_a_cup_may_be_as_hot_as_what_it_holds(planner):
     assert holds_food("teacup") and holds_food("thermos") and not holds_food("stapler")
     # A teacup is not ruled out as a made thing with no temperature: it holds the hot tea.
     assert _plan(planner, "I want something hot to drink", ("teacup", "stapler", "kite", "lemon")).object == "teacup"
+
+
+def test_a_thing_much_like_a_catalogue_thing_has_its_usual_colour(planner):
+    # A plush dog is much like the catalogue's teddy bear, which is brown; the dictionary does
+    # not know the name, and the made things' colours are unknown.
+    home = ("plush_dog", "stapler", "kite", "dustpan")
+    assert _plan(planner, "Get me something brown.", home).object == "plush_dog"
+    assert _plan(planner, "Get me something brown.", home, anchor_colour_weight=0.0).object != "plush_dog"

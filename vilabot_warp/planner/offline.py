@@ -198,6 +198,8 @@ class OfflineConfig:
     lift_neighbours: int = 50
     need_min_lift: float | None = -0.07
     usual_colour_weight: float = 1.0
+    anchor_colour_weight: float = 0.5
+    anchor_colour_likeness: float = 0.7
     acted_kind: bool = True
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
@@ -459,6 +461,11 @@ class OfflinePlanner:
             lacks = self.config.made_lacks if _attribute_after_head(a) else ("taste",)
             says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m, lacks) for n, g, t, m in
                              zip(objects, home.object_glosses, home.object_tags, home.object_made)])
+            if asked_colour and self.config.anchor_colour_weight:
+                # A name much like a catalogue thing of a usual colour ("plush dog": a teddy bear,
+                # brown) likely has it, where nothing else says.
+                says = np.where(says == 0, self.config.anchor_colour_weight * self._anchor_colour(
+                    home, asked_attributes(a.tokens)), says)
             scores = scores + says
             # A thing known not to have it does not fit ("something blue": not a lemon).
             fits = np.where(says > 0, np.maximum(fits, catalogue.max()), np.where(says < 0, -np.inf, fits))
@@ -514,6 +521,17 @@ class OfflinePlanner:
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
+
+    def _anchor_colour(self, home: HomeIndex, asked: tuple[str, ...]) -> np.ndarray:
+        """(num_listed_objects,) 1 where a listed name's nearest catalogue thing, at likeness at
+        least ``anchor_colour_likeness``, usually has an asked colour (``OBJECT_COLOURS``), else 0."""
+        out = np.zeros(len(home.objects))
+        for j in range(len(home.objects)):
+            k = int(np.argmax(home.object_anchor[j]))
+            if home.object_anchor[j, k] >= self.config.anchor_colour_likeness and not home.object_exact[j]:
+                colours = OBJECT_COLOURS.get(self.object_names[k], ())
+                out[j] = float(any(("grey" if v == "gray" else v) in colours for v in asked))
+        return out
 
     def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str, tags: frozenset = frozenset(),
                         made: bool = False, lacks: tuple[str, ...] = ("taste",)) -> float:
