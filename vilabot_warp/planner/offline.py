@@ -151,6 +151,28 @@ class OfflineConfig:
             any other request that names no object (a need, an attribute), where a name known
             to have the asked attribute is exempt. Both were chosen on DEV as the most refusals
             of nothing-fits requests without losing a DEV exact plan (``validation --dev``).
+        usual_colour_weight, usual_colour_against: a made thing whose kind usually has an
+            asked colour (``categories.CATEGORY_COLOURS``: a wok is a pan, mostly black) is
+            known to have it, times the weight; with ``usual_colour_against``, a kind's usual
+            colour would also rule out the others (measured worse on DEV: a made thing comes in
+            any colour).
+        anchor_colour_weight, anchor_colour_likeness: where nothing else says, a name at least
+            that much like a catalogue thing of a usual colour (``OBJECT_COLOURS``: a plush dog
+            is like the teddy bear, brown) is taken to have it, times the weight.
+        made_lacks: the attribute families a made thing has none of (unless its words,
+            definition or kind give one): a stapler has no taste, and, where the request asks
+            for the thing that has it ("something cold"), no temperature, nor has a solid food
+            but by its kind (a lemon is not cold; a dish is hot); a cup, bowl or bottle may be
+            as hot or cold as what it holds (``categories.HOLDER_KINDS``).
+        acted_kind: a kind of what a purpose acts on does not serve it ("to slice the loaf":
+            not the muffins, bread as the loaf is; ``categories.acted_kinds``).
+        purpose_min_standing, stated_need_margin: a purpose is answered by a name that is no
+            catalogue thing only where its cosine to the request stands out from its cosines
+            to E's implicit requests by at least ``purpose_min_standing`` of their standard
+            deviations (whatever route scored it; None: no such check), unless its kind meets
+            a need within ``stated_need_margin`` of the request's best ("something to quench
+            my thirst": orange juice is a drink).
+        These were chosen on DEV (``validation --dev``) and checked on train validation.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
