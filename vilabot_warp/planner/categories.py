@@ -17,6 +17,8 @@ dictionary sense falls in a category carries the category's tags.
 
 from __future__ import annotations
 
+import functools
+
 #: WordNet category (a hypernym's first lemma) -> catalogue tags every member of it carries.
 CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     # Food and drink.
@@ -178,13 +180,10 @@ def usual_colours(name: str) -> tuple[str, ...]:
     """The colours a listed name's kind usually has: those of the nearest ``CATEGORY_COLOURS``
     category its dictionary sense is (itself, else its nearest hypernym in the table); () when
     the dictionary does not know it or its kind has no usual colour."""
-    from vilabot_warp.planner.glosses import ancestors, lookup
-
-    found = lookup(name)
-    kinds = ((found[0],) + ancestors(name)) if found is not None else ()
-    return next((CATEGORY_COLOURS[k] for k in kinds if k in CATEGORY_COLOURS), ())
+    return next((CATEGORY_COLOURS[k] for k in kind_chain(name) if k in CATEGORY_COLOURS), ())
 
 
+@functools.lru_cache(maxsize=4096)
 def kind_chain(name: str) -> tuple[str, ...]:
     """The words a listed name's dictionary sense is defined as, then every hypernym of it
     ("muffins": muffin, quick bread, bread, baked goods, ...); () when the dictionary does not
