@@ -17,6 +17,8 @@ dictionary sense falls in a category carries the category's tags.
 
 from __future__ import annotations
 
+import functools
+
 #: WordNet category (a hypernym's first lemma) -> catalogue tags every member of it carries.
 CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     # Food and drink.
@@ -55,6 +57,17 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "plaything": ("toy", "play"),
     "game equipment": ("toy", "play"),
     "bedclothes": ("warm", "cold_weather", "comfort"),
+    # Clothing and devices for the cold: a made thing has no temperature of its own
+    # (``attributes.kind_attribute``), except these, which keep one warm.
+    "sweater": ("warm", "cold_weather"),       # jumpers, cardigans
+    "scarf": ("warm", "cold_weather"),
+    "mitten": ("warm", "cold_weather"),
+    "overgarment": ("warm", "cold_weather"),   # coats, jackets, cloaks, shawls
+    "heater": ("warm", "cold_weather"),        # space heaters, heating pads
+    "handwear": ("warm", "cold_weather"),      # mittens
+    "glove": ("warm", "cold_weather"),         # WordNet's first glove is the baseball one
+    "sock": ("warm", "cold_weather"),
+    "beanie": ("warm", "cold_weather"),
     "cushion": ("comfort", "sleep"),
     # Light, going out, washing and health.
     "source of illumination": ("light",),
@@ -68,7 +81,12 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
 }
 
 #: A name's own words that say its kind ("toy train", "rain boots").
-WORD_TAGS: dict[str, tuple[str, ...]] = {"toy": ("toy", "play"), "rain": ("rain",)}
+WORD_TAGS: dict[str, tuple[str, ...]] = {
+    "toy": ("toy", "play"), "rain": ("rain",),
+    # Cloth that keeps one warm ("wool socks", "fleece jacket").
+    "wool": ("warm", "cold_weather"), "woollen": ("warm", "cold_weather"), "woolen": ("warm", "cold_weather"),
+    "fleece": ("warm", "cold_weather"),
+}
 
 
 def name_tags(name: str) -> frozenset[str]:
@@ -86,6 +104,111 @@ def name_tags(name: str) -> frozenset[str]:
     return frozenset(tags)
 
 
+#: ``CATEGORY_TAGS`` kinds whose members have no marked taste unless their own words or
+#: definition give one: plain bread is neither sweet nor sour ("croissant", "bagel"), while a
+#: "muffin" is "a sweet quick bread" by its definition, which is read first.
+PLAIN_KINDS = frozenset({"bread"})
+
+
+#: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:
+#: the catalogue's own mug is a warm drink, a cup a drink ("teacup", "thermos", "soup bowl").
+HOLDER_KINDS = frozenset({"vessel", "cup", "crockery"})
+
+
+def holds_food(name: str) -> bool:
+    """A listed name is a kind of ``HOLDER_KINDS``: a cup, mug, bottle, bowl or pot."""
+    return bool(HOLDER_KINDS & set(kind_chain(name)))
+
+
+def nearest_category(name: str) -> str | None:
+    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``)."""
+    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS), None)
+
+
 def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:
     """A thing with ``tags`` meets a need of ``all_of`` / ``none_of`` (``query_needs.Need``)."""
     return bool(tags) and set(all_of) <= tags and not set(none_of) & tags
+
+
+#: WordNet category (a hypernym's first lemma, or a lemma itself) -> the colours things of it
+#: usually are, for made things, whose colour a dictionary definition rarely states (a dustpan
+#: may be any colour; most frying pans are black and most cups white). General knowledge of
+#: household things, written once; "white goods" is WordNet's own name for linen and for
+#: appliances "typically finished in white enamel". Checked on the catalogue's usual colours
+#: (``tests/planner/test_categories.py``). A usual colour is a likelihood, not a fact: it may
+#: make a thing the answer to its colour, never rule it out for another (``typical_colour``).
+CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
+    "white goods": ("white",),            # sheets, towels, napkins; fridges, washing machines
+    "crockery": ("white",),               # cups, bowls of china
+    "plate": ("white",),
+    "porcelain": ("white",),
+    "paper": ("white",),                  # tissues, notepads, toilet paper
+    "pillow": ("white",),
+    "candle": ("white",),
+    "cutlery": ("silver",),
+    "knife": ("silver",),
+    "key": ("silver",),
+    "pan": ("black",),                    # frying pans, skillets, woks
+    "electronic equipment": ("black",),   # phones, radios, television sets, printers
+    "electro-acoustic transducer": ("black",),  # headphones, speakers, microphones
+    "remote control": ("black",),
+    "umbrella": ("black",),
+    "tire": ("black",),
+    "teddy bear": ("brown",),
+    "wallet": ("brown",),
+    "jean": ("blue",),                    # jeans are denim
+    "denim": ("blue",),
+    "pencil": ("yellow",),
+    "sponge": ("yellow",),
+    "fire extinguisher": ("red",),
+    "brick": ("red",),
+    "piano": ("black",),
+    "camera": ("black",),
+    "sunglasses": ("black",),
+    "coal": ("black",),
+    "ink": ("black", "blue"),
+    "cotton": ("white",),
+    "bandage": ("white",),
+    "toothpaste": ("white",),
+    "golf ball": ("white",),
+    "tennis ball": ("yellow",),
+    "basketball": ("orange",),
+}
+
+
+def usual_colours(name: str) -> tuple[str, ...]:
+    """The colours a listed name's kind usually has: those of the nearest ``CATEGORY_COLOURS``
+    category its dictionary sense is (itself, else its nearest hypernym in the table); () when
+    the dictionary does not know it or its kind has no usual colour."""
+    return next((CATEGORY_COLOURS[k] for k in kind_chain(name) if k in CATEGORY_COLOURS), ())
+
+
+@functools.lru_cache(maxsize=4096)
+def kind_chain(name: str) -> tuple[str, ...]:
+    """The words a listed name's dictionary sense is defined as, then every hypernym of it
+    ("muffins": muffin, quick bread, bread, baked goods, ...); () when the dictionary does not
+    know it."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+
+    found = lookup(name)
+    return ((found[0],) + ancestors(name)) if found is not None else ()
+
+
+def acted_kinds(words) -> set[str]:
+    """The kinds that what a purpose acts on is (``analysis.purpose_objects``' words): each
+    word's own sense, and for a food its nearest kind where that is a food too ("loaf" -> loaf,
+    bread; "food" -> food, not "solid"), so that a thing of that kind is taken as more of what is acted on, not
+    as what serves the purpose. A made thing counts as itself only ("tin": a cookie tin opens
+    no tin, but a can opener is no tin)."""
+    from vilabot_warp.planner.glosses import ancestors, lookup
+
+    out: set[str] = set()
+    for word in words:
+        found = lookup(word)
+        if found is None:
+            continue
+        out.add(found[0])
+        kind = ancestors(word)[:1]
+        if found[3] == "food" and kind and (lookup(kind[0]) or ("", "", "", ""))[3] == "food":
+            out.update(kind)
+    return out

@@ -63,6 +63,7 @@ from vilabot_warp.planner.attributes import (
     ingredient_colour,
     kind_attribute,
     names_attribute,
+    usual_colour,
 )
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
@@ -72,6 +73,7 @@ from vilabot_warp.planner.grounding import (
     exact_thing,
     thing_hubness,
 )
+from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import OBJECT_COLOURS, use_phrases
@@ -149,6 +151,28 @@ class OfflineConfig:
             any other request that names no object (a need, an attribute), where a name known
             to have the asked attribute is exempt. Both were chosen on DEV as the most refusals
             of nothing-fits requests without losing a DEV exact plan (``validation --dev``).
+        usual_colour_weight, usual_colour_against: a made thing whose kind usually has an
+            asked colour (``categories.CATEGORY_COLOURS``: a wok is a pan, mostly black) is
+            known to have it, times the weight; with ``usual_colour_against``, a kind's usual
+            colour would also rule out the others (measured worse on DEV: a made thing comes in
+            any colour).
+        anchor_colour_weight, anchor_colour_likeness: where nothing else says, a name at least
+            that much like a catalogue thing of a usual colour (``OBJECT_COLOURS``: a plush dog
+            is like the teddy bear, brown) is taken to have it, times the weight.
+        made_lacks: the attribute families a made thing has none of (unless its words,
+            definition or kind give one): a stapler has no taste, and, where the request asks
+            for the thing that has it ("something cold"), no temperature, nor has a solid food
+            but by its kind (a lemon is not cold; a dish is hot); a cup, bowl or bottle may be
+            as hot or cold as what it holds (``categories.HOLDER_KINDS``).
+        acted_kind: a kind of what a purpose acts on does not serve it ("to slice the loaf":
+            not the muffins, bread as the loaf is; ``categories.acted_kinds``).
+        purpose_min_standing, stated_need_margin: a purpose is answered by a name that is no
+            catalogue thing only where its cosine to the request stands out from its cosines
+            to E's implicit requests by at least ``purpose_min_standing`` of their standard
+            deviations (whatever route scored it; None: no such check), unless its kind meets
+            a need within ``stated_need_margin`` of the request's best ("something to quench
+            my thirst": orange juice is a drink).
+        These were chosen on DEV (``validation --dev``) and checked on train validation.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
@@ -195,6 +219,14 @@ class OfflineConfig:
     min_lift: float | None = -0.03
     lift_neighbours: int = 50
     need_min_lift: float | None = -0.07
+    usual_colour_weight: float = 1.0
+    anchor_colour_weight: float = 0.5
+    anchor_colour_likeness: float = 0.7
+    acted_kind: bool = True
+    purpose_min_standing: float | None = 1.5
+    stated_need_margin: float = 0.05
+    made_lacks: tuple[str, ...] = ("taste", "temperature")
+    usual_colour_against: bool = False
     num_threads: int | None = 1
 
 
@@ -439,8 +471,8 @@ class OfflinePlanner:
             asked = asked_attributes(a.tokens)
             catalogue = catalogue + self.config.known_attribute_weight * np.array(
                 [np.mean([catalogue_has(v, o) for v in asked]) for o in OBJECTS])
-        scores, fits, lift = self.home_scores(catalogue, clause_vectors, home,
-                                        self.tag_scores(need_sims, kept.needs, home),
+        tagged = self.tag_scores(need_sims, kept.needs, home)
+        scores, fits, lift, standing = self.home_scores(catalogue, clause_vectors, home, tagged,
                                         self.example_vectors[self.example_implicit & kept.examples])
         says = np.zeros(len(objects))
         asked_colour = False
@@ -448,8 +480,14 @@ class OfflinePlanner:
             asked_colour = self.config.open_colour and all(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
             # A name that says its attribute ("black umbrella", "Iced Tea") is known to have it,
             # or, naming another value of the same family, not to.
-            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m) for n, g, t, m in
+            lacks = self.config.made_lacks if _attribute_after_head(a) else ("taste",)
+            says = np.array([self._says_attribute(n, asked_attributes(a.tokens), g, t, m, lacks) for n, g, t, m in
                              zip(objects, home.object_glosses, home.object_tags, home.object_made)])
+            if asked_colour and self.config.anchor_colour_weight:
+                # A name much like a catalogue thing of a usual colour ("plush dog": a teddy bear,
+                # brown) likely has it, where nothing else says.
+                says = np.where(says == 0, self.config.anchor_colour_weight * self._anchor_colour(
+                    home, asked_attributes(a.tokens)), says)
             scores = scores + says
             # A thing known not to have it does not fit ("something blue": not a lemon).
             fits = np.where(says > 0, np.maximum(fits, catalogue.max()), np.where(says < 0, -np.inf, fits))
@@ -459,6 +497,11 @@ class OfflinePlanner:
         acted = purpose_objects(a.tokens, a.clause_of)
         held = [objects.index(m.name) for m in a.contexts if m.name in objects]
         held += [j for j, n in enumerate(objects) if {name_words(n).split()[-1], singular_words(n).split()[-1]} & acted]
+        if self.config.acted_kind:
+            # Nor is a kind of it ("to slice the loaf": the muffins are bread as the loaf is; "to
+            # cut the cake": the cupcakes): ``categories.acted_kinds``.
+            kinds = acted_kinds(acted)
+            held += [j for j, n in enumerate(objects) if kinds & set(kind_chain(n))]
         if len(set(held)) < len(objects):
             scores[held] = -np.inf
         if asked_colour and not (says > 0).any():
@@ -469,14 +512,28 @@ class OfflinePlanner:
             if open_colour.any() and np.isfinite(scores[open_colour]).any():
                 scores = np.where(open_colour, scores, -np.inf)
                 fits = np.where(open_colour, np.maximum(fits, catalogue.max()), fits)
-        j = int(np.argmax(scores))
         least_lift = self.config.min_lift if a.purpose else self.config.need_min_lift
         # A name answering by its own words must fit this request more than most (not so for a
         # name known to have the asked attribute: it is the answer whatever its words).
-        if least_lift is not None and not home.object_exact[j] and says[j] <= 0 and lift[j] < least_lift:
+        lifted = home.object_exact | (says > 0) | (lift >= least_lift if least_lift is not None else True)
+        least_standing = self.config.purpose_min_standing if a.purpose else None
+        # A purpose is served by a thing made for it, whose words or definition say so: by
+        # whatever route a name that is no catalogue thing scored, its own words must stand out;
+        # but a name whose kind meets the need the request states best ("something to quench my
+        # thirst": orange juice is a drink) is known to serve it, however its words stand.
+        stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
+        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin)
+        standing_out = home.object_exact | (says > 0) | meets | (
+            standing >= least_standing if least_standing is not None else True)
+        j = int(np.argmax(scores))
+        if not lifted[j]:
             asks = "is for what" if a.purpose else "clearly fits what"
             raise PlanRefusal("absent", f"nothing in this home {asks} {query.strip()!r} asks; "
                               f"{objects[j].replace('_', ' ')} fits it no better than it fits most requests "
+                              f"(objects here: {_listing(objects)})")
+        if not standing_out[j]:
+            raise PlanRefusal("absent", f"nothing in this home is for what {query.strip()!r} asks; "
+                              f"{objects[j].replace('_', ' ')} is no more for it than for most requests "
                               f"(objects here: {_listing(objects)})")
         margin = self.config.absent_margin if home.object_exact[j] else self.config.open_absent_margin
         # What a name is like (its colour, its taste) is the request's whole point: the needs the
@@ -487,20 +544,38 @@ class OfflinePlanner:
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
 
+    def _anchor_colour(self, home: HomeIndex, asked: tuple[str, ...]) -> np.ndarray:
+        """(num_listed_objects,) 1 where a listed name's nearest catalogue thing, at likeness at
+        least ``anchor_colour_likeness``, usually has an asked colour (``OBJECT_COLOURS``), else 0."""
+        out = np.zeros(len(home.objects))
+        for j in range(len(home.objects)):
+            k = int(np.argmax(home.object_anchor[j]))
+            if home.object_anchor[j, k] >= self.config.anchor_colour_likeness and not home.object_exact[j]:
+                colours = OBJECT_COLOURS.get(self.object_names[k], ())
+                out[j] = float(any(("grey" if v == "gray" else v) in colours for v in asked))
+        return out
+
     def _says_attribute(self, name: str, asked: tuple[str, ...], gloss: str, tags: frozenset = frozenset(),
-                        made: bool = False) -> float:
+                        made: bool = False, lacks: tuple[str, ...] = ("taste",)) -> float:
         """+1 / -1 / 0: ``name`` is known to have an asked attribute, known not to, or not known
         (``attributes.names_attribute``: its words, else its dictionary gloss, else the tags
-        of its kind, ``attributes.kind_attribute``); for a catalogue thing, what the catalogue
-        knows (its usual colours, its taste tags) decides."""
+        of its kind, ``attributes.kind_attribute``, where a made thing has none of the families
+        ``lacks``); for a catalogue thing, what the catalogue knows (its usual colours, its
+        taste tags) decides."""
         said = names_attribute(name, asked, gloss, self.config.gloss_attribute_weight)
         thing = exact_thing(name, self.catalogue_objects)
         if not said and thing is None and self.config.kind_attribute_weight:
             # Only for a name that is no catalogue thing: the catalogue knows its own things
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
-            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked)
+            # A cup or a bowl may be as hot as what it holds: only its taste is ruled out.
+            lacks = tuple(f for f in lacks if f != "temperature" or not holds_food(name))
+            said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked, lacks,
+                                                                    nearest_category(name) in PLAIN_KINDS)
         if not said and thing is None and self.config.ingredient_colour:
             said = ingredient_colour(name, asked)
+        if not said and thing is None and self.config.usual_colour_weight:
+            # A made thing's colour is rarely in its definition; its kind's usual one may be.
+            said = self.config.usual_colour_weight * usual_colour(name, asked, self.config.usual_colour_against)
         if said or thing is None or not self.config.open_colour:
             return said
         spec = OBJECTS[self.object_names.index(thing)]
@@ -547,9 +622,16 @@ class OfflinePlanner:
                 general = np.maximum(general, self.config.gloss_direct * (home.object_gloss_vectors @ background.T))
             k = min(self.config.lift_neighbours, general.shape[1])
             lift = direct - np.partition(general, general.shape[1] - k, axis=1)[:, -k:].mean(axis=1)
+        standing = np.full(len(home.objects), np.inf)
+        if background is not None and len(background):
+            # How unusual this request's cosine is for the name, in its own spread over requests
+            # in general: a thing for this purpose stands out (the can opener for "open this
+            # tin"), a name merely near most requests does not (``purpose_min_standing``).
+            standing = (direct - general.mean(axis=1)) / np.maximum(general.std(axis=1), 1e-6)
         direct = self.config.direct_weight * direct
         use_direct = ~home.object_exact & (direct > scores)
-        return np.where(use_direct, direct, scores), np.where(use_direct, direct, fits), np.where(use_direct, lift, np.inf)
+        return (np.where(use_direct, direct, scores), np.where(use_direct, direct, fits),
+                np.where(use_direct, lift, np.inf), standing)
 
     def _named_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str:
         """The listed object a goal mention names: itself, or the listed name nearest in meaning
@@ -695,6 +777,16 @@ def _asks_by_attribute(a: QueryAnalysis) -> bool:
             if after_head or before_one:
                 return True
     return False
+
+
+def _attribute_after_head(a: QueryAnalysis) -> bool:
+    """The request asks for the thing that has the attribute itself: the word follows an
+    indefinite head ("something cold", "anything nice and hot"). "A cold one" stands for a thing
+    of a kind the speaker has in mind ("I want to open a cold one": a drink, to open with a made
+    thing), so there a made thing is not ruled out by having no temperature."""
+    t = a.tokens
+    return any(word in FAMILY and any(t[j] in _INDEFINITE for j in range(max(0, i - 3), i))
+               for i, word in enumerate(t))
 
 
 def _listing(names, limit: int = 12) -> str:
