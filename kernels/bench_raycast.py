@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from vilabot_warp.runtime import configure_process
+from vilabot_warp.runtime import configure_process, cpu_model
 from vilabot_warp.sensors.box_scene import synthetic_home, tile_scene
 from vilabot_warp.sensors.camera import world_rays
 from vilabot_warp.sensors.caster import RayCaster
@@ -222,7 +222,7 @@ def make_report(results: list[dict], home, home_source: str, single_thread: bool
         "timing": "process CPU seconds, one thread each" if single_thread else "wall clock",
         "home": home_source,
         "image": [INTRINSICS.width, INTRINSICS.height],
-        "machine": {"platform": platform.platform(), "processor": _cpu_model(), "cpu_count": os.cpu_count(),
+        "machine": {"platform": platform.platform(), "processor": cpu_model(), "cpu_count": os.cpu_count(),
                     "python": platform.python_version(),
                     # Other work on the machine during the run (1-minute load average, start and end).
                     "load_average": [round(load_start, 2), round(os.getloadavg()[0], 2)]},
@@ -248,16 +248,6 @@ def main(argv=None) -> int:
     report = make_report(results, home, home_source, args.single_thread, load_start)
     write_results(report, args.json, home.num_triangles)
     return 0
-
-
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def plot(report: dict, path: Path) -> None:

@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from train.config import TRAIN_IMAGE_HEIGHT, TRAIN_IMAGE_WIDTH, PPOConfig, TrainConfig
-from vilabot_warp.runtime import configure_process
+from vilabot_warp.runtime import configure_process, cpu_model
 
 TRAIN_IMAGE = f"{TRAIN_IMAGE_WIDTH}x{TRAIN_IMAGE_HEIGHT}"
 
@@ -187,6 +187,7 @@ def main(argv=None) -> int:
               f"(iteration {best[0]:.2f} s{learn})", flush=True)
     result = {"num_envs": args.num_envs, "steps_per_env": args.steps_per_env, "scenes": args.scenes,
               "skill": args.skill, "repeats": args.repeats, "machine": f"{platform.machine()} {os.cpu_count()} cores",
+              "cpu": cpu_model(),
               "when_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
               "load_average_1min_before_after": [round(load_before[0], 2), round(load_after[0], 2)],
               "results": results}
