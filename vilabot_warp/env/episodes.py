@@ -71,6 +71,8 @@ def write_goals(episode: EpisodeState, ids: Sequence[int], specs: Sequence[Episo
                 channel_names: tuple[str, ...], class_ids: dict, embeddings: Sequence[bool]) -> None:
     """Envs ``ids``' success tables, semantic channels and goal embeddings from their ``specs``
     (``embeddings[k]``: whether env ``ids[k]``'s skill reads a goal embedding)."""
+    from vilabot_warp.text.embedding import category_embedding  # late, as the env has always imported it
+
     ep, dev = episode, episode.vp_xy.device
     n = len(specs)
     vps = [np.asarray(sp.viewpoints, np.float32).reshape(-1, 2) for sp in specs]
@@ -84,7 +86,7 @@ def write_goals(episode: EpisodeState, ids: Sequence[int], specs: Sequence[Episo
     # The rows past a spec's own viewpoints keep what they held (they are marked invalid).
     vp_xy = ep.vp_xy[idx].cpu().numpy()
     vp_face = ep.vp_face[idx].cpu().numpy()
-    vp_valid = np.zeros(ep.vp_valid.shape[1:], bool)[None].repeat(n, axis=0)
+    vp_valid = np.zeros((n, ep.vp_valid.shape[1]), bool)
     goal_ids = np.zeros((n, ep.goal_ids.shape[1]), np.int64)
     channel_class = np.full((n, len(channel_names)), -1, np.int64)
     goal_embedding = np.zeros((n, ep.goal_embedding.shape[1]), np.float32)
@@ -100,8 +102,6 @@ def write_goals(episode: EpisodeState, ids: Sequence[int], specs: Sequence[Episo
             if name:
                 channel_class[k, c] = ANY_RECEPTACLE_ID if name == ANY_RECEPTACLE_CLASS else class_ids.get(name, -1)
         if embeddings[k] and sp.embed_names:
-            from vilabot_warp.text.embedding import category_embedding
-
             vec = np.concatenate([category_embedding(name) for name in sp.embed_names])
             goal_embedding[k, : len(vec)] = vec
     ep.vp_xy[idx] = _tensor(vp_xy, dev)

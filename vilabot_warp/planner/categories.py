@@ -94,12 +94,10 @@ def name_tags(name: str) -> frozenset[str]:
     ``CATEGORY_TAGS`` category its dictionary sense is (itself, else its nearest hypernym in
     the table: a pretzel is a cracker before it is bread, so salty and no breakfast), and of
     its own ``WORD_TAGS`` words; empty when neither says anything."""
-    from vilabot_warp.planner.glosses import ancestors, lookup
     from vilabot_warp.planner.vocabulary import name_words
 
-    found = lookup(name)
-    kinds = ((found[0],) + ancestors(name)) if found is not None else ()
-    tags = set(next((CATEGORY_TAGS[k] for k in kinds if k in CATEGORY_TAGS), ()))
+    category = nearest_category(name)
+    tags = set(CATEGORY_TAGS[category]) if category is not None else set()
     tags |= {t for w in name_words(name).lower().split() for t in WORD_TAGS.get(w, ())}
     return frozenset(tags)
 
@@ -135,8 +133,9 @@ def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str,
 #: may be any colour; most frying pans are black and most cups white). General knowledge of
 #: household things, written once; "white goods" is WordNet's own name for linen and for
 #: appliances "typically finished in white enamel". Checked on the catalogue's usual colours
-#: (``tests/planner/test_categories.py``). A usual colour is a likelihood, not a fact: it may
-#: make a thing the answer to its colour, never rule it out for another (``typical_colour``).
+#: (``tests/planner/test_usual_colours_and_refusals.py``). A usual colour is a likelihood, not a
+#: fact: it may make a thing the answer to its colour, never rule it out for another
+#: (``attributes.usual_colour``).
 CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
     "white goods": ("white",),            # sheets, towels, napkins; fridges, washing machines
     "crockery": ("white",),               # cups, bowls of china

@@ -65,6 +65,7 @@ from vilabot_warp.planner.attributes import (
     names_attribute,
     usual_colour,
 )
+from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
@@ -73,7 +74,6 @@ from vilabot_warp.planner.grounding import (
     exact_thing,
     thing_hubness,
 )
-from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
 from vilabot_warp.planner.language import check_request
 from vilabot_warp.planner.lexicon import object_surfaces, receptacle_surfaces
 from vilabot_warp.planner.object_uses import OBJECT_COLOURS, use_phrases
