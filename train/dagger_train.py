@@ -58,6 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--batch-size", type=int, default=256, help="samples a gradient step")
     parser.add_argument("--lr", type=float, default=1e-3, help="Adam's learning rate")
     parser.add_argument("--save-interval", type=int, default=5, help="a model_<it>.pt every this many iterations")
+    parser.add_argument("--teacher-replan-every", type=int, default=1,
+                        help="Find skills: the teacher plans its path afresh every this many steps (the "
+                             "classical skill's 4 follows a cached path in between, whose look-ahead "
+                             "point is picked by another rule than a fresh plan's: at the same state the "
+                             "two can say turn_left and turn_right, which the student cannot tell apart)")
     parser.add_argument("--seed", type=int, default=0, help="seeds torch and the episodes")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--out", default="runs/dagger", metavar="DIR", help="run folder (made if missing)")
@@ -74,6 +79,7 @@ def check_args(args) -> None:
                                ("--steps-per-iter", args.steps_per_iter, 1), ("--buffer", args.buffer, 1),
                                ("--updates", args.updates, 0), ("--batch-size", args.batch_size, 1),
                                ("--save-interval", args.save_interval, 1), ("--torch-threads", args.torch_threads, 0),
+                               ("--teacher-replan-every", args.teacher_replan_every, 1),
                                ("--max-episode-steps", args.max_episode_steps, 1)):
         if value < low:
             raise UserError(f"{option} must be at least {low}, got {value}")
@@ -158,6 +164,7 @@ def train(args) -> list[dict]:
     from vilabot_warp.eval.homes import split_scenes
     from vilabot_warp.eval.skill_eval import make_eval_env
     from vilabot_warp.skills.classical import make_controller
+    from vilabot_warp.skills.classical.nav import NavController
     from vilabot_warp.skills.learned.policy import LearnedPolicy, build_model, memory_config, train_dict
 
     torch.manual_seed(args.seed)
@@ -187,6 +194,8 @@ def train(args) -> list[dict]:
 
     student = LearnedPolicy(train_cfg, memory, n, task.channels, task.action_names, intr)
     teacher = make_controller(task.name, n, task.channels, task.action_names, intr, terminal_action=task.terminal_action)
+    if isinstance(teacher, NavController):
+        teacher.config = dataclasses.replace(teacher.config, replan_every=args.teacher_replan_every)
     all_ids = torch.arange(n)
     teacher.reset(all_ids)
     student.reset(all_ids)
@@ -230,6 +239,9 @@ def train(args) -> list[dict]:
             agree += int((student_a == teacher_a).sum())  # on every state visited, either driver
             total += n
             actions = torch.where(teacher_drives, teacher_a, student_a)
+            # Both remember what was done, not what each chose: the teacher reads the next
+            # observation through its last action (a stalled forward step is a bump).
+            teacher.taken(actions)
             student.commit(actions)
             obs, _, dones, extras = env.step(actions)
             ids = torch.nonzero(dones).flatten()

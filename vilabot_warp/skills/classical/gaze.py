@@ -22,7 +22,12 @@ from vilabot_warp.sensors.camera import camera_axes_w, focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.observation import ForwardMemory, Observation, blobs, unique_rows
-from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
+from vilabot_warp.skills.classical.protocol import (
+    action_array,
+    env_id_array,
+    require_actions,
+    require_channels,
+)
 
 #: The local map the walk around furniture plans on: cell size, m, and half its width, cells.
 _MAP_CELL_M = 0.05
@@ -158,6 +163,15 @@ class GazeController:
         self.memory.record(out, ob.xy)
         self.last_yaw[:] = ob.yaw
         return torch.as_tensor(out, dtype=torch.long)
+
+    def taken(self, actions) -> None:
+        """The actions (N,) the env executed after the last ``act`` (see ``Controller``): where they
+        differ from this controller's, its plan under way no longer starts from where the robot
+        is, so it is dropped (planned afresh at the next step)."""
+        a = action_array(actions)
+        for e in np.flatnonzero(a != self.memory.last_action):
+            self.queue[int(e)], self.planned[e] = [], False
+        self.memory.last_action[:] = a
 
     def _decide(self, e: int, ob: Observation) -> int:
         A, cfg = self.actions, self.config

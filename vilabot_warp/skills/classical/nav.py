@@ -20,7 +20,12 @@ from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.frontier import crop_box, frontier_mask
 from vilabot_warp.skills.classical.observation import ForwardMemory, Observation
-from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
+from vilabot_warp.skills.classical.protocol import (
+    action_array,
+    env_id_array,
+    require_actions,
+    require_channels,
+)
 from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap
 
 #: Names of the controller's own navigation actions, in ``path_planning``'s code order.
@@ -123,6 +128,9 @@ class NavController:
         self.channels = tuple(channels)
         self.channel_index = {c: self.mapped_channels.index(c) for c in self.mapped_channels}
         self.action_index = np.array([actions[a] for a in NAV_NAMES], np.int64)
+        # Skill action index -> path_planning code (-1: an action the controller never takes).
+        self.code_of = np.full(len(action_names), -1, np.int64)
+        self.code_of[self.action_index] = np.arange(len(NAV_NAMES))
         self.intrinsics = intrinsics
         self.config = config
         self.map = SemanticMap(num_envs, len(self.mapped_channels), intrinsics, config.map)
@@ -201,6 +209,11 @@ class NavController:
         self.memory.record(actions, ob.xy, active)
         self.steps[active] += 1
         return torch.as_tensor(self.action_index[actions], dtype=torch.long)
+
+    def taken(self, actions) -> None:
+        """The actions (N,) the env executed after the last ``act`` (see ``Controller``): a forward
+        step is then tested for a bump only where one was taken."""
+        self.memory.last_action[:] = self.code_of[action_array(actions)]
 
     def _note_bumps(self, ob: Observation) -> None:
         """A forward step that barely moved hit something the map missed: mark it in front."""

@@ -10,7 +10,12 @@ import torch
 from vilabot_warp.conventions import TURN_STEP_RAD
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.observation import ForwardMemory, Observation
-from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
+from vilabot_warp.skills.classical.protocol import (
+    action_array,
+    env_id_array,
+    require_actions,
+    require_channels,
+)
 
 
 @dataclass(frozen=True)
@@ -70,6 +75,10 @@ class PickController:
         self.steps += 1
         self.memory.record(out, ob.xy)
         return torch.as_tensor(out, dtype=torch.long)
+
+    def taken(self, actions) -> None:
+        """The actions (N,) the env executed after the last ``act`` (see ``Controller``)."""
+        self.memory.last_action[:] = action_array(actions)
 
     def _decide(self, e: int, ob: Observation) -> int:
         A, cfg = self.actions, self.config

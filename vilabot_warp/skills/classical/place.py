@@ -14,7 +14,12 @@ from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
 from vilabot_warp.skills.classical.nav import NAV_NAMES
 from vilabot_warp.skills.classical.observation import Observation, blobs, nearest_blob
-from vilabot_warp.skills.classical.protocol import env_id_array, require_actions, require_channels
+from vilabot_warp.skills.classical.protocol import (
+    action_array,
+    env_id_array,
+    require_actions,
+    require_channels,
+)
 
 _NO_TURN, _LEFT, _RIGHT = 0, 1, 2  # the turn memory's codes
 
@@ -173,6 +178,14 @@ class PlaceController:
             self.last_action[e] = a
             self.last_pose[e] = (ob.xy[e, 0], ob.xy[e, 1], ob.lift[e], ob.extension[e])
         return torch.as_tensor(out, dtype=torch.long)
+
+    def taken(self, actions) -> None:
+        """The actions (N,) the env executed after the last ``act`` (see ``Controller``): the refusal
+        test and the turn memory read those, not the ones this controller chose."""
+        a = action_array(actions)
+        left, right = self.actions["turn_left"], self.actions["turn_right"]
+        self.last_turns[:, 1] = np.where(a == left, _LEFT, np.where(a == right, _RIGHT, _NO_TURN))
+        self.last_action[:] = a
 
     def _refused(self, e: int, ob: Observation) -> bool:
         """The last action was a step, lift or extend short of its limit that left the base or the

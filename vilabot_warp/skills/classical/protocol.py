@@ -25,6 +25,12 @@ class Controller(Protocol):
     skill's ``action_names``. ``active`` (N,) bool, optional: the envs whose actions matter (an
     evaluator's envs that have run their share of episodes are not); a controller may skip the
     others' work and give them any valid action, or ignore it.
+
+    ``taken(actions)``, after ``act``, only where another driver chose what the env executed (a
+    DAgger student, or a user steering): (N,) long action indices. A controller remembers its own
+    last action to read the next observation (did a forward step stall? was an arm motion
+    refused?); without this it would read a student's turn as its own blocked forward step, mark
+    an obstacle that is not there, and label the student's states from that false map.
     """
 
     num_envs: int
@@ -32,6 +38,13 @@ class Controller(Protocol):
     def reset(self, env_ids) -> None: ...
 
     def act(self, obs, active=None) -> torch.Tensor: ...
+
+    def taken(self, actions) -> None: ...
+
+
+def action_array(actions) -> np.ndarray:
+    """(N,) int64 numpy action indices from a tensor or a sequence (``taken``'s argument)."""
+    return np.asarray(actions.cpu() if isinstance(actions, torch.Tensor) else actions, np.int64).reshape(-1)
 
 
 def env_id_array(env_ids) -> np.ndarray:

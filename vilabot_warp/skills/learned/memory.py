@@ -10,10 +10,20 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   (with the places a forward step stalled), explored, the robot's trail, one per semantic
   channel, and with ``fields`` the map's geodesic distance (m / ``field_scale_m``, clipped to 1;
   1 where unreachable) to the nearest frontier and to the nearest free cell within
-  ``goal_radius_m`` of each semantic channel's cells. The fields are computed from the map alone,
+  ``goal_radius_m`` of each semantic channel's cells. With ``visit_radius_m`` a frontier the
+  robot has reached is struck off (every frontier cell within that radius of where it stood),
+  as the classical explorer strikes off its goals: some frontiers stay open however close the
+  robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
+  back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3) float32: the last action one-hot (A actions, plus "none" at an episode
-  start), steps so far / ``max_steps``, and whether the last forward step stalled.
+- ``memory`` (N, A + 3 [+ 3 (1 + C)]) float32: the last action one-hot (A actions, plus "none" at
+  an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
+  ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
+  from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
+  reach the robot). The classical explorer turns toward such a look-ahead point on its path and
+  walks once it is within 6 degrees of ahead; the crop alone resolves that bearing to about one
+  0.1 m cell at 0.75 m (8 degrees), so a student reading only the crop confuses "forward" with
+  a turn and swings left and right around its path.
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -54,6 +64,12 @@ class MemoryConfig:
     view_size: (w, h) of the pooled image group, or None for none.
     max_steps: the step count is given as a fraction of this.
     bump_move_m: a forward step that moved less than this stalled: the cells ahead are marked.
+    visit_radius_m: once the robot stands within ``arrive_m`` of a frontier (by the frontier
+        field), the frontier cells within this of it no longer count (m; 0: never struck off,
+        the memory of the checkpoints trained before it).
+    arrive_m: see ``visit_radius_m``, m.
+    waypoint_m: add each field's look-ahead bearing to ``memory`` (m down the descent; 0: none,
+        the memory of the checkpoints trained before it).
     """
 
     crop_cells: int = 48
@@ -67,6 +83,9 @@ class MemoryConfig:
     view_size: tuple[int, int] | None = None
     max_steps: int = 500
     bump_move_m: float = 0.05
+    visit_radius_m: float = 0.0
+    arrive_m: float = 0.2
+    waypoint_m: float = 0.0
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -77,6 +96,32 @@ class MemoryConfig:
         if d.get("view_size") is not None:
             d["view_size"] = tuple(d["view_size"])
         return cls(**d)
+
+
+def descent_point(field: np.ndarray, start, length_cells: float):
+    """The cell ``length_cells`` (cell units) down the steepest 8-neighbour descent of ``field``
+    (h, w) geodesic distances (inf: unreachable) from cell ``start``, or where the descent ends
+    (a goal cell or a local minimum) first; None when neither ``start`` nor a neighbour is reachable."""
+    h, w = field.shape
+    r, c = start
+    if not (0 <= r < h and 0 <= c < w):
+        return None
+    steps = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+    walked = 0.0
+    here = field[r, c]
+    if not np.isfinite(here):  # the robot's cell is inside grown obstacles: start from its best neighbour
+        here = np.inf
+    while walked < length_cells:
+        best, best_rc = here, None
+        for dr, dc in steps:
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < h and 0 <= cc < w and field[rr, cc] < best:
+                best, best_rc = field[rr, cc], (rr, cc)
+        if best_rc is None:
+            break
+        walked += np.hypot(best_rc[0] - r, best_rc[1] - c)
+        (r, c), here = best_rc, best
+    return (r, c) if np.isfinite(here) else None
 
 
 def num_layers(config: MemoryConfig, num_channels: int) -> int:
@@ -102,10 +147,10 @@ def _grid_graph(free: np.ndarray):
 
 
 def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.ndarray, robot_rc, config: MemoryConfig,
-                    cell_m: float) -> np.ndarray:
+                    cell_m: float, visited: np.ndarray | None = None) -> np.ndarray:
     """(1 + C, h, w) float32 geodesic distances, m (inf: unreachable), over one window's maps:
-    to the nearest frontier cell, then to the free cells within ``goal_radius_m`` of each channel
-    of ``semantic`` (C, h, w). Obstacles are grown by ``inflate_cells``; the robot's own cell and
+    to the nearest frontier cell (not ``visited`` (h, w) bool, where given), then to the free
+    cells within ``goal_radius_m`` of each channel of ``semantic`` (C, h, w). Obstacles are grown by ``inflate_cells``; the robot's own cell and
     its free neighbours stay enterable (it must be able to leave where it stands)."""
     disk = ndimage.generate_binary_structure(2, 1)
     blocked = ndimage.binary_dilation(obstacle, structure=disk, iterations=config.inflate_cells)
@@ -114,7 +159,8 @@ def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.nda
     blocked[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1] &= obstacle[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1]
     free = ~blocked
     graph = _grid_graph(free)
-    goals = [frontier_mask(explored, obstacle) & free]
+    frontier = frontier_mask(explored, obstacle) & free
+    goals = [frontier if visited is None else frontier & ~visited]
     for ch in semantic:
         near = ch.any() and (ndimage.distance_transform_edt(~ch) * cell_m <= config.goal_radius_m)
         goals.append(free & near if ch.any() else np.zeros_like(free))
@@ -148,6 +194,7 @@ class EgoMapMemory:
         self.pool = max(1, round(config.crop_cell_m / self.map.config.cell_m))  # fine cells per crop cell
         self.bumps = np.zeros((num_envs, g, g), np.uint8)
         self.trail = np.zeros((num_envs, g, g), np.uint8)
+        self.visited = np.zeros((num_envs, g, g), bool)  # struck-off frontier (visit_radius_m)
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -155,6 +202,7 @@ class EgoMapMemory:
         nf = 1 + len(self.channels)
         w = config.field_window_cells
         self.fields = torch.ones((num_envs, nf, w, w))  # normalised, in the map frame
+        self.raw_fields = np.full((num_envs, nf, w, w), np.inf, np.float32)  # the same in m, unclipped
         self.field_origin = np.zeros((num_envs, 2), np.int64)  # fine (row, col) of the window's corner
         self.field_age = np.full(num_envs, 10 ** 9, np.int64)
 
@@ -169,6 +217,7 @@ class EgoMapMemory:
         self.map.reset(ids)
         self.bumps[ids] = 0
         self.trail[ids] = 0
+        self.visited[ids] = False
         self.last_action[ids] = -1
         self.stalled[ids] = False
         self.steps[ids] = 0
@@ -221,10 +270,15 @@ class EgoMapMemory:
         pooled = F.max_pool2d(torch.from_numpy(crops).float(), self.pool)
         out = [self._sample(pooled, origin, self.pool, xy, yaw, "nearest")]
         if cfg.fields:
+            if cfg.visit_radius_m > 0:
+                self._strike_reached_frontier(xy, rc)
             self._refresh_fields(obstacle, explored, semantic, rc)
             # Sampled as 1 - field with zero padding: outside the window reads unreachable (1).
             out.append(1.0 - self._sample(1.0 - self.fields, self.field_origin, self.pool, xy, yaw, "bilinear"))
-        groups = {"egomap": torch.cat(out, 1), "memory": self._memory_vector()}
+        vec = self._memory_vector()
+        if cfg.fields and cfg.waypoint_m > 0:
+            vec = torch.cat([vec, self._waypoint_bearings(xy, yaw, rc)], 1)
+        groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size
             view = F.adaptive_avg_pool2d(image.float(), (h, w))
@@ -241,6 +295,47 @@ class EgoMapMemory:
         vec[:, a + 2] = self.stalled
         return torch.from_numpy(vec)
 
+    def _waypoint_bearings(self, xy, yaw, rc) -> torch.Tensor:
+        """(N, 3 (1 + C)): per field, (cos, sin, 1) of the look-ahead point's bearing from the base
+        heading, or zeros where the field does not reach the robot (see ``waypoint_m``)."""
+        cfg = self.config
+        cell = self.map.config.cell_m * self.pool
+        n, nf = self.raw_fields.shape[:2]
+        out = np.zeros((n, nf, 3), np.float32)
+        for e in range(n):
+            start = tuple(int(v) for v in (rc[e] - self.field_origin[e]) // self.pool)
+            for f in range(nf):
+                point = descent_point(self.raw_fields[e, f], start, cfg.waypoint_m / cell)
+                if point is None:
+                    continue
+                # The window cell's centre in world metres (cells are ``pool`` fine map cells).
+                fine = self.field_origin[e] + (np.array(point) + 0.5) * self.pool
+                wy, wx = (fine - self.map.half) * self.map.config.cell_m
+                bearing = np.arctan2(wy - xy[e, 1], wx - xy[e, 0]) - yaw[e]
+                at_robot = np.hypot(wx - xy[e, 0], wy - xy[e, 1]) < 0.5 * cell
+                out[e, f] = (1.0, 0.0, 1.0) if at_robot else (np.cos(bearing), np.sin(bearing), 1.0)
+        return torch.from_numpy(out.reshape(n, nf * 3))
+
+    def _strike_reached_frontier(self, xy, rc) -> None:
+        """Where the frontier field says the robot stands at a frontier, strike off the frontier
+        around it (``visit_radius_m``) and plan the fields afresh in this step."""
+        cfg, fine = self.config, self.map.config.cell_m
+        w = self.fields.shape[-1]
+        at = (rc - self.field_origin) // self.pool  # the robot's cell in its field window
+        inside = (at >= 0).all(1) & (at < w).all(1)
+        g = self.map.config.size_cells
+        k = int(np.ceil(cfg.visit_radius_m / fine))
+        rr, cc = np.mgrid[-k:k + 1, -k:k + 1]
+        disk = rr ** 2 + cc ** 2 <= (cfg.visit_radius_m / fine) ** 2
+        for e in np.flatnonzero(inside & (self.field_age < 10 ** 9)):
+            d = float(self.fields[e, 0, at[e, 0], at[e, 1]]) * cfg.field_scale_m
+            if d > cfg.arrive_m:
+                continue
+            r, c = rc[e]
+            r0, r1, c0, c1 = max(0, r - k), min(g, r + k + 1), max(0, c - k), min(g, c + k + 1)
+            self.visited[e, r0:r1, c0:c1] |= disk[r0 - r + k:r1 - r + k, c0 - c + k:c1 - c + k]
+            self.field_age[e] = cfg.field_every  # due now
+
     def _refresh_fields(self, obstacle, explored, semantic, rc) -> None:
         cfg = self.config
         g = self.map.config.size_cells
@@ -254,13 +349,15 @@ class EgoMapMemory:
             o = np.clip(rc[e] - w // 2, 0, g - w)
             sl = (slice(o[0], o[0] + w), slice(o[1], o[1] + w))
             windows.append(np.concatenate([obstacle[e][None, sl[0], sl[1]], explored[e][None, sl[0], sl[1]],
-                                           semantic[e][:, sl[0], sl[1]]]))
+                                           self.visited[e][None, sl[0], sl[1]], semantic[e][:, sl[0], sl[1]]]))
             origins.append(o)
         pooled = F.max_pool2d(torch.from_numpy(np.stack(windows)).float(), self.pool).numpy() > 0
         for k, e in enumerate(due):
             robot = tuple(int(v) for v in (rc[e] - origins[k]) // self.pool)
-            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 2:], robot, cfg, cell)
+            visited = pooled[k, 2] if cfg.visit_radius_m > 0 else None
+            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 3:], robot, cfg, cell, visited)
             self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
+            self.raw_fields[e] = d
             self.field_origin[e] = origins[k]
             self.field_age[e] = 0
 

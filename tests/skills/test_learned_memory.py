@@ -1,0 +1,86 @@
+"""The learned skills' map memory: the look-ahead bearing and the struck-off frontier, on hand-made maps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig, descent_point, distance_fields
+
+INTR = CameraIntrinsics(width=8, height=6, hfov_deg=42.0, max_range_m=10.0)
+
+
+def _euclid(shape, goal):
+    rr, cc = np.mgrid[:shape[0], :shape[1]]
+    return np.hypot(rr - goal[0], cc - goal[1]).astype(np.float32)
+
+
+def test_descent_walks_the_given_length_toward_the_goal():
+    field = _euclid((40, 40), (20, 35))
+    assert descent_point(field, (20, 10), 7.5) == (20, 18)  # 8 straight steps: the first past 7.5
+    assert descent_point(field, (20, 33), 7.5) == (20, 35)  # the goal comes first
+    field[:, :] = np.inf
+    assert descent_point(field, (20, 10), 7.5) is None  # unreachable
+    assert descent_point(_euclid((40, 40), (5, 5)), (60, 60), 3) is None  # outside the window
+
+
+@pytest.mark.parametrize("yaw, goal_xy, bearing", [
+    (0.0, (0.0, 2.0), 90.0),  # the goal to the left of a robot facing +x
+    (np.pi / 2, (0.0, 2.0), 0.0),  # ahead of one facing +y
+    (np.pi / 2, (2.0, 0.0), -90.0),  # to its right
+])
+def test_waypoint_bearing_is_relative_to_the_base_heading(yaw, goal_xy, bearing):
+    mem = EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(waypoint_m=0.75, field_window_cells=64))
+    cell = mem.map.config.cell_m * mem.pool
+    half, w = mem.map.half, 64
+    mem.field_origin[0] = (half - w // 2 * mem.pool, half - w // 2 * mem.pool)  # the window centred on the start
+    goal_rc = (np.array(goal_xy[::-1]) / cell + w // 2).astype(int)
+    mem.raw_fields[0, 0] = _euclid((w, w), goal_rc) * cell
+    rc = mem.map.world_to_cell(np.zeros((1, 2)))
+    out = mem._waypoint_bearings(np.zeros((1, 2)), np.array([yaw]), rc).numpy()[0]
+    got = np.rad2deg(np.arctan2(out[1], out[0]))
+    assert out[2] == 1.0 and abs((got - bearing + 180) % 360 - 180) < 6.0, got
+    assert out[3:].tolist() == [0.0, 0.0, 0.0]  # the person field reaches nothing
+
+
+def test_a_reached_frontier_is_struck_off():
+    """Two frontier patches, the robot on the near one: once struck off the frontier field leads to
+    the far one; without ``visit_radius_m`` it stays at the robot's feet."""
+    obstacle = np.zeros((30, 30), bool)
+    explored = np.ones((30, 30), bool)
+    explored[15, 0] = explored[15, 29] = False  # unexplored cells at both ends of row 15
+    cfg = MemoryConfig(inflate_cells=0)
+    semantic = np.zeros((0, 30, 30), bool)
+    plain = distance_fields(obstacle, explored, semantic, (15, 2), cfg, 0.1)[0]
+    assert plain[15, 2] < 0.2
+    visited = np.zeros((30, 30), bool)
+    visited[:, :10] = True
+    struck = distance_fields(obstacle, explored, semantic, (15, 2), cfg, 0.1, visited)[0]
+    assert struck[15, 2] == pytest.approx(2.6, abs=0.05)  # to the frontier cells next to (15, 29)
+
+
+def test_memory_strikes_off_where_it_stands_at_a_frontier():
+    mem = EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(visit_radius_m=0.8))
+    rc = mem.map.world_to_cell(np.zeros((1, 2)))
+    w = mem.fields.shape[-1]
+    mem.field_origin[0] = rc[0] - w // 2 * mem.pool
+    mem.field_age[0] = 0
+    mem.fields[0, 0] = 1.0
+    at = (rc[0] - mem.field_origin[0]) // mem.pool
+    mem.fields[0, 0, at[0], at[1]] = 0.0  # a frontier under the robot
+    mem._strike_reached_frontier(np.zeros((1, 2)), rc)
+    fine = mem.map.config.cell_m
+    struck = np.argwhere(mem.visited[0]) - rc[0]
+    assert np.hypot(*struck.T).max() * fine <= 0.8 + 1e-9 and len(struck) > 100
+    assert mem.field_age[0] >= mem.config.field_every  # the fields are planned again at once
+    mem.reset(torch.tensor([0]))
+    assert not mem.visited.any()
+
+
+def test_old_checkpoints_memory_is_unchanged_by_default():
+    """A config without the new keys (the checkpoints trained before them) builds the old memory:
+    no strike-off, no bearings, the same memory vector width."""
+    old = MemoryConfig.from_dict({"crop_cells": 48})
+    assert old.visit_radius_m == 0.0 and old.waypoint_m == 0.0
