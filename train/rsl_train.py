@@ -15,6 +15,14 @@ configs in ``config.json``: ``env`` (``EnvConfig``), ``train`` (``train.config.T
 rsl-rl runner config), the action and channel names, and this command's other settings under
 ``run``. Each iteration prints one line (``train.runner.progress_line``).
 
+``--warm-start`` (a ``train/dagger_train.py`` run folder or a shipped ``checkpoints/<skill>``)
+fine-tunes that DAgger actor with PPO instead (the warm start PIRLNav uses: imitation first, then
+RL): the actor keeps its network and its map memory (``skills.learned.vec_env.MemoryVecEnv``
+adds the memory groups to the env's), renders at the size it was trained at, and starts from the
+DAgger weights; the critic is new and also reads ``privileged``; ``--critic-warmup N`` first
+trains the critic alone for N iterations (the actor frozen), so that the first policy updates
+follow a critic that values the warm-started policy rather than noise.
+
 ``--resume`` (a run folder: its newest ``model_*.pt``; or a ``.pt``) loads the models, the
 optimizer and the iteration count through rsl-rl's ``OnPolicyRunner.load`` and trains on until
 ``--iterations`` iterations are done in all; the run's own ``config.json`` gives the networks.
@@ -92,6 +100,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", default=None, metavar="DIR",
                         help="run folder: checkpoints, tensorboard logs, config.json (made if missing; "
                              "default: the --resume run's folder, else runs/<skill>)")
+    parser.add_argument("--warm-start", default=None, metavar="DIR",
+                        help="fine-tune a DAgger actor with PPO: a train/dagger_train.py run folder or "
+                             "checkpoints/<skill> (its config.json and policy.pt)")
+    parser.add_argument("--critic-warmup", type=int, default=0, metavar="N",
+                        help="with --warm-start: the first N iterations train the critic only")
     parser.add_argument("--seg", default="gt", choices=("gt", "pred"),
                         help="segmentation the skill sees: gt (ray-cast labels) or pred (checkpoints/perception/)")
     parser.add_argument("--torch-threads", type=int, default=1,
@@ -158,6 +171,39 @@ def resumed_config(args) -> dict | None:
     return conf
 
 
+def warm_start_config(args) -> dict | None:
+    """The ``config.json`` of the DAgger run ``--warm-start`` names (checked: of ``--skill``, with a
+    memory and a ``policy.pt``), or None."""
+    if args.warm_start is None:
+        return None
+    folder = Path(args.warm_start)
+    conf_path, policy = folder / "config.json", folder / "policy.pt"
+    if not folder.is_dir() or not policy.is_file():
+        raise UserError(f"--warm-start {args.warm_start}: not a folder with policy.pt (a dagger_train.py run "
+                        "or checkpoints/<skill>)")
+    try:
+        conf = json.loads(conf_path.read_text())
+        conf["train"]["actor"], conf["memory"]
+    except FileNotFoundError as error:
+        raise UserError(f"--warm-start {args.warm_start}: no config.json beside policy.pt") from error
+    except (ValueError, KeyError, TypeError) as error:
+        raise UserError(f"--warm-start {args.warm_start}: {conf_path} is not a dagger_train.py config "
+                        f"(no {error})") from error
+    skill = conf.get("env", {}).get("skill") or conf.get("run", {}).get("skill")
+    if skill != args.skill:
+        raise UserError(f"--warm-start {args.warm_start} is a policy of skill {skill!r}, not --skill {args.skill}")
+    return conf
+
+
+def fine_tune_config(warm: dict, steps_per_env: int, save_interval: int) -> dict:
+    """The runner config of a PPO fine-tune of ``warm``'s actor: its actor and PPO settings, a critic
+    that also reads the ``privileged`` group."""
+    train = json.loads(json.dumps(warm["train"]))
+    actor_groups = list(train["obs_groups"]["actor"])
+    train["obs_groups"] = {"actor": actor_groups, "critic": [*actor_groups, "privileged"]}
+    return {**train, "num_steps_per_env": steps_per_env, "save_interval": save_interval}
+
+
 def check_args(args) -> None:
     """UserError on the first bad setting; cheap (no torch, no homes loaded, nothing written)."""
     from vilabot_warp.paths import check_output_dir
@@ -180,6 +226,11 @@ def check_args(args) -> None:
         raise UserError(f"--scenes: unknown home {unknown[0]!r}: name a home of scenes_usd/splits.json "
                         f"(train_000 ..., test_000 ...), a .usda in {args.scenes_dir}, or box_home")
     resumed_config(args)
+    if args.warm_start is not None and args.resume is not None:
+        raise UserError("--warm-start starts a fine-tune; --resume goes on with one: give one of them")
+    if args.critic_warmup < 0 or (args.critic_warmup and args.warm_start is None):
+        raise UserError("--critic-warmup needs --warm-start and a count of at least 0")
+    warm_start_config(args)
     check_output_dir(out_dir(args))
     if args.seg == "pred":
         from vilabot_warp.perception.segmenter import check_checkpoint
@@ -218,31 +269,46 @@ def train(args) -> int:
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
     resumed = resumed_config(args)
+    warm = warm_start_config(args)
+    # A run with a map memory (a fine-tune, or the resumed run of one) keeps the memory's groups.
+    memory_run = warm if warm is not None else resumed if resumed is not None and "memory" in resumed else None
     if args.image is not None:
         width, height = parse_image(args.image)
-    elif resumed is not None:
-        width, height = resumed["env"]["image_width"], resumed["env"]["image_height"]
+    elif memory_run is not None or resumed is not None:
+        source = memory_run if memory_run is not None else resumed
+        width, height = source["env"]["image_width"], source["env"]["image_height"]
     else:
         width, height = TRAIN_IMAGE_WIDTH, TRAIN_IMAGE_HEIGHT
     cfg = EnvConfig(num_envs=args.num_envs, scenes=tuple(args.scenes), skill=args.skill, scenes_dir=args.scenes_dir,
                     image_width=width, image_height=height, max_episode_steps=args.max_episode_steps,
                     seed=args.seed + rank, device=device, segmentation=args.seg)
     env = HomeVecEnv(make_env(cfg))
-    if resumed is not None:  # the run's networks and PPO settings; this command's rollout and saving
+    if warm is not None:
+        runner_cfg = fine_tune_config(warm, args.steps_per_env, args.save_interval)
+    elif resumed is not None:  # the run's networks and PPO settings; this command's rollout and saving
         runner_cfg = {**resumed["train"], "num_steps_per_env": args.steps_per_env,
                       "save_interval": args.save_interval}
     else:
         runner_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
                                            args.steps_per_env, args.save_interval, (height, width)).runner_dict()
+    if memory_run is not None:
+        from vilabot_warp.skills.learned.memory import MemoryConfig
+        from vilabot_warp.skills.learned.vec_env import MemoryVecEnv
+
+        env = MemoryVecEnv(env, runner_cfg, MemoryConfig.from_dict(memory_run["memory"]))
     out = Path(out_dir(args))
     if rank == 0:
         out.mkdir(parents=True, exist_ok=True)
         run = {"iterations": args.iterations, "torch_threads": args.torch_threads, "device": device,
                "steps_per_env": args.steps_per_env, "world_size": int(os.getenv("WORLD_SIZE", "1")),
-               "resumed_from": str(checkpoint_of(args.resume)) if args.resume else None}
-        (out / "config.json").write_text(json.dumps({"env": dataclasses.asdict(cfg), "train": runner_cfg,
-                                                     "action_names": list(env.env.action_names),
-                                                     "channels": list(env.env.channel_names), "run": run}, indent=2))
+               "resumed_from": str(checkpoint_of(args.resume)) if args.resume else None,
+               "warm_start": args.warm_start, "critic_warmup": args.critic_warmup}
+        home = env.vec.env if memory_run is not None else env.env
+        conf = {"env": dataclasses.asdict(cfg), "train": runner_cfg, "action_names": list(home.action_names),
+                "channels": list(home.channel_names), "run": run}
+        if memory_run is not None:
+            conf["memory"] = memory_run["memory"]
+        (out / "config.json").write_text(json.dumps(conf, indent=2))
     with stdout_banners_hidden():  # rsl-rl prints both models' layers as it builds them
         runner = HomeRunner(env, json.loads(json.dumps(runner_cfg)), log_dir=str(out) if rank == 0 else None,
                             device=device)
@@ -251,10 +317,15 @@ def train(args) -> int:
     except (RuntimeError, KeyError, ValueError) as error:  # a checkpoint of other networks, or damaged
         raise UserError(f"--resume {args.resume}: cannot load it into this run's networks: "
                         f"{type(error).__name__}: {error}") from error
+    if warm is not None:
+        state = torch.load(Path(args.warm_start) / "policy.pt", map_location=device, weights_only=False)
+        runner.alg.load({"actor_state_dict": state["actor_state_dict"]}, {"actor": True}, strict=True)
     if done >= args.iterations:
         if rank == 0:
             print(f"{PROG}: {out} has {done} iterations already (--iterations {args.iterations}); nothing to do")
         return 0
+    if warm is not None and args.critic_warmup:
+        runner.critic_first(args.critic_warmup)
     runner.learn(num_learning_iterations=args.iterations - done)
     if rank == 0:
         print(f"{PROG}: checkpoints and logs in {out}")

@@ -91,6 +91,30 @@ class HomeRunner(OnPolicyRunner):
         if not torch.distributed.is_initialized():
             torch.distributed.init_process_group(backend="gloo", rank=self.gpu_global_rank, world_size=world)
 
+    def critic_first(self, updates: int) -> None:
+        """Train the critic alone in the next ``updates`` PPO updates (a warm-started actor is left
+        as it is until the critic values its policy: PIRLNav's critic warm-up).
+
+        The actor's parameters get no gradient then (Adam skips them). Its KL to itself is 0, which
+        would make the adaptive schedule raise the step size every mini-batch, so the step size is
+        put back after each of those updates.
+        """
+        alg, update = self.alg, self.alg.update
+        lr, left = alg.learning_rate, [updates]
+
+        def update_critic_first():
+            frozen = left[0] > 0
+            alg.actor.requires_grad_(not frozen)
+            out = update()
+            if frozen:
+                left[0] -= 1
+                alg.learning_rate = lr
+                for group in alg.optimizer.param_groups:
+                    group["lr"] = lr
+            return out
+
+        alg.update = update_critic_first
+
     def resume(self, path: str) -> int:
         """Load a checkpoint through ``OnPolicyRunner.load`` and go on after its iteration.
 

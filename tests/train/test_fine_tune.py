@@ -1,0 +1,99 @@
+"""PPO fine-tune of a DAgger actor (``train/rsl_train.py --warm-start``) on the analytic box_home:
+the actor starts from the DAgger weights and keeps them through the critic warm-up, the critic also
+reads ``privileged``, the run resumes, and ``load_policy`` loads what it saves."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from train import dagger_train, rsl_train
+
+
+@pytest.fixture(scope="module")
+def dagger_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("warm") / "pick_obj"
+    argv = ["--skill", "pick_obj", "--num-envs", "2", "--scenes", "box_home", "--iterations", "2",
+            "--steps-per-iter", "8", "--updates", "5", "--batch-size", "16", "--out", str(out)]
+    args = dagger_train.build_parser().parse_args(argv)
+    dagger_train.check_args(args)
+    torch.manual_seed(0)
+    dagger_train.train(args)
+    return out
+
+
+@pytest.fixture(scope="module")
+def fine_tune(dagger_run, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ft") / "run"
+    argv = ["--skill", "pick_obj", "--num-envs", "2", "--scenes", "box_home", "--iterations", "3",
+            "--steps-per-env", "8", "--save-interval", "1", "--warm-start", str(dagger_run),
+            "--critic-warmup", "2", "--out", str(out)]
+    assert rsl_train.main(argv) == 0
+    return out, argv
+
+
+def _actor(path):
+    return torch.load(path, weights_only=False)["actor_state_dict"]
+
+
+def test_the_actor_keeps_the_dagger_weights_through_the_critic_warmup(dagger_run, fine_tune):
+    out, _ = fine_tune
+    dagger = _actor(dagger_run / "policy.pt")
+    for it in (0, 1):  # saved after the first and second updates: the critic's alone
+        saved = _actor(out / f"model_{it}.pt")
+        assert all(torch.equal(saved[k], dagger[k]) for k in dagger), it
+    critics = [torch.load(out / f"model_{it}.pt", weights_only=False)["critic_state_dict"] for it in (0, 1)]
+    assert any(not torch.equal(critics[0][k], critics[1][k]) for k in critics[0])  # the critic learned
+    last = _actor(out / "model_2.pt")  # the third update trains the actor too
+    assert any(not torch.equal(last[k], dagger[k]) for k in dagger)
+
+
+def test_the_config_keeps_the_memory_and_gives_the_critic_privileged(dagger_run, fine_tune):
+    out, _ = fine_tune
+    conf = json.loads((out / "config.json").read_text())
+    warm = json.loads((dagger_run / "config.json").read_text())
+    assert conf["memory"] == warm["memory"]
+    assert conf["train"]["obs_groups"]["actor"] == warm["train"]["obs_groups"]["actor"]
+    assert conf["train"]["obs_groups"]["critic"] == [*warm["train"]["obs_groups"]["actor"], "privileged"]
+    assert conf["run"]["warm_start"] == str(dagger_run)
+
+
+def test_the_fine_tune_resumes_and_loads_as_a_policy(fine_tune):
+    out, argv = fine_tune
+    argv = list(argv)
+    i = argv.index("--warm-start")
+    del argv[i:i + 4]  # --warm-start DIR --critic-warmup 2
+    argv[argv.index("--iterations") + 1] = "4"
+    assert rsl_train.main([*argv, "--resume", str(out)]) == 0
+    assert torch.load(out / "model_3.pt", weights_only=False)["iter"] == 3
+
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.eval.checkpoints import load_policy
+    from vilabot_warp.skills.registry import make_env
+
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="pick_obj"))
+    act = load_policy(str(out), env)
+    act.reset(torch.arange(2))
+    a = act(env.get_observations())
+    assert a.shape == (2,) and ((a >= 0) & (a < len(env.task.action_names))).all()
+
+
+@pytest.mark.parametrize("extra, says", [
+    (["--warm-start", "nowhere"], "not a folder with policy.pt"),
+    (["--critic-warmup", "3"], "--critic-warmup needs --warm-start"),
+])
+def test_bad_warm_start_is_one_line_exit_2(tmp_path, capsys, extra, says):
+    out = tmp_path / "run"
+    assert rsl_train.main(["--skill", "pick_obj", "--scenes", "box_home", *extra, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err
+    assert not out.exists()
+
+
+def test_a_warm_start_of_another_skill_is_refused(dagger_run, tmp_path, capsys):
+    out = tmp_path / "run"
+    assert rsl_train.main(["--skill", "find_per", "--scenes", "box_home", "--warm-start", str(dagger_run),
+                           "--out", str(out)]) == 2
+    assert "is a policy of skill 'pick_obj'" in capsys.readouterr().err
