@@ -18,6 +18,7 @@ dictionary sense falls in a category carries the category's tags.
 from __future__ import annotations
 
 import functools
+import re
 
 #: WordNet category (a hypernym's first lemma) -> catalogue tags every member of it carries.
 CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
@@ -38,12 +39,14 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "cereal": ("food", "breakfast"),
     # Things to eat and drink with, and to cook with.
     "drinking vessel": ("drink", "vessel"),
+    "cup": ("drink", "vessel"),                # WordNet's cup is crockery, not a drinking vessel
     "cutlery": ("kitchenware", "eating"),
     "cooking utensil": ("kitchenware", "cooking"),
     "cutting implement": ("cutting", "tool"),
     "opener": ("opening", "tool"),
     # Reading, writing, work, electronics.
     "publication": ("reading", "leisure"),
+    "book": ("reading", "leisure"),            # the bound pages (a "hardcover book"), not the work
     "newspaper": ("reading", "news"),
     "writing implement": ("writing", "work"),
     "computer": ("work", "electronics"),
@@ -52,6 +55,10 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "earphone": ("electronics", "music"),
     "loudspeaker": ("electronics", "music"),
     "radio receiver": ("electronics", "music"),
+    # A sense's own words, where its synset's first lemma is another ("radio" is WordNet's
+    # "radio receiver", "speaker" its "loudspeaker"): a name is looked up by its own words.
+    "radio": ("electronics", "music"),
+    "speaker": ("electronics", "music"),
     "optical instrument": ("vision",),
     # Play and comfort.
     "plaything": ("toy", "play"),
@@ -118,9 +125,28 @@ def holds_food(name: str) -> bool:
     return bool(HOLDER_KINDS & set(kind_chain(name)))
 
 
+#: ``CATEGORY_TAGS`` categories of things to eat or drink.
+FOOD_CATEGORIES = frozenset(k for k, tags in CATEGORY_TAGS.items() if {"food", "drink"} & set(tags)
+                            and "vessel" not in tags)
+
+
+#: Words of a definition that make the thing a medicine whatever its kind: a cough drop is "a
+#: medicated lozenge", a candy by its hypernyms, but taken for a sore throat, not for hunger.
+MEDICINE_WORDS = frozenset({"medicated", "medicinal", "medication"})
+
+
 def nearest_category(name: str) -> str | None:
-    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``)."""
-    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS), None)
+    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``).
+    A made thing is no food whatever its hypernyms' words: WordNet's crockery "dish" (a soup
+    bowl, a butter dish) shares its first lemma with the food "dish", a meal served hot. A
+    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``)."""
+    from vilabot_warp.planner.glosses import lookup
+
+    found = lookup(name)
+    if found is not None and MEDICINE_WORDS & set(re.findall(r"[a-z]+", found[1].lower())):
+        return "medicine"
+    made = found is not None and found[3] == "artifact"
+    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS and not (made and k in FOOD_CATEGORIES)), None)
 
 
 def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:

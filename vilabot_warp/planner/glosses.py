@@ -139,8 +139,11 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     listed name: the whole name
     ("ice cream", "tape measure"), its singular ("muffins" -> muffin), or, for a longer name,
     its last words ("fleece blanket" -> blanket) where their most frequent sense is a thing one
-    can hold (not "plush dog" -> the sausage, whose "dog" is first an animal). None when the
-    dictionary has none of them."""
+    can hold (not "plush dog" -> the sausage, whose "dog" is first an animal), or where the
+    sense kept is a made thing: a longer name ending in a thing's word names that thing
+    ("hardcover book" -> the bound pages, whose "book" is first the written work; "portable
+    radio" -> the receiver, first the medium), while a kept food sense is not taken ("hole
+    punch" is no drink). None when the dictionary has none of them."""
     table = _table()
     whole = name_words(name).lower()
     for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
@@ -149,7 +152,7 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     tokens = whole.split()
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
-            if words in table and table[words][3]:
+            if words in table and (table[words][3] or table[words][2] == "artifact"):
                 return (words, *table[words][:3])
     return None
 

@@ -141,6 +141,7 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
 def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
     """The catalogue things the dictionary calls ``name`` a kind of (its hypernyms' words, the
     nearest first; ``glosses``)."""
+    from vilabot_warp.planner.categories import nearest_category
     from vilabot_warp.planner.glosses import lookup
     from vilabot_warp.scene.catalog import OBJECTS
 
@@ -148,8 +149,9 @@ def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
     if found is None or not found[2]:
         return []
     # Food is a kind of food, not of a plate: "lasagna" is a dish (the food), not a ``plate``
-    # (whose synonym is "dish").
-    eats = found[3] in ("food", "substance")
+    # (whose synonym is "dish"); and a medicated candy is a medicine, not a candy
+    # (``categories.MEDICINE_WORDS``).
+    eats = found[3] in ("food", "substance") and nearest_category(name) != "medicine"
     edible = {o.name for o in OBJECTS if {"food", "drink"} & set(o.tags) and "vessel" not in o.tags}
     out = []
     for kind in found[2].split(", "):

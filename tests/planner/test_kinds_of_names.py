@@ -1,0 +1,49 @@
+"""Issue 14, sixth round: what kind of thing a longer name is, from its last word's made-thing
+sense; a made thing is no food whatever its hypernyms' words; a cup is for drinking; a
+medicated candy is a medicine."""
+
+import pytest
+
+from vilabot_warp.planner import glosses
+from vilabot_warp.planner.categories import name_tags
+from vilabot_warp.planner.plan import DELIVER, Plan, PlanRefusal
+
+
+def test_a_longer_name_by_its_last_words_made_thing_sense():
+    # "book" is first the written work, "radio" the medium: their kept senses are made things.
+    assert glosses.lookup("hardcover_book")[0] == "book" and glosses.made_thing("hardcover_book")
+    assert glosses.lookup("portable radio")[0] == "radio" and glosses.made_thing("portable radio")
+    # ... but not a food sense that is not the word's first ("hole punch" is no drink, "plush
+    # dog" no sausage).
+    assert glosses.lookup("hole_punch") is None
+    assert glosses.lookup("plush_dog") is None
+
+
+def test_a_made_thing_has_no_taste_so_nothing_sour_is_refused(planner):
+    home = ("hardcover_book", "stapler", "portable_radio")
+    with pytest.raises(PlanRefusal) as refused:
+        planner.plan("Get me something sour.", home, ("counter",))
+    assert refused.value.reason == "absent"
+    assert planner.plan("Get me something sour.", home + ("lemon",), ("counter",)) == Plan(DELIVER, "lemon")
+
+
+def test_kinds_of_books_radios_and_cups():
+    assert name_tags("hardcover_book") == {"reading", "leisure"}
+    assert name_tags("portable_radio") == {"electronics", "music"}
+    assert name_tags("teacup") == {"drink", "vessel"}     # WordNet's cup is crockery
+
+
+def test_a_bowl_is_no_dish_to_eat(planner):
+    # WordNet's crockery "dish" shares its lemma with the food "dish" (served hot, a meal).
+    assert "food" not in name_tags("soup_bowl") and "food" not in name_tags("butter_dish")
+    assert name_tags("lasagna") >= {"food", "meal"}
+    assert planner.plan("I want some lunch.", ("soup_bowl", "stew", "stapler"), ("counter",)) == Plan(DELIVER, "stew")
+
+
+def test_a_medicated_candy_is_a_medicine(planner):
+    assert name_tags("cough_drops") == {"health", "medicine"}
+    assert name_tags("jelly_beans") >= {"food", "sweet"}
+    query = "I'm hungry, bring me something sweet."
+    assert planner.plan(query, ("cough_drops", "jelly_beans", "kite"), ("counter",)) == Plan(DELIVER, "jelly_beans")
+    assert planner.plan("I've got a headache.", ("cough_drops", "jelly_beans", "stapler"),
+                        ("counter",)) == Plan(DELIVER, "cough_drops")
