@@ -47,3 +47,16 @@ def test_a_medicated_candy_is_a_medicine(planner):
     assert planner.plan(query, ("cough_drops", "jelly_beans", "kite"), ("counter",)) == Plan(DELIVER, "jelly_beans")
     assert planner.plan("I've got a headache.", ("cough_drops", "jelly_beans", "stapler"),
                         ("counter",)) == Plan(DELIVER, "cough_drops")
+
+
+def test_kinds_whose_words_the_catalogue_tags_share():
+    """Rows of general English for kinds the catalogue has a thing of (its toothbrush, tissue
+    box, umbrella, remote, sponge, magazine, cookie), reached through WordNet's senses."""
+    assert name_tags("toothpaste") == {"hygiene", "teeth"}        # a dentifrice, not soap
+    assert name_tags("electric_toothbrush") == {"hygiene", "teeth"}
+    assert name_tags("facial_tissues") == {"health", "sneeze"}    # WordNet's tissue is a paper
+    assert name_tags("golf_umbrella") == {"rain", "leaving"}
+    assert name_tags("tv_remote") == {"electronics", "tv"}
+    assert name_tags("sponge") == {"cleaning"}
+    assert name_tags("brownies") == {"food", "sweet", "snack"}     # a cookie
+    assert name_tags("cupcakes") == {"food", "sweet"}              # a cake

@@ -32,6 +32,10 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "dessert": ("food", "sweet", "dessert"),
     "frozen dessert": ("food", "sweet", "dessert", "cold"),
     "pastry": ("food", "sweet"),
+    "cake": ("food", "sweet"),                 # cupcakes, doughnuts, pancakes
+    "cookie": ("food", "sweet", "snack"),      # brownies, granola bars
+    "chocolate candy": ("food", "sweet", "snack"),
+    "popcorn": ("food", "snack"),
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
@@ -60,6 +64,10 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "radio": ("electronics", "music"),
     "speaker": ("electronics", "music"),
     "optical instrument": ("vision",),
+    "remote control": ("electronics", "tv"),
+    "remote": ("electronics", "tv"),           # WordNet's first "remote" is the remote control
+    "television receiver": ("electronics", "tv"),
+    "magazine": ("reading", "leisure"),        # the physical magazine, as "book" above
     # Play and comfort.
     "plaything": ("toy", "play"),
     "game equipment": ("toy", "play"),
@@ -83,6 +91,14 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "towel": ("bath", "drying"),
     "cleansing agent": ("hygiene", "washing"),
     "cleaning implement": ("cleaning",),
+    "sponge": ("cleaning",),                   # WordNet's is an absorbent material
+    "umbrella": ("rain", "leaving"),
+    # Teeth and noses.
+    "toothbrush": ("hygiene", "teeth"),
+    "dentifrice": ("hygiene", "teeth"),        # toothpaste, tooth powder
+    "dental floss": ("hygiene", "teeth"),
+    "tissue": ("health", "sneeze"),            # facial tissues (WordNet's is a paper)
+    "handkerchief": ("sneeze",),
     "medicine": ("health", "medicine"),
     "drug": ("health", "medicine"),
 }
