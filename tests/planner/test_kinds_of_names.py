@@ -60,3 +60,11 @@ def test_kinds_whose_words_the_catalogue_tags_share():
     assert name_tags("sponge") == {"cleaning"}
     assert name_tags("brownies") == {"food", "sweet", "snack"}     # a cookie
     assert name_tags("cupcakes") == {"food", "sweet"}              # a cake
+
+
+def test_a_cup_named_by_a_hot_drink_holds_one(planner):
+    assert name_tags("coffee_mug") >= {"drink", "warm"} and name_tags("tea cup") >= {"drink", "warm"}
+    assert "warm" not in name_tags("beer_mug") and "warm" not in name_tags("iced_tea")
+    # A cappuccino is a coffee: its cup is hot (refused before: a cup has no temperature of its own).
+    home = ("cappuccino_cup", "stapler", "kite", "lemon")
+    assert planner.plan("Get me something hot.", home, ("counter",)) == Plan(DELIVER, "cappuccino_cup")

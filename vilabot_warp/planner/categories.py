@@ -117,12 +117,19 @@ def name_tags(name: str) -> frozenset[str]:
     ``CATEGORY_TAGS`` category its dictionary sense is (itself, else its nearest hypernym in
     the table: a pretzel is a cracker before it is bread, so salty and no breakfast), and of
     its own ``WORD_TAGS`` words; empty when neither says anything."""
-    from vilabot_warp.planner.vocabulary import name_words
+    from vilabot_warp.planner.vocabulary import name_words, singular_words
 
     category = nearest_category(name)
     tags = set(CATEGORY_TAGS[category]) if category is not None else set()
     tags |= {t for w in name_words(name).lower().split() for t in WORD_TAGS.get(w, ())}
+    if holds_food(name) and any(HOT_DRINKS & set(kind_chain(w)) for w in singular_words(name).split()[:-1]):
+        tags |= {"drink", "warm"}
     return frozenset(tags)
+
+
+#: Drinks served hot: a cup or mug named by one ("espresso cup", "coffee mug", "tea cup")
+#: holds a hot drink, as the catalogue's mug is a warm drink.
+HOT_DRINKS = frozenset({"coffee", "tea", "cocoa", "hot chocolate"})
 
 
 #: ``CATEGORY_TAGS`` kinds whose members have no marked taste unless their own words or
