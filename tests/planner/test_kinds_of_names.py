@@ -42,6 +42,8 @@ def test_a_bowl_is_no_dish_to_eat(planner):
 
 def test_a_medicated_candy_is_a_medicine(planner):
     assert name_tags("cough_drops") == {"health", "medicine"}
+    # ... but not a cabinet "to hold medications" nor a plant "with medicinal bark".
+    assert "medicine" not in name_tags("medicine_chest") and "medicine" not in name_tags("eucalyptus")
     assert name_tags("jelly_beans") >= {"food", "sweet"}
     query = "I'm hungry, bring me something sweet."
     assert planner.plan(query, ("cough_drops", "jelly_beans", "kite"), ("counter",)) == Plan(DELIVER, "jelly_beans")

@@ -153,8 +153,9 @@ FOOD_CATEGORIES = frozenset(k for k, tags in CATEGORY_TAGS.items() if {"food", "
                             and "vessel" not in tags)
 
 
-#: Words of a definition that make the thing a medicine whatever its kind: a cough drop is "a
-#: medicated lozenge", a candy by its hypernyms, but taken for a sore throat, not for hunger.
+#: Words of a definition that make a food or substance a medicine whatever its kind: a cough
+#: drop is "a medicated lozenge", a candy by its hypernyms, but taken for a sore throat, not for
+#: hunger.
 MEDICINE_WORDS = frozenset({"medicated", "medicinal", "medication"})
 
 
@@ -166,7 +167,9 @@ def nearest_category(name: str) -> str | None:
     from vilabot_warp.planner.glosses import lookup
 
     found = lookup(name)
-    if found is not None and MEDICINE_WORDS & set(re.findall(r"[a-z]+", found[1].lower())):
+    # Only a food or a substance: a plant "with medicinal bark" or a cabinet "for medications" is none.
+    if found is not None and found[3] in ("food", "substance") and MEDICINE_WORDS & set(
+            re.findall(r"[a-z]+", found[1].lower())):
         return "medicine"
     made = found is not None and found[3] == "artifact"
     return next((k for k in kind_chain(name) if k in CATEGORY_TAGS and not (made and k in FOOD_CATEGORIES)), None)
