@@ -16,6 +16,8 @@ def test_a_longer_name_by_its_last_words_made_thing_sense():
     # ... but not a food sense that is not the word's first ("hole punch" is no drink, "plush
     # dog" no sausage).
     assert glosses.lookup("hole_punch") is None
+    # ... nor a made thing of no kind the planner knows ("cutter" is first a person, then a boat).
+    assert glosses.lookup("pizza_cutter") is None
     assert glosses.lookup("plush_dog") is None
 
 

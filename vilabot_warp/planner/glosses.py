@@ -140,10 +140,11 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     ("ice cream", "tape measure"), its singular ("muffins" -> muffin), or, for a longer name,
     its last words ("fleece blanket" -> blanket) where their most frequent sense is a thing one
     can hold (not "plush dog" -> the sausage, whose "dog" is first an animal), or where the
-    sense kept is a made thing: a longer name ending in a thing's word names that thing
-    ("hardcover book" -> the bound pages, whose "book" is first the written work; "portable
-    radio" -> the receiver, first the medium), while a kept food sense is not taken ("hole
-    punch" is no drink). None when the dictionary has none of them."""
+    sense kept is a made thing of a kind the planner knows (``_known_kind``): a longer name
+    ending in a thing's word names that thing ("hardcover book" -> the bound pages, whose
+    "book" is first the written work; "portable radio" -> the receiver, first the medium),
+    while a kept food sense is not taken ("hole punch" is no drink), nor a made thing of no
+    known kind ("pizza cutter" is no boat). None when the dictionary has none of them."""
     table = _table()
     whole = name_words(name).lower()
     for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
@@ -152,9 +153,20 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     tokens = whole.split()
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
-            if words in table and (table[words][3] or table[words][2] == "artifact"):
+            if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)):
                 return (words, *table[words][:3])
     return None
+
+
+def _known_kind(words: str) -> bool:
+    """The dictionary places ``words`` (a lemma of the shipped table) in a kind of thing the
+    planner knows (``categories.CATEGORY_TAGS``): a last word's made-thing sense that is not
+    its first is taken only then ("book", "radio", "light"; not the "wash" that is a paint, the
+    "cutter" that is a boat)."""
+    from vilabot_warp.planner.categories import CATEGORY_TAGS
+
+    row = _table()[words]
+    return any(k in CATEGORY_TAGS for k in (words, *row[4].split(", ")))
 
 
 def description(name: str) -> str | None:
