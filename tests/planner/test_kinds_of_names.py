@@ -62,6 +62,8 @@ def test_kinds_whose_words_the_catalogue_tags_share():
     assert name_tags("golf_umbrella") == {"rain", "leaving"}
     assert name_tags("tv_remote") == {"electronics", "tv"}
     assert name_tags("sponge") == {"cleaning"}
+    assert name_tags("raincoat") == {"rain"} and name_tags("galoshes") == {"rain"}
+    assert name_tags("earplugs") == {"sleep"}                     # no earphone for music
     assert name_tags("brownies") == {"food", "sweet", "snack"}     # a cookie
     assert name_tags("cupcakes") == {"food", "sweet"}              # a cake
 

@@ -93,6 +93,13 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "cleaning implement": ("cleaning",),
     "sponge": ("cleaning",),                   # WordNet's is an absorbent material
     "umbrella": ("rain", "leaving"),
+    "raincoat": ("rain",),                     # for the rain, not the cold
+    "galosh": ("rain",),
+    "wellington": ("rain",),                   # rubber boots
+    "wellington boot": ("rain",),
+    "bathrobe": ("bath", "drying"),
+    "washcloth": ("hygiene", "washing"),
+    "earplug": ("sleep",),                     # WordNet's is an earphone, for music
     # Teeth and noses.
     "toothbrush": ("hygiene", "teeth"),
     "dentifrice": ("hygiene", "teeth"),        # toothpaste, tooth powder
