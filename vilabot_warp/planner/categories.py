@@ -18,6 +18,7 @@ dictionary sense falls in a category carries the category's tags.
 from __future__ import annotations
 
 import functools
+import re
 
 #: WordNet category (a hypernym's first lemma) -> catalogue tags every member of it carries.
 CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
@@ -31,6 +32,10 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "dessert": ("food", "sweet", "dessert"),
     "frozen dessert": ("food", "sweet", "dessert", "cold"),
     "pastry": ("food", "sweet"),
+    "cake": ("food", "sweet"),                 # cupcakes, doughnuts, pancakes
+    "cookie": ("food", "sweet", "snack"),      # brownies, granola bars
+    "chocolate candy": ("food", "sweet", "snack"),
+    "popcorn": ("food", "snack"),
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
@@ -38,12 +43,14 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "cereal": ("food", "breakfast"),
     # Things to eat and drink with, and to cook with.
     "drinking vessel": ("drink", "vessel"),
+    "cup": ("drink", "vessel"),                # WordNet's cup is crockery, not a drinking vessel
     "cutlery": ("kitchenware", "eating"),
     "cooking utensil": ("kitchenware", "cooking"),
     "cutting implement": ("cutting", "tool"),
     "opener": ("opening", "tool"),
     # Reading, writing, work, electronics.
     "publication": ("reading", "leisure"),
+    "book": ("reading", "leisure"),            # the bound pages (a "hardcover book"), not the work
     "newspaper": ("reading", "news"),
     "writing implement": ("writing", "work"),
     "computer": ("work", "electronics"),
@@ -52,7 +59,15 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "earphone": ("electronics", "music"),
     "loudspeaker": ("electronics", "music"),
     "radio receiver": ("electronics", "music"),
+    # A sense's own words, where its synset's first lemma is another ("radio" is WordNet's
+    # "radio receiver", "speaker" its "loudspeaker"): a name is looked up by its own words.
+    "radio": ("electronics", "music"),
+    "speaker": ("electronics", "music"),
     "optical instrument": ("vision",),
+    "remote control": ("electronics", "tv"),
+    "remote": ("electronics", "tv"),           # WordNet's first "remote" is the remote control
+    "television receiver": ("electronics", "tv"),
+    "magazine": ("reading", "leisure"),        # the physical magazine, as "book" above
     # Play and comfort.
     "plaything": ("toy", "play"),
     "game equipment": ("toy", "play"),
@@ -76,6 +91,21 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "towel": ("bath", "drying"),
     "cleansing agent": ("hygiene", "washing"),
     "cleaning implement": ("cleaning",),
+    "sponge": ("cleaning",),                   # WordNet's is an absorbent material
+    "umbrella": ("rain", "leaving"),
+    "raincoat": ("rain",),                     # for the rain, not the cold
+    "galosh": ("rain",),
+    "wellington": ("rain",),                   # rubber boots
+    "wellington boot": ("rain",),
+    "bathrobe": ("bath", "drying"),
+    "washcloth": ("hygiene", "washing"),
+    "earplug": ("sleep",),                     # WordNet's is an earphone, for music
+    # Teeth and noses.
+    "toothbrush": ("hygiene", "teeth"),
+    "dentifrice": ("hygiene", "teeth"),        # toothpaste, tooth powder
+    "dental floss": ("hygiene", "teeth"),
+    "tissue": ("health", "sneeze"),            # facial tissues (WordNet's is a paper)
+    "handkerchief": ("sneeze",),
     "medicine": ("health", "medicine"),
     "drug": ("health", "medicine"),
 }
@@ -94,12 +124,19 @@ def name_tags(name: str) -> frozenset[str]:
     ``CATEGORY_TAGS`` category its dictionary sense is (itself, else its nearest hypernym in
     the table: a pretzel is a cracker before it is bread, so salty and no breakfast), and of
     its own ``WORD_TAGS`` words; empty when neither says anything."""
-    from vilabot_warp.planner.vocabulary import name_words
+    from vilabot_warp.planner.vocabulary import name_words, singular_words
 
     category = nearest_category(name)
     tags = set(CATEGORY_TAGS[category]) if category is not None else set()
     tags |= {t for w in name_words(name).lower().split() for t in WORD_TAGS.get(w, ())}
+    if holds_food(name) and any(HOT_DRINKS & set(kind_chain(w)) for w in singular_words(name).split()[:-1]):
+        tags |= {"drink", "warm"}
     return frozenset(tags)
+
+
+#: Drinks served hot: a cup or mug named by one ("espresso cup", "coffee mug", "tea cup")
+#: holds a hot drink, as the catalogue's mug is a warm drink.
+HOT_DRINKS = frozenset({"coffee", "tea", "cocoa", "hot chocolate"})
 
 
 #: ``CATEGORY_TAGS`` kinds whose members have no marked taste unless their own words or
@@ -118,9 +155,31 @@ def holds_food(name: str) -> bool:
     return bool(HOLDER_KINDS & set(kind_chain(name)))
 
 
+#: ``CATEGORY_TAGS`` categories of things to eat or drink.
+FOOD_CATEGORIES = frozenset(k for k, tags in CATEGORY_TAGS.items() if {"food", "drink"} & set(tags)
+                            and "vessel" not in tags)
+
+
+#: Words of a definition that make a food or substance a medicine whatever its kind: a cough
+#: drop is "a medicated lozenge", a candy by its hypernyms, but taken for a sore throat, not for
+#: hunger.
+MEDICINE_WORDS = frozenset({"medicated", "medicinal", "medication"})
+
+
 def nearest_category(name: str) -> str | None:
-    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``)."""
-    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS), None)
+    """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``).
+    A made thing is no food whatever its hypernyms' words: WordNet's crockery "dish" (a soup
+    bowl, a butter dish) shares its first lemma with the food "dish", a meal served hot. A
+    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``)."""
+    from vilabot_warp.planner.glosses import lookup
+
+    found = lookup(name)
+    # Only a food or a substance: a plant "with medicinal bark" or a cabinet "for medications" is none.
+    if found is not None and found[3] in ("food", "substance") and MEDICINE_WORDS & set(
+            re.findall(r"[a-z]+", found[1].lower())):
+        return "medicine"
+    made = found is not None and found[3] == "artifact"
+    return next((k for k in kind_chain(name) if k in CATEGORY_TAGS and not (made and k in FOOD_CATEGORIES)), None)
 
 
 def fits_need(tags: frozenset[str], all_of: tuple[str, ...], none_of: tuple[str, ...]) -> bool:
