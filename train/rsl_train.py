@@ -105,6 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
                              "checkpoints/<skill> (its config.json and policy.pt)")
     parser.add_argument("--critic-warmup", type=int, default=0, metavar="N",
                         help="with --warm-start: the first N iterations train the critic only")
+    parser.add_argument("--learning-rate", type=float, default=None, metavar="LR",
+                        help="PPO's learning rate, held fixed (default: the config's, under rsl-rl's adaptive "
+                             "schedule, which can step too far for a warm-started actor of a long skill)")
     parser.add_argument("--seg", default="gt", choices=("gt", "pred"),
                         help="segmentation the skill sees: gt (ray-cast labels) or pred (checkpoints/perception/)")
     parser.add_argument("--torch-threads", type=int, default=1,
@@ -228,6 +231,8 @@ def check_args(args) -> None:
     resumed_config(args)
     if args.warm_start is not None and args.resume is not None:
         raise UserError("--warm-start starts a fine-tune; --resume goes on with one: give one of them")
+    if args.learning_rate is not None and not 0.0 < args.learning_rate < 1.0:
+        raise UserError(f"--learning-rate must be in (0, 1), got {args.learning_rate}")
     if args.critic_warmup < 0 or (args.critic_warmup and args.warm_start is None):
         raise UserError("--critic-warmup needs --warm-start and a count of at least 0")
     warm_start_config(args)
@@ -291,6 +296,8 @@ def train(args) -> int:
     else:
         runner_cfg = TrainConfig.for_skill(env.num_categories, "goal" in env.get_observations().keys(),  # noqa: SIM118
                                            args.steps_per_env, args.save_interval, (height, width)).runner_dict()
+    if args.learning_rate is not None:
+        runner_cfg["algorithm"] = {**runner_cfg["algorithm"], "learning_rate": args.learning_rate, "schedule": "fixed"}
     if memory_run is not None:
         from vilabot_warp.skills.learned.memory import MemoryConfig
         from vilabot_warp.skills.learned.vec_env import MemoryVecEnv
@@ -302,7 +309,8 @@ def train(args) -> int:
         run = {"iterations": args.iterations, "torch_threads": args.torch_threads, "device": device,
                "steps_per_env": args.steps_per_env, "world_size": int(os.getenv("WORLD_SIZE", "1")),
                "resumed_from": str(checkpoint_of(args.resume)) if args.resume else None,
-               "warm_start": args.warm_start, "critic_warmup": args.critic_warmup}
+               "warm_start": args.warm_start, "critic_warmup": args.critic_warmup,
+               "learning_rate": args.learning_rate}
         home = env.vec.env if memory_run is not None else env.env
         conf = {"env": dataclasses.asdict(cfg), "train": runner_cfg, "action_names": list(home.action_names),
                 "channels": list(home.channel_names), "run": run}

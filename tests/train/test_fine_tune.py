@@ -29,7 +29,7 @@ def fine_tune(dagger_run, tmp_path_factory):
     out = tmp_path_factory.mktemp("ft") / "run"
     argv = ["--skill", "pick_obj", "--num-envs", "2", "--scenes", "box_home", "--iterations", "3",
             "--steps-per-env", "8", "--save-interval", "1", "--warm-start", str(dagger_run),
-            "--critic-warmup", "2", "--out", str(out)]
+            "--critic-warmup", "2", "--learning-rate", "1e-4", "--out", str(out)]
     assert rsl_train.main(argv) == 0
     return out, argv
 
@@ -58,13 +58,14 @@ def test_the_config_keeps_the_memory_and_gives_the_critic_privileged(dagger_run,
     assert conf["train"]["obs_groups"]["actor"] == warm["train"]["obs_groups"]["actor"]
     assert conf["train"]["obs_groups"]["critic"] == [*warm["train"]["obs_groups"]["actor"], "privileged"]
     assert conf["run"]["warm_start"] == str(dagger_run)
+    assert conf["train"]["algorithm"]["learning_rate"] == 1e-4 and conf["train"]["algorithm"]["schedule"] == "fixed"
 
 
 def test_the_fine_tune_resumes_and_loads_as_a_policy(fine_tune):
     out, argv = fine_tune
     argv = list(argv)
     i = argv.index("--warm-start")
-    del argv[i:i + 4]  # --warm-start DIR --critic-warmup 2
+    del argv[i:i + 6]  # --warm-start DIR --critic-warmup 2 --learning-rate 1e-4
     argv[argv.index("--iterations") + 1] = "4"
     assert rsl_train.main([*argv, "--resume", str(out)]) == 0
     assert torch.load(out / "model_3.pt", weights_only=False)["iter"] == 3
@@ -83,6 +84,7 @@ def test_the_fine_tune_resumes_and_loads_as_a_policy(fine_tune):
 @pytest.mark.parametrize("extra, says", [
     (["--warm-start", "nowhere"], "not a folder with policy.pt"),
     (["--critic-warmup", "3"], "--critic-warmup needs --warm-start"),
+    (["--learning-rate", "0"], "--learning-rate must be in (0, 1)"),
 ])
 def test_bad_warm_start_is_one_line_exit_2(tmp_path, capsys, extra, says):
     out = tmp_path / "run"
