@@ -279,8 +279,8 @@ def train(args) -> int:
     memory_run = warm if warm is not None else resumed if resumed is not None and "memory" in resumed else None
     if args.image is not None:
         width, height = parse_image(args.image)
-    elif memory_run is not None or resumed is not None:
-        source = memory_run if memory_run is not None else resumed
+    elif warm is not None or resumed is not None:  # the size the actor was trained at
+        source = warm if warm is not None else resumed
         width, height = source["env"]["image_width"], source["env"]["image_height"]
     else:
         width, height = TRAIN_IMAGE_WIDTH, TRAIN_IMAGE_HEIGHT

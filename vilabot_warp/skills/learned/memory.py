@@ -108,9 +108,7 @@ def descent_point(field: np.ndarray, start, length_cells: float):
         return None
     steps = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
     walked = 0.0
-    here = field[r, c]
-    if not np.isfinite(here):  # the robot's cell is inside grown obstacles: start from its best neighbour
-        here = np.inf
+    here = field[r, c]  # inf where the robot's cell is inside grown obstacles: any finite neighbour is better
     while walked < length_cells:
         best, best_rc = here, None
         for dr, dc in steps:
