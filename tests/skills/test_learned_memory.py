@@ -84,3 +84,9 @@ def test_old_checkpoints_memory_is_unchanged_by_default():
     no strike-off, no bearings, the same memory vector width."""
     old = MemoryConfig.from_dict({"crop_cells": 48})
     assert old.visit_radius_m == 0.0 and old.waypoint_m == 0.0
+    obs = {"image": torch.zeros(1, 2, INTR.height, INTR.width), "proprio": torch.zeros(1, 10)}
+    obs["proprio"][0, 3] = 1.0  # cos(yaw): yaw 0
+    for config, width in ((old, 4 + 3), (MemoryConfig(waypoint_m=0.75), 4 + 3 + 3 * 2)):
+        mem = EgoMapMemory(1, ("person",), 4, INTR, config)
+        mem.reset([0])
+        assert mem.observe(obs)["memory"].shape == (1, width)

@@ -99,3 +99,30 @@ def test_a_warm_start_of_another_skill_is_refused(dagger_run, tmp_path, capsys):
     assert rsl_train.main(["--skill", "find_per", "--scenes", "box_home", "--warm-start", str(dagger_run),
                            "--out", str(out)]) == 2
     assert "is a policy of skill 'pick_obj'" in capsys.readouterr().err
+
+
+def test_critic_first_freezes_the_actor_and_holds_the_step_size():
+    """The first N updates leave the actor without gradients and put back the step size the
+    adaptive schedule would raise (a frozen actor's KL is 0); later updates are untouched."""
+    from types import SimpleNamespace
+
+    from train.runner import HomeRunner
+
+    actor = torch.nn.Linear(2, 2)
+    optimizer = torch.optim.Adam(actor.parameters(), lr=1e-3)
+    seen = []
+
+    def update():  # what the adaptive schedule does while the KL is small
+        seen.append(all(p.requires_grad for p in actor.parameters()))
+        alg.learning_rate *= 1.5
+        for group in optimizer.param_groups:
+            group["lr"] = alg.learning_rate
+        return {}
+
+    alg = SimpleNamespace(actor=actor, optimizer=optimizer, learning_rate=1e-3, update=update)
+    HomeRunner.critic_first(SimpleNamespace(alg=alg), 2)
+    for _ in range(3):
+        alg.update()
+    assert seen == [False, False, True]
+    assert alg.learning_rate == pytest.approx(1.5e-3)  # held twice, raised by the third only
+    assert optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)

@@ -42,14 +42,14 @@ class Controller(Protocol):
     def taken(self, actions) -> None: ...
 
 
-def action_array(actions) -> np.ndarray:
-    """(N,) int64 numpy action indices from a tensor or a sequence (``taken``'s argument)."""
-    return np.asarray(actions.cpu() if isinstance(actions, torch.Tensor) else actions, np.int64).reshape(-1)
-
-
 def env_id_array(env_ids) -> np.ndarray:
     """(K,) int64 numpy env indices from a tensor, a sequence or a scalar (``reset``'s argument)."""
     return np.asarray(env_ids.cpu() if isinstance(env_ids, torch.Tensor) else env_ids, np.int64).reshape(-1)
+
+
+#: ``taken``'s argument, (N,) int64 numpy action indices from a tensor or a sequence: the same
+#: conversion as ``env_id_array``'s.
+action_array = env_id_array
 
 
 def require_channels(owner: str, need, channels) -> None:
