@@ -63,6 +63,10 @@ def build_parser() -> argparse.ArgumentParser:
                              "classical skill's 4 follows a cached path in between, whose look-ahead "
                              "point is picked by another rule than a fresh plan's: at the same state the "
                              "two can say turn_left and turn_right, which the student cannot tell apart)")
+    parser.add_argument("--teacher", default="classical", choices=("classical", "fields"),
+                        help="who labels the states: the classical controller, or (Find skills) the "
+                             "field teacher, which decides from the student's own memory "
+                             "(skills/learned/field_teacher.py), so that its labels can be imitated")
     parser.add_argument("--seed", type=int, default=0, help="seeds torch and the episodes")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--out", default="runs/dagger", metavar="DIR", help="run folder (made if missing)")
@@ -95,6 +99,8 @@ def check_args(args) -> None:
         raise UserError(f"--scenes: {bad[0]!r} is not a train home (scenes_usd/splits.json); "
                         "DAgger never trains on the test homes")
     check_output_dir(args.out)
+    if args.teacher == "fields" and args.skill not in ("find_per", "find_obj", "find_tar"):
+        raise UserError(f"--teacher fields drives the Find skills only, not {args.skill}")
     if args.resume and not list(Path(args.out).glob("model_*.pt")):
         raise UserError(f"--resume: no model_*.pt in {args.out}")
 
@@ -165,6 +171,7 @@ def train(args) -> list[dict]:
     from vilabot_warp.eval.skill_eval import make_eval_env
     from vilabot_warp.skills.classical import make_controller
     from vilabot_warp.skills.classical.nav import NavController
+    from vilabot_warp.skills.learned.field_teacher import FieldTeacher
     from vilabot_warp.skills.learned.policy import LearnedPolicy, build_model, memory_config, train_dict
 
     torch.manual_seed(args.seed)
@@ -186,14 +193,21 @@ def train(args) -> list[dict]:
                            dataclasses.asdict(PPOConfig()), args.steps_per_iter, args.save_interval)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    teacher_name = (f"skills.learned.field_teacher.FieldTeacher({args.skill!r})" if args.teacher == "fields"
+                    else f"skills.classical.make_controller({args.skill!r})")
     run = {k: v for k, v in vars(args).items() if k not in ("verbose",)}
     (out / "config.json").write_text(json.dumps({
         "env": dataclasses.asdict(env.cfg), "train": train_cfg, "memory": memory.to_dict(),
         "action_names": list(task.action_names), "channels": list(task.channels), "run": run,
-        "algorithm": "dagger", "teacher": f"skills.classical.make_controller({args.skill!r})"}, indent=2, default=str))
+        "algorithm": "dagger", "teacher": teacher_name}, indent=2, default=str))
 
     student = LearnedPolicy(train_cfg, memory, n, task.channels, task.action_names, intr)
-    teacher = make_controller(task.name, n, task.channels, task.action_names, intr, terminal_action=task.terminal_action)
+    if args.teacher == "fields":
+        # Reads the student's memory: the labels are a function of what the student sees.
+        teacher = FieldTeacher(args.skill, student.memory, task.action_names)
+    else:
+        teacher = make_controller(task.name, n, task.channels, task.action_names, intr,
+                                  terminal_action=task.terminal_action)
     if isinstance(teacher, NavController):
         teacher.config = dataclasses.replace(teacher.config, replan_every=args.teacher_replan_every)
     all_ids = torch.arange(n)
@@ -234,7 +248,7 @@ def train(args) -> list[dict]:
         for _ in range(args.steps_per_iter):
             with torch.no_grad():
                 student_a = actor(groups)[:, 0].long()
-            teacher_a = torch.as_tensor(teacher.act(obs), dtype=torch.long)
+            teacher_a = torch.as_tensor(teacher.act(groups if args.teacher == "fields" else obs), dtype=torch.long)
             buffer.add(groups, teacher_a)
             agree += int((student_a == teacher_a).sum())  # on every state visited, either driver
             total += n

@@ -20,7 +20,8 @@ def register(subparsers) -> None:
     p.add_argument("--skill", required=True, help="find_per, find_obj, gaze_at_obj, pick_obj, find_tar, place_obj")
     p.add_argument("--policy", default="heuristic",
                    help="'heuristic' (the classical controller), 'do-nothing' (the terminal action at step 0: "
-                        "the baseline) or an rsl-rl checkpoint (.pt or its folder)")
+                        "the baseline), 'field-teacher' (Find skills: the DAgger teacher that reads the learned "
+                        "policy's own memory) or an rsl-rl checkpoint (.pt or its folder)")
     p.add_argument("--split", default="test", help="which homes (default: test, the 11 unseen homes)")
     p.add_argument("--episodes", type=int, default=110, help="episodes in all, spread over the homes (default 110)")
     p.add_argument("--num-envs", type=int, default=None, help="robots stepped at once (default: one per home)")

@@ -3,7 +3,9 @@
 Episodes are spread evenly over the homes (11 test homes: episode k runs in home k mod 11, seeded
 from (home, episode) by the env). ``policy="heuristic"`` runs the classical controller
 (``vilabot_warp.skills.classical``); ``policy="do-nothing"`` takes the skill's terminal action at
-step 0 (the baseline a skill's starts must defeat); a path runs an rsl-rl checkpoint
+step 0 (the baseline a skill's starts must defeat); ``policy="field-teacher"`` runs the Find
+skills' DAgger teacher that decides from the learned policy's own memory
+(``skills.learned.field_teacher``); a path runs an rsl-rl checkpoint
 (``eval.checkpoints``).
 Everything a user can get wrong is checked before the homes are built (``check_request``).
 """
@@ -22,7 +24,7 @@ from tqdm import tqdm
 from vilabot_warp.errors import UserError
 
 #: Policies named by a word instead of a checkpoint path.
-NAMED_POLICIES = ("heuristic", "do-nothing")
+NAMED_POLICIES = ("heuristic", "do-nothing", "field-teacher")
 
 #: The segmentation sources (``--seg``): the ray cast's labels, or the learned segmenter's.
 SEG_MODES = ("gt", "pred")
@@ -43,6 +45,8 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         from vilabot_warp.perception.segmenter import check_checkpoint
 
         check_checkpoint(segmenter)
+    if policy == "field-teacher" and skill not in ("find_per", "find_obj", "find_tar"):
+        raise UserError(f"--policy field-teacher drives the Find skills only, not {skill}")
     if policy in NAMED_POLICIES:
         return None
     if "/" not in policy and not policy.endswith(".pt") and not Path(policy).exists():
@@ -86,6 +90,13 @@ def make_policy(policy, env, skill: str | None = None):
         ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
                                intrinsics_of(env.cfg), terminal_action=task.terminal_action)
         return ctrl.act, ctrl.reset
+    if policy == "field-teacher":
+        from vilabot_warp.env.world import intrinsics_of
+        from vilabot_warp.skills.learned.field_teacher import FieldTeacherPolicy
+
+        follower = FieldTeacherPolicy(task.name, env.num_envs, task.channels, task.action_names,
+                                      intrinsics_of(env.cfg))
+        return follower, follower.reset
     from vilabot_warp.eval.checkpoints import load_policy
 
     act = load_policy(policy, env, task.name)

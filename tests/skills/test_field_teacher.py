@@ -1,0 +1,105 @@
+"""The Find skills' field teacher: each rule on a hand-made memory, and its bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from vilabot_warp.errors import UserError
+from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.base import NAV_ACTIONS
+from vilabot_warp.skills.learned.field_teacher import FieldTeacher
+from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig
+from vilabot_warp.skills.learned.policy import memory_config
+
+INTR = CameraIntrinsics(width=8, height=6, hfov_deg=42.0, max_range_m=10.0)
+STOP, FORWARD, LEFT, RIGHT = (NAV_ACTIONS.index(a) for a in ("stop", "move_forward", "turn_left", "turn_right"))
+
+
+def _setup(skill="find_per", channels=("person",), steps=50):
+    mem = EgoMapMemory(1, channels, len(NAV_ACTIONS), INTR, memory_config(skill))
+    teacher = FieldTeacher(skill, mem, NAV_ACTIONS)
+    mem.steps[0] = steps
+    w = mem.raw_fields.shape[-1]
+    mem.field_origin[0] = (mem.map.half - w // 2 * mem.pool,) * 2  # the window centred on the start
+    return mem, teacher
+
+
+def _groups(mem, bearings, yaw=0.0, xy=(0.0, 0.0)):
+    """The student's groups: the memory vector with ``bearings`` {field: degrees} (others unreachable)."""
+    a, nf = mem.num_actions, 1 + len(mem.channels)
+    vec = np.zeros((1, a + 3 + 3 * nf), np.float32)
+    for f, deg in bearings.items():
+        r = np.deg2rad(deg)
+        vec[0, a + 3 + 3 * f: a + 6 + 3 * f] = (np.cos(r), np.sin(r), 1.0)
+    proprio = np.array([[xy[0], xy[1], np.sin(yaw), np.cos(yaw), 0.0, 0.0]], np.float32)
+    return {"memory": torch.from_numpy(vec), "proprio": torch.from_numpy(proprio)}
+
+
+def _put_cells(mem, channel, points_xy):
+    sem = mem.map.semantic.numpy()
+    rc = mem.map.world_to_cell(np.asarray(points_xy, np.float64))
+    sem[0, channel, rc[:, 0], rc[:, 1]] = 1
+    mem.map.semantic.assign(sem)
+
+
+def test_spins_first_then_turns_after_a_stall():
+    mem, teacher = _setup(steps=3)
+    assert int(teacher.act(_groups(mem, {0: 0.0}))[0]) == LEFT  # mapping the surroundings
+    mem.steps[0] = 50
+    assert int(teacher.act(_groups(mem, {0: 0.0}))[0]) == FORWARD
+    mem.stalled[0] = True
+    assert int(teacher.act(_groups(mem, {0: 0.0}))[0]) == LEFT
+
+
+@pytest.mark.parametrize("deg, action", [(0.0, FORWARD), (5.0, FORWARD), (-5.0, FORWARD), (30.0, LEFT),
+                                         (-30.0, RIGHT), (170.0, LEFT)])
+def test_walks_the_frontier_bearing(deg, action):
+    mem, teacher = _setup()
+    assert int(teacher.act(_groups(mem, {0: deg}))[0]) == action
+
+
+def test_the_target_field_comes_before_the_frontier():
+    mem, teacher = _setup()
+    _put_cells(mem, 0, [(3.0, 3.0)])  # a person seen far off
+    assert int(teacher.act(_groups(mem, {0: 40.0, 1: -40.0}))[0]) == RIGHT  # the person's field, not the frontier's
+
+
+@pytest.mark.parametrize("person_xy, yaw, action", [
+    ((0.6, 0.0), 0.0, STOP),  # 0.6 m ahead, faced
+    ((0.0, 0.6), 0.0, LEFT),  # to the left: face first
+    ((0.0, -0.6), 0.0, RIGHT),
+    ((0.0, 0.6), np.pi / 2, STOP),  # ahead of a robot facing +y
+])
+def test_faces_then_stops_near_the_person(person_xy, yaw, action):
+    mem, teacher = _setup()
+    _put_cells(mem, 0, [person_xy])
+    assert int(teacher.act(_groups(mem, {0: 90.0}, yaw=yaw))[0]) == action
+
+
+def test_gives_up_after_the_exhausted_turns():
+    mem, teacher = _setup()
+    turns = [int(teacher.act(_groups(mem, {}))[0]) for _ in range(teacher.config.exhausted_turns + 1)]
+    assert turns[:-1] == [LEFT] * teacher.config.exhausted_turns and turns[-1] == STOP
+    teacher.reset([0])
+    assert int(teacher.act(_groups(mem, {}))[0]) == LEFT
+
+
+def test_find_obj_needs_the_object_on_a_start_receptacle():
+    channels = ("goal_object", "start_receptacle")
+    mem, teacher = _setup("find_obj", channels)
+    _put_cells(mem, 0, [(0.5, 0.0)])  # an object ahead, no receptacle under it: not the target
+    assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == RIGHT  # so it explores
+    _put_cells(mem, 1, [(0.55, 0.0), (0.6, 0.05)])  # now on a start receptacle, 0.5 m off: stop
+    assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == STOP
+
+
+def test_bad_input_is_one_clear_error():
+    mem = EgoMapMemory(1, ("person",), len(NAV_ACTIONS), INTR, memory_config("find_per"))
+    with pytest.raises(UserError, match="Find skills"):
+        FieldTeacher("pick_obj", mem, NAV_ACTIONS)
+    with pytest.raises(UserError, match="look-ahead"):
+        FieldTeacher("find_per", EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig()), NAV_ACTIONS)
+    with pytest.raises(UserError, match="no 'target_receptacle'"):
+        FieldTeacher("find_tar", mem, NAV_ACTIONS)

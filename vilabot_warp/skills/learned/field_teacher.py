@@ -1,0 +1,207 @@
+"""A DAgger teacher for the Find skills that decides from the student's own memory.
+
+Why: the classical explorer plans on its own 0.05 m map with its own rules (cached paths, the
+nearest frontier by its planner, stand-off spots), and which frontier it heads for is not a
+function of the map the student keeps: a hand-written follower of the student's fields agreed
+with it on only 71% of its states (README, "FindPer, why imitation stalls"), and a student
+trained on labels it cannot predict swings left and right in place. This teacher acts only on
+what ``EgoMapMemory`` hands the student (its geodesic fields, their look-ahead bearings, its
+semantic map, the step count, whether the last step stalled), so every label is a function of
+the student's input and can be imitated exactly; PPO then improves on it.
+
+The rule, per env and step (``FieldTeacherConfig`` holds the figures):
+
+1. the first ``spin_steps`` steps: turn left (map the surroundings, as the explorer does);
+2. a forward step that stalled: turn left (the bump is marked; the fields catch up within
+   ``MemoryConfig.field_every`` steps);
+3. the target seen and within ``stop_m`` of the base (FindPer: its cells' centroid; the others:
+   its nearest cell, once inside the goal field's region): face it, then ``stop``;
+   inside that region but farther (FindPer's centroid lies behind the surface seen): walk at it;
+4. the target's field reaches the robot: walk its look-ahead bearing (forward within
+   ``heading_tol_rad``, else turn toward it);
+5. else the frontier field's bearing the same way;
+6. nothing reachable: turn left ``exhausted_turns`` times, then ``stop``.
+
+FindObj's target is a goal-object cell within ``on_m`` of a start-receptacle cell (an object on
+a receptacle of the start category), as the classical FindObj's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from vilabot_warp.errors import UserError
+from vilabot_warp.skills.classical.protocol import action_array, env_id_array, require_actions
+from vilabot_warp.skills.learned.memory import EgoMapMemory
+
+TURN_STEP_RAD = float(np.deg2rad(10.0))
+
+#: Per Find skill: the semantic channel whose field leads to the target, and whether the stop
+#: distance is measured to the target cells' centroid (FindPer's success is to the person's centre).
+TARGETS = {"find_per": ("person", True), "find_tar": ("target_receptacle", False),
+           "find_obj": ("goal_object", False)}
+
+
+@dataclass(frozen=True)
+class FieldTeacherConfig:
+    """Attributes:
+    spin_steps: turns in place at the start, steps.
+    stop_m: stop once the target is this close (centroid or nearest cell, see ``TARGETS``), m.
+    goal_field_m: the target-field distance at which the robot counts as inside its goal region
+        (free cells within ``MemoryConfig.goal_radius_m`` of the target), m.
+    cluster_m: the target is the cells within this of its nearest cell, m.
+    face_tol_rad: stop once the target's centroid is this close to the camera heading, rad.
+    heading_tol_rad: walk once the look-ahead bearing is this close to ahead, rad.
+    exhausted_turns: with nothing reachable, turn this many times, then stop.
+    on_m: FindObj: an object cell within this of a start-receptacle cell is on it, m.
+    """
+
+    spin_steps: int = 36
+    stop_m: float = 0.7
+    goal_field_m: float = 0.05
+    cluster_m: float = 0.9
+    face_tol_rad: float = float(np.deg2rad(12.0))
+    heading_tol_rad: float = 0.6 * TURN_STEP_RAD
+    exhausted_turns: int = 36
+    on_m: float = 0.3
+
+
+def default_config(skill: str) -> FieldTeacherConfig:
+    """The classical skill's figures for ``skill`` (FindPer stops at 0.7 m of the centroid and
+    clusters 0.9 m; the receptacle skills stop inside the goal region and cluster 0.5 m)."""
+    if skill == "find_per":
+        return FieldTeacherConfig()
+    return FieldTeacherConfig(stop_m=0.6, cluster_m=0.5)
+
+
+class FieldTeacher:
+    """The rule above for a batch of envs; reads ``memory`` (the student's, after ``observe``).
+
+    ``act(groups)`` takes the student's groups (the memory vector holds the bearings); ``taken``
+    and ``reset`` as every ``Controller``.
+    """
+
+    def __init__(self, skill: str, memory: EgoMapMemory, action_names, config: FieldTeacherConfig | None = None):
+        if skill not in TARGETS:
+            raise UserError(f"the field teacher drives the Find skills {tuple(TARGETS)}, not {skill!r}")
+        if not (memory.config.fields and memory.config.waypoint_m > 0):
+            raise UserError("the field teacher needs a memory with fields and look-ahead bearings (waypoint_m > 0)")
+        channel, self.to_centroid = TARGETS[skill]
+        if channel not in memory.channels:
+            raise UserError(f"{skill}: the memory has no {channel!r} channel ({memory.channels})")
+        self.skill, self.memory = skill, memory
+        self.config = config or default_config(skill)
+        self.num_envs = memory.num_envs
+        self.ids = require_actions("FieldTeacher", ("stop", "move_forward", "turn_left", "turn_right"), action_names)
+        self.channel = memory.channels.index(channel)
+        self.start_channel = memory.channels.index("start_receptacle") if skill == "find_obj" else None
+        self.no_way = np.zeros(self.num_envs, np.int64)
+
+    def reset(self, env_ids) -> None:
+        self.no_way[env_id_array(env_ids)] = 0
+
+    def taken(self, actions) -> None:
+        action_array(actions)  # nothing to remember: the memory is told by the student's commit
+
+    def act(self, groups, active=None) -> torch.Tensor:
+        mem, cfg = self.memory, self.config
+        n = self.num_envs
+        a = mem.num_actions
+        bearings = groups["memory"][:, a + 3:].reshape(n, -1, 3).numpy()
+        proprio = groups["proprio"].numpy().astype(np.float64)
+        xy = proprio[:, 0:2]
+        self.pan = proprio[:, 4]
+        cam_yaw = np.arctan2(proprio[:, 2], proprio[:, 3]) + self.pan
+        semantic = mem.map.semantic.numpy()
+        rc = mem.map.world_to_cell(xy)
+        out = np.empty(n, np.int64)
+        for e in range(n):
+            out[e] = self._decide(e, bearings[e], semantic[e], xy[e], cam_yaw[e], rc[e])
+        return torch.from_numpy(out)
+
+    def _decide(self, e, bearings, semantic, xy, cam_yaw, rc) -> int:
+        mem, cfg, ids = self.memory, self.config, self.ids
+        if mem.steps[e] < cfg.spin_steps:
+            return ids["turn_left"]
+        if mem.stalled[e]:
+            return ids["turn_left"]
+        target = self._target_points(semantic)
+        field = 1 + self.channel
+        if len(target):
+            d = np.linalg.norm(target - xy, axis=1)
+            centre = target[d <= d.min() + cfg.cluster_m].mean(axis=0)
+            near = float(np.linalg.norm(centre - xy)) if self.to_centroid else float(d.min())
+            inside = self._field_at(e, field, rc) <= cfg.goal_field_m
+            if near <= cfg.stop_m or (inside and not self.to_centroid):
+                bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
+                err = float(np.angle(np.exp(1j * (bearing - cam_yaw))))
+                if abs(err) <= cfg.face_tol_rad:
+                    return ids["stop"]
+                return ids["turn_left"] if err > 0 else ids["turn_right"]
+            if inside:
+                # In the goal region but not yet close (FindPer's centroid lies behind the seen
+                # surface): walk straight at the target.
+                bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
+                base = cam_yaw - self.pan[e]
+                return self._walk(np.array([np.cos(bearing - base), np.sin(bearing - base)]))
+            if bearings[field, 2] > 0:
+                return self._walk(bearings[field])
+        if bearings[0, 2] > 0:
+            self.no_way[e] = 0
+            return self._walk(bearings[0])
+        self.no_way[e] += 1
+        return ids["turn_left"] if self.no_way[e] <= cfg.exhausted_turns else ids["stop"]
+
+    def _walk(self, bearing) -> int:
+        err = float(np.arctan2(bearing[1], bearing[0]))
+        if abs(err) <= self.config.heading_tol_rad:
+            return self.ids["move_forward"]
+        return self.ids["turn_left"] if err > 0 else self.ids["turn_right"]
+
+    def _field_at(self, e, field, rc) -> float:
+        mem = self.memory
+        at = (rc - mem.field_origin[e]) // mem.pool
+        w = mem.raw_fields.shape[-1]
+        if not ((at >= 0).all() and (at < w).all()):
+            return float("inf")
+        return float(mem.raw_fields[e, field, at[0], at[1]])
+
+    def _target_points(self, semantic) -> np.ndarray:
+        """(K, 2) map-frame xy of the target's cells (FindObj: goal-object cells on a start receptacle)."""
+        mem = self.memory
+        cells = semantic[self.channel] > 0
+        if self.start_channel is not None and cells.any():
+            from scipy import ndimage
+
+            rec = semantic[self.start_channel] > 0
+            if not rec.any():
+                return np.zeros((0, 2))
+            near = ndimage.distance_transform_edt(~rec) * mem.map.config.cell_m <= self.config.on_m
+            cells &= near
+        rc = np.argwhere(cells)
+        return (rc[:, ::-1] - mem.map.half + 0.5) * mem.map.config.cell_m
+
+
+class FieldTeacherPolicy:
+    """The field teacher driving on its own (``vilabot skill-eval --policy field-teacher``): its
+    memory, observed, asked and told the action each step; the level a student of it aims at."""
+
+    def __init__(self, skill: str, num_envs: int, channels, action_names, intrinsics):
+        from vilabot_warp.skills.learned.policy import memory_config
+
+        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory_config(skill))
+        self.teacher = FieldTeacher(skill, self.memory, action_names)
+        self.forward_action = tuple(action_names).index("move_forward")
+
+    def reset(self, env_ids) -> None:
+        self.memory.reset(env_ids)
+        self.teacher.reset(env_ids)
+
+    def __call__(self, obs) -> torch.Tensor:
+        groups = self.memory.observe(obs)
+        actions = self.teacher.act({"memory": groups["memory"], "proprio": obs["proprio"].detach().cpu()})
+        self.memory.commit(actions, self.forward_action)
+        return actions
