@@ -65,7 +65,7 @@ def test_kinds_whose_words_the_catalogue_tags_share():
     assert name_tags("raincoat") == {"rain"} and name_tags("galoshes") == {"rain"}
     assert name_tags("earplugs") == {"sleep"}                     # no earphone for music
     assert name_tags("brownies") == {"food", "sweet", "snack"}     # a cookie
-    assert name_tags("cupcakes") == {"food", "sweet"}              # a cake
+    assert name_tags("cupcakes") == {"food", "sweet", "dessert"}   # a cake, so a dessert (round 7)
 
 
 def test_a_cup_named_by_a_hot_drink_holds_one(planner):

@@ -121,7 +121,8 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
         ws = words(clause)
         tokens += ws
         clause_of += [c] * len(ws)
-    mentions = find_mentions(tokens, object_table, receptacle_table)
+    mentions = [m for m in find_mentions(tokens, object_table, receptacle_table)
+                if not _attribute_word(tokens, clause_of, m)]
     goals, contexts, places, sources, times, acted_on = [], [], [], [], [], []
     for m in mentions:
         before = tokens[max(0, m.start - 3):m.start]
@@ -146,6 +147,21 @@ def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnal
                          tuple(acted_on))
 
 
+def _attribute_word(tokens, clause_of, m: Mention) -> bool:
+    """``m`` is one attribute word that is also an object's name, used as an attribute: after
+    an indefinite head of its clause ("something orange", "anything nice and orange") or before
+    "one" ("the orange one"). "Orange" is a fruit and a colour; after "something" it says what
+    the thing is like, as "something yellow" does, and names no fruit."""
+    from vilabot_warp.planner.attributes import FAMILY
+
+    if m.end - m.start != 1 or tokens[m.start] not in FAMILY:
+        return False
+    before = range(max(0, m.start - 3), m.start)
+    after_head = any(tokens[j] in _INDEFINITE and clause_of[j] == clause_of[m.start] for j in before)
+    before_one = m.end < len(tokens) and tokens[m.end] in ("one", "ones")
+    return after_head or before_one
+
+
 def _in_a_purpose(tokens, clause_of, m: Mention) -> bool:
     """``m`` lies in a purpose after an indefinite head of its clause ("something to cut the
     bread", "anything for my soup"): what the purpose mentions, not what serves it. The purpose
@@ -161,7 +177,26 @@ def _position_in_purpose(tokens, clause_of, start: int) -> bool:
             break
         if tokens[i] in _INDEFINITE:
             head = i
-    return head is not None and bool(_PURPOSE_WORDS & set(tokens[head + 1:start]))
+    if head is None:
+        return False
+    return bool(_PURPOSE_WORDS & set(tokens[head + 1:start])) or _relative_purpose(tokens, head) < start
+
+
+#: A subject and a modal after an indefinite head open a relative clause that says what the thing
+#: is for ("something I can light the candles with", "anything we could cut it with").
+_RELATIVE_SUBJECTS = {"i", "we", "you"}
+_MODALS = {"can", "could", "might", "may", "will", "would"}
+
+
+def _relative_purpose(tokens, head: int) -> int:
+    """The index of the verb of a relative clause that says a purpose right after the
+    indefinite head at ``head`` ("something I can light the candles with": "light"), or
+    len(tokens) when there is none. "Something I can use to ..." says it after "to"."""
+    if head + 3 < len(tokens) and tokens[head + 1] in _RELATIVE_SUBJECTS and tokens[head + 2] in _MODALS:
+        if tokens[head + 3] == "use" and head + 4 < len(tokens) and tokens[head + 4] == "to":
+            return len(tokens)
+        return head + 3
+    return len(tokens)
 
 
 def purpose_objects(tokens, clause_of) -> set[str]:
@@ -180,8 +215,8 @@ def purpose_objects(tokens, clause_of) -> set[str]:
             continue
         if not started:
             started = True
-            if tokens[i - 1] in ("to", "so"):
-                continue  # the purpose's verb
+            if tokens[i - 1] in ("to", "so") or tokens[i - 1] in _MODALS:
+                continue  # the purpose's verb ("to open", "I can light")
         if tokens[i] in _PURPOSE_PREPOSITIONS:
             break
         out |= {tokens[i], singular(tokens[i])}

@@ -40,7 +40,7 @@ def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_we
     ("lemon: yellow oval fruit with juicy acidic flesh"), counting ``gloss_weight``."""
     from vilabot_warp.planner.vocabulary import name_words
 
-    own = [w for w in name_words(name).split() if w in FAMILY]
+    own = [w for w in (_NAME_WORDS.get(w, w) for w in name_words(name).lower().split()) if w in FAMILY]
     weight = 1.0
     if not any(FAMILY[w] == FAMILY[v] for w in own for v in asked) and gloss and gloss_weight:
         own, weight = gloss_attributes(gloss), gloss_weight
@@ -58,7 +58,18 @@ def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_we
 _GLOSS_WORDS = {"salted": "salty", "salt": "salty", "sugar": "sweet", "sugary": "sweet", "sweetened": "sweet",
                 "honey": "sweet", "candy": "sweet", "acid": "sour", "acidic": "sour", "tart": "sour",
                 "ice": "cold", "chilled": "cold", "frozen": "cold", "iced": "cold", "refrigerated": "cold",
-                "heated": "hot", "warmth": "warm", "steaming": "hot", "pepper": "spicy", "peppery": "spicy"}
+                "heated": "hot", "warmth": "warm", "steaming": "hot", "pepper": "spicy", "peppery": "spicy",
+                # Preserved in vinegar or brine (pickles, sauerkraut, olives): sour or salty.
+                "vinegar": "sour", "brine": "salty", "pungent": "spicy"}
+
+
+#: Words of a name that state an attribute without being one ("salted peanuts" are salty,
+#: "sweetened cereal" sweet, "pickled onions" sour): how the thing was prepared. Plain
+#: English; not the nouns of ``_GLOSS_WORDS`` ("salt shaker", "sugar bowl" hold the taste, and
+#: are made things with none).
+_NAME_WORDS = {"salted": "salty", "sweetened": "sweet", "sugared": "sweet", "candied": "sweet", "honeyed": "sweet",
+               "sugary": "sweet", "pickled": "sour", "refrigerated": "cold", "heated": "hot", "spiced": "spicy",
+               "peppered": "spicy"}
 
 
 def gloss_attributes(gloss: str) -> list[str]:

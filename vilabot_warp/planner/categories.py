@@ -32,10 +32,17 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "dessert": ("food", "sweet", "dessert"),
     "frozen dessert": ("food", "sweet", "dessert", "cold"),
     "pastry": ("food", "sweet"),
-    "cake": ("food", "sweet"),                 # cupcakes, doughnuts, pancakes
+    # A cake is a dessert (a cheesecake, a gateau, a cupcake: the catalogue's cake is one),
+    # but for the cakes fried or made on a griddle, nearer in their chains: a doughnut is a
+    # snack (as the catalogue's donut is), pancakes and waffles are for breakfast.
+    "cake": ("food", "sweet", "dessert"),
+    "friedcake": ("food", "sweet", "snack"),   # doughnuts, crullers
+    "pancake": ("food", "sweet", "breakfast"),
+    "waffle": ("food", "sweet", "breakfast"),
     "cookie": ("food", "sweet", "snack"),      # brownies, granola bars
     "chocolate candy": ("food", "sweet", "snack"),
     "popcorn": ("food", "snack"),
+    "edible nut": ("food", "snack"),           # peanuts, walnuts, cashews: nibbled, not a meal
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
@@ -64,6 +71,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "radio": ("electronics", "music"),
     "speaker": ("electronics", "music"),
     "optical instrument": ("vision",),
+    "magnifier": ("vision",),                  # a magnifying glass, a loupe: to see small print
     "remote control": ("electronics", "tv"),
     "remote": ("electronics", "tv"),           # WordNet's first "remote" is the remote control
     "television receiver": ("electronics", "tv"),
@@ -231,6 +239,39 @@ CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
     "golf ball": ("white",),
     "tennis ball": ("yellow",),
     "basketball": ("orange",),
+    # Fruit and vegetables whose WordNet definitions name no colour (the others' do: "orange
+    # root", "red fruit", "green acidic fruit", read by ``attributes.gloss_attributes``).
+    "plum": ("purple",),
+    "prune": ("black", "purple"),
+    "raisin": ("brown", "black"),
+    "lettuce": ("green",),
+    "pea": ("green",),
+    "green bean": ("green",),
+    "celery": ("green",),
+    "kale": ("green",),
+    "asparagus": ("green",),
+    "cabbage": ("green",),
+    "gooseberry": ("green",),
+    "olive": ("green", "black"),
+    "corn": ("yellow",),
+    "pineapple": ("yellow",),
+    "mango": ("orange", "yellow"),
+    "papaya": ("orange",),
+    "peach": ("orange",),
+    "radish": ("red",),
+    "potato": ("brown",),
+    "garlic": ("white",),
+    "mushroom": ("white", "brown"),
+    "walnut": ("brown",),
+    "chestnut": ("brown",),
+    "coffee": ("brown", "black"),
+    "chocolate": ("brown",),
+    "milk": ("white",),
+    "egg": ("white", "brown"),
+    "rice": ("white",),
+    "sugar": ("white",),
+    "salt": ("white",),
+    "flour": ("white",),
 }
 
 

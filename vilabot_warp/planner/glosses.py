@@ -143,7 +143,8 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     sense kept is a made thing of a kind the planner knows (``_known_kind``): a longer name
     ending in a thing's word names that thing ("hardcover book" -> the bound pages, whose
     "book" is first the written work; "portable radio" -> the receiver, first the medium),
-    while a kept food sense is not taken ("hole punch" is no drink), nor a made thing of no
+    while a kept food sense is not taken ("hole punch" is no drink), unless the word before it
+    says how a food is prepared (``PREPARED``: "salted peanuts"), nor a made thing of no
     known kind ("pizza cutter" is no boat). None when the dictionary has none of them."""
     table = _table()
     whole = name_words(name).lower()
@@ -153,9 +154,18 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     tokens = whole.split()
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
-            if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)):
+            if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)
+                                   or table[words][2] == "food" and tokens[k - 1] in PREPARED):
                 return (words, *table[words][:3])
     return None
+
+
+#: Words for how a food is prepared: a longer name with one before its last word names that
+#: word's food sense, whatever its first sense ("salted peanuts": the nut, not the vine; "roasted
+#: chestnuts", "dried apricots", "smoked salmon": the food, not the tree or the fish).
+PREPARED = frozenset({"salted", "roasted", "toasted", "smoked", "dried", "fried", "pickled", "boiled", "baked",
+                      "grilled", "candied", "canned", "tinned", "sweetened", "mashed", "steamed", "stewed",
+                      "sliced", "chopped", "frozen", "spiced", "honeyed", "sugared", "buttered"})
 
 
 def _known_kind(words: str) -> bool:

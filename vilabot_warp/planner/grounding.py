@@ -120,7 +120,7 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
         return out
     sims = catalogue.thing_similarity(vector)
     head = head_thing(name, catalogue)
-    if head is not None:
+    if head is not None and not _compound_of_another_kind(name, head, catalogue):
         # A kind of the thing its last words name ("bread knife" is a knife, not bread).
         k = catalogue.names.index(head)
         out[k] = max(sims[k], head_anchor)
@@ -136,6 +136,23 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
             k = catalogue.names.index(kind)
             out[k] = max(out[k], sims[k], kind_anchor)
     return out
+
+
+def _compound_of_another_kind(name: str, head: str, catalogue: CatalogueSurfaces) -> bool:
+    """The dictionary defines the whole longer ``name`` as a thing none of whose kinds is the
+    catalogue thing ``head`` its last words name: a "magnifying glass" is a magnifier, no
+    drinking glass; a "hot dog" no dog. Such a compound is not a kind of its last word (a
+    "coffee mug", which the dictionary does not list, still is a mug; a "paper towel" is a
+    towel by its kinds)."""
+    from vilabot_warp.planner.categories import kind_chain
+    from vilabot_warp.planner.glosses import lookup
+
+    found = lookup(name)
+    if found is None or len(found[0].split()) < 2 or found[0] != singular_words(name).lower() and \
+            found[0] != name_words(name).lower():
+        return False
+    return not any(exact_thing(kind, catalogue) == head or head_thing(kind, catalogue) == head
+                   for kind in kind_chain(name))
 
 
 def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:

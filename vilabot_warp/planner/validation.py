@@ -4,6 +4,8 @@ without looking at the test split.
     python -m vilabot_warp.planner.validation            # the figures at the default settings
     python -m vilabot_warp.planner.validation --grid     # the weight/threshold grid behind them
     python -m vilabot_warp.planner.validation --open-grid  # the open-vocabulary settings, on DEV
+    python -m vilabot_warp.planner.validation --dev      # every DEV figure (with the fresh probes)
+    python -m vilabot_warp.planner.validation --fresh    # the fresh DEV probes, one line each
 
 Each train record is planned as if E lacked the phrasing it was made from, like a test query:
 
@@ -251,7 +253,38 @@ def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
             right.append(plan is None if kind == "nothing_fits"
                          else plan is not None and plan.object in {canonical_name(g) for g in good})
         out[f"probe_{kind}"] = f"{sum(right)}/{len(right)}"
+    for which in ("a", "b"):
+        for kind, right in _count_by_kind(fresh_probe_results(planner, which)).items():
+            out[f"fresh_{which}_{kind}"] = f"{sum(right)}/{len(right)}"
     return out
+
+
+def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]:
+    """Each of the fresh probes (``fresh_probes.FRESH_PROBES``, or with ``which`` "b"
+    ``FRESH_PROBES_B``) planned with all of E (their wordings are in no split): its kind,
+    request, home, what the planner did (the object, or the refusal) and whether that is right
+    (an object that fits; a refusal for nothing_fits)."""
+    from vilabot_warp.planner.fresh_probes import FRESH_PROBES, FRESH_PROBES_B, RECEPTACLES
+    from vilabot_warp.planner.vocabulary import canonical_name
+
+    out = []
+    for kind, query, objects, good in {"a": FRESH_PROBES, "b": FRESH_PROBES_B}[which]:
+        try:
+            plan = planner.plan(query, list(objects), list(RECEPTACLES))
+            did = plan.object
+        except PlanRefusal as refusal:
+            plan, did = None, f"refused ({refusal.reason})"
+        right = plan is None if kind == "nothing_fits" else (
+            plan is not None and plan.object in {canonical_name(g) for g in good})
+        out.append({"kind": kind, "query": query, "objects": list(objects), "did": did, "right": right})
+    return out
+
+
+def _count_by_kind(results: list[dict]) -> dict[str, list[bool]]:
+    counts: dict[str, list[bool]] = {}
+    for r in results:
+        counts.setdefault(r["kind"], []).append(r["right"])
+    return counts
 
 
 def open_grid_search(planner: OfflinePlanner, dev: list[dict], grid=OPEN_GRID) -> list[dict]:
@@ -276,11 +309,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--grid", action="store_true", help="try the settings grid, one JSON line each")
     parser.add_argument("--open-grid", action="store_true", help="the open-vocabulary grid on DEV, one JSON line each")
     parser.add_argument("--dev", action="store_true", help="every DEV figure at the default settings (dev_figures)")
+    parser.add_argument("--fresh", action="store_true", help="the fresh DEV probes (fresh_probes), one JSON line each")
     args = parser.parse_args(argv)
     train, non_tasks = load_split("train"), load_non_tasks("train")
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
-    if args.dev:
+    if args.fresh:
+        for which in ("a", "b"):
+            for row in fresh_probe_results(planner, which):
+                print(json.dumps({"set": which, **row}))
+    elif args.dev:
         from vilabot_warp.planner.open_vocab_dataset import load_open_split
 
         print(json.dumps(dev_figures(planner, load_open_split("dev"))))
