@@ -70,6 +70,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     # "radio receiver", "speaker" its "loudspeaker"): a name is looked up by its own words.
     "radio": ("electronics", "music"),
     "speaker": ("electronics", "music"),
+    "audio system": ("electronics", "music"),  # stereos, boom boxes, record players
     "optical instrument": ("vision",),
     "magnifier": ("vision",),                  # a magnifying glass, a loupe: to see small print
     "remote control": ("electronics", "tv"),
@@ -158,6 +159,25 @@ PLAIN_KINDS = frozenset({"bread"})
 HOLDER_KINDS = frozenset({"vessel", "cup", "crockery"})
 
 
+@functools.lru_cache(maxsize=4096)
+def eaten(name: str) -> bool | None:
+    """What a listed name is, for a request: True for a thing to eat or drink (the dictionary's
+    food, or a kind the catalogue tags food or drink), False for a made thing that holds none
+    (a stapler, mittens; not a cup, bowl or bottle, ``holds_food``), None when the dictionary
+    does not say (``offline.OfflineConfig.kind_agreement``)."""
+    from vilabot_warp.planner.glosses import lookup
+
+    found = lookup(name)
+    # A medicine is swallowed, but is no food: the catalogue's is a made thing (its bottle).
+    if found is None or nearest_category(name) == "medicine":
+        return None
+    if found[3] == "food" or {"food", "drink"} & name_tags(name) and found[3] != "artifact":
+        return True
+    if found[3] == "artifact" and not holds_food(name):
+        return False
+    return None
+
+
 def holds_food(name: str) -> bool:
     """A listed name is a kind of ``HOLDER_KINDS``: a cup, mug, bottle, bowl or pot."""
     return bool(HOLDER_KINDS & set(kind_chain(name)))
@@ -174,13 +194,24 @@ FOOD_CATEGORIES = frozenset(k for k, tags in CATEGORY_TAGS.items() if {"food", "
 MEDICINE_WORDS = frozenset({"medicated", "medicinal", "medication"})
 
 
+#: Ailments a remedy is named by ("cough syrup", "flu tablets", "allergy pills", "sinus spray"):
+#: a name with one before its last word is a medicine, whatever its last word is (WordNet's
+#: "syrup" is a sweetener). Not "cold", which names temperatures too ("cold brew", "cold pack").
+AILMENT_WORDS = frozenset({"cough", "flu", "allergy", "allergies", "sinus", "headache", "migraine", "fever",
+                           "nausea", "heartburn", "indigestion", "pain", "itch", "hayfever"})
+
+
 def nearest_category(name: str) -> str | None:
     """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``).
     A made thing is no food whatever its hypernyms' words: WordNet's crockery "dish" (a soup
     bowl, a butter dish) shares its first lemma with the food "dish", a meal served hot. A
-    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``)."""
+    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``), and so is one
+    named by an ailment (``AILMENT_WORDS``: "cough syrup")."""
     from vilabot_warp.planner.glosses import lookup
+    from vilabot_warp.planner.vocabulary import name_words
 
+    if AILMENT_WORDS & set(name_words(name).lower().split()[:-1]):
+        return "medicine"
     found = lookup(name)
     # Only a food or a substance: a plant "with medicinal bark" or a cabinet "for medications" is none.
     if found is not None and found[3] in ("food", "substance") and MEDICINE_WORDS & set(

@@ -166,6 +166,9 @@ class OfflineConfig:
             as hot or cold as what it holds (``categories.HOLDER_KINDS``).
         acted_kind: a kind of what a purpose acts on does not serve it ("to slice the loaf":
             not the muffins, bread as the loaf is; ``categories.acted_kinds``).
+        kind_agreement: where every catalogue thing a request calls for is a thing to eat or
+            drink, a listed made thing is no answer, and where none is, a listed food is none
+            (``_kind_clash``, ``categories.eaten``; round 7, from the fresh DEV probes).
         purpose_min_standing, stated_need_margin: a purpose is answered by a name that is no
             catalogue thing only where its cosine to the request stands out from its cosines
             to E's implicit requests by at least ``purpose_min_standing`` of their standard
@@ -226,6 +229,7 @@ class OfflineConfig:
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
     made_lacks: tuple[str, ...] = ("taste", "temperature")
+    kind_agreement: bool = True
     usual_colour_against: bool = False
     num_threads: int | None = 1
 
@@ -309,6 +313,9 @@ class OfflinePlanner:
         self.catalogue_objects = _catalogue(self.object_names, self.object_table, uses)
         self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
         self.thing_hubness = thing_hubness(self.catalogue_objects)
+        # Catalogue things to eat or drink (a cup or mug holds a drink, and is none).
+        self.catalogue_edible = np.array([bool({"food", "drink"} & set(o.tags)) and "vessel" not in o.tags
+                                          for o in OBJECTS])
         self._name_vectors: dict[str, np.ndarray] = {}
         self._homes: dict[tuple, HomeIndex] = {}
 
@@ -433,7 +440,9 @@ class OfflinePlanner:
         chat_like = _top_mean(chat_sims, k)
         # "Get me something yellow": a request for a thing by what it is like is a task, however
         # little its words resemble the examples.
-        if _asks_by_attribute(a) and _REQUEST_WORDS & set(a.tokens):
+        # So is one for a thing by what it is for ("I need something to check the tyre
+        # pressure"), and the bare "Something red, please", a request whose verb is understood.
+        if (_asks_by_attribute(a) or a.purpose) and _REQUEST_WORDS & set(a.tokens) or _bare_attribute_request(a):
             if a.is_question():
                 raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
                                   "an object")
@@ -504,6 +513,15 @@ class OfflinePlanner:
             held += [j for j, n in enumerate(objects) if kinds & set(kind_chain(n))]
         if len(set(held)) < len(objects):
             scores[held] = -np.inf
+        colour_asked = _asks_by_attribute(a) and any(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
+        if self.config.kind_agreement and not colour_asked:
+            # What the request calls for is a thing to eat or drink, or not one (``eaten``); not
+            # so for a colour, which things of every kind have (a red apple, a red dustpan).
+            scores = np.where(self._kind_clash(catalogue, home, says), -np.inf, scores)
+            if not np.isfinite(scores).any():
+                wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
+                raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
+                                  f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         if asked_colour and not (says > 0).any():
             # A request for a colour that no listed thing is known to have presupposes one is
             # here: a made thing of unknown colour may be it (a dustpan comes in any colour, a
@@ -543,6 +561,28 @@ class OfflinePlanner:
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
+
+    def _kind_clash(self, catalogue: np.ndarray, home: HomeIndex, says: np.ndarray) -> np.ndarray:
+        """(num_listed_objects,) True where a listed name is of the other kind than every
+        catalogue thing the request calls for (those within ``absent_margin`` of the best):
+        where they are all things to eat or drink ("I'm famished", "I'm thirsty"), a made thing
+        that holds no food is no answer (an envelope, dice); where none is ("I'm going to
+        listen to a podcast", "something to tighten this screw"), a food is none (jam, a
+        tangerine), however near its words come to the request's. A catalogue name (its own
+        needs decide), a name known to have an asked attribute, and one the dictionary does
+        not know are never ruled out."""
+        wanted = catalogue >= catalogue.max() - self.config.absent_margin
+        edible = self.catalogue_edible[wanted]
+        if edible.all():
+            kind = True
+        elif not edible.any():
+            kind = False
+        else:
+            return np.zeros(len(home.objects), bool)
+        from vilabot_warp.planner.categories import eaten
+
+        return np.array([not exact and said <= 0 and eaten(n) is not None and eaten(n) != kind
+                         for n, exact, said in zip(home.objects, home.object_exact, says)])
 
     def _anchor_colour(self, home: HomeIndex, asked: tuple[str, ...]) -> np.ndarray:
         """(num_listed_objects,) 1 where a listed name's nearest catalogue thing, at likeness at
@@ -777,6 +817,15 @@ def _asks_by_attribute(a: QueryAnalysis) -> bool:
             if after_head or before_one:
                 return True
     return False
+
+
+def _bare_attribute_request(a: QueryAnalysis) -> bool:
+    """A clause that opens with an indefinite head and asks by an attribute, with no verb
+    ("Something red, please.", "Anything cold?"): the "bring me" is understood."""
+    firsts: dict[int, int] = {}
+    for i, clause in enumerate(a.clause_of):
+        firsts.setdefault(clause, i)
+    return _asks_by_attribute(a) and any(a.tokens[i] in ("something", "anything") for i in firsts.values())
 
 
 def _attribute_after_head(a: QueryAnalysis) -> bool:
