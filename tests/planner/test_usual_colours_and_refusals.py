@@ -109,7 +109,11 @@ def test_a_purpose_answered_by_no_standout_name_is_refused(planner):
     with pytest.raises(PlanRefusal) as refused:
         _plan(planner, query, home)
     assert refused.value.reason == "absent"
-    assert _plan(planner, query, home, purpose_min_standing=None).object == "tomato_soup"
+    # Without it (and without round 7's kind agreement, which also rules out a food for
+    # a purpose no catalogue food serves), the soup, near most requests, would be brought.
+    assert _plan(planner, query, home, purpose_min_standing=None, kind_agreement=False).object == "tomato_soup"
+    with pytest.raises(PlanRefusal):
+        _plan(planner, query, home, purpose_min_standing=None)
     # A thing made for it stands out, and is found.
     assert _plan(planner, query, home + ("portable_radio",)).object == "portable_radio"
 

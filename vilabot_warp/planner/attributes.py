@@ -108,13 +108,15 @@ def ingredient_colour(name: str, asked: tuple[str, ...]) -> float:
 
 
 def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tuple[str, ...] = ("taste",),
-                   plain: bool = False) -> float:
+                   plain: bool = False, tastes: tuple[str, ...] | None = None) -> float:
     """+1 / -1 / 0 as ``names_attribute``, from what a name's kind says (``categories``): the
     taste and temperature tags of its kind ("candy": sweet; "frozen dessert": cold; "dish":
     served hot); a made thing (a WordNet artifact) has none of ``made_families`` (a taste; a
     temperature too, where the request asks for the thing that has it), a solid food no
     temperature but its kind's, and a ``plain`` kind (``categories.PLAIN_KINDS``: bread) no
-    taste. Colours are not read here: a kind says nothing of them."""
+    taste; with ``tastes`` (``categories.KIND_TASTES``: a fruit is sweet or sour), a taste
+    outside them is ruled out (a plum is not spicy), one inside them left open. Colours are not
+    read here: a kind says nothing of them."""
     own = [t for t in tags if t in FAMILY and FAMILY[t] != "colour"]
     total, counted = 0.0, 0
     for value in asked:
@@ -125,6 +127,7 @@ def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tupl
         if _canonical(value) in same:
             total += 1.0
         elif same or (made and FAMILY[value] in made_families) or (plain and FAMILY[value] == "taste") or (
+                tastes is not None and FAMILY[value] == "taste" and _canonical(value) not in tastes) or (
                 FAMILY[value] == "temperature" and "temperature" in made_families and _solid_food(tags)):
             total -= 1.0
     return total / counted if counted else 0.0

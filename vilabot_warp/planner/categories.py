@@ -153,6 +153,12 @@ HOT_DRINKS = frozenset({"coffee", "tea", "cocoa", "hot chocolate"})
 #: "muffin" is "a sweet quick bread" by its definition, which is read first.
 PLAIN_KINDS = frozenset({"bread"})
 
+#: ``CATEGORY_TAGS`` kinds and the tastes their members may have, where their own words or
+#: definition say none: a fruit is sweet or sour, never salty or spicy ("something spicy" is no
+#: call for the plums), and a nut has no marked taste unless salted or sweetened, which its
+#: name says ("salted peanuts", ``attributes._NAME_WORDS``). Read by ``attributes.kind_attribute``.
+KIND_TASTES: dict[str, tuple[str, ...]] = {"edible fruit": ("sweet", "sour"), "edible nut": ()}
+
 
 #: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:
 #: the catalogue's own mug is a warm drink, a cup a drink ("teacup", "thermos", "soup bowl").

@@ -65,7 +65,7 @@ from vilabot_warp.planner.attributes import (
     names_attribute,
     usual_colour,
 )
-from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
+from vilabot_warp.planner.categories import KIND_TASTES, PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
@@ -174,7 +174,9 @@ class OfflineConfig:
             to E's implicit requests by at least ``purpose_min_standing`` of their standard
             deviations (whatever route scored it; None: no such check), unless its kind meets
             a need within ``stated_need_margin`` of the request's best ("something to quench
-            my thirst": orange juice is a drink).
+            my thirst": orange juice is a drink), where that need fits the request by at least
+            ``stated_need_least`` (round 7: a request's best need fits it by 0.27-0.5 where it
+            states none, on the fresh DEV probes' purposes).
         These were chosen on DEV (``validation --dev``) and checked on train validation.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
@@ -228,6 +230,7 @@ class OfflineConfig:
     acted_kind: bool = True
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
+    stated_need_least: float = 0.5
     made_lacks: tuple[str, ...] = ("taste", "temperature")
     kind_agreement: bool = True
     usual_colour_against: bool = False
@@ -540,7 +543,11 @@ class OfflinePlanner:
         # but a name whose kind meets the need the request states best ("something to quench my
         # thirst": orange juice is a drink) is known to serve it, however its words stand.
         stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
-        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin)
+        # ... where the request does state a need: every request fits some need a little
+        # ("something to put these flowers in" fits "I am cold" at 0.36), and a pullover is no
+        # vase for that (``stated_need_least``).
+        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin) \
+            & (stated >= self.config.stated_need_least)
         standing_out = home.object_exact | (says > 0) | meets | (
             standing >= least_standing if least_standing is not None else True)
         j = int(np.argmax(scores))
@@ -609,8 +616,9 @@ class OfflinePlanner:
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
             # A cup or a bowl may be as hot as what it holds: only its taste is ruled out.
             lacks = tuple(f for f in lacks if f != "temperature" or not holds_food(name))
+            category = nearest_category(name)
             said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked, lacks,
-                                                                    nearest_category(name) in PLAIN_KINDS)
+                                                                    category in PLAIN_KINDS, KIND_TASTES.get(category))
         if not said and thing is None and self.config.ingredient_colour:
             said = ingredient_colour(name, asked)
         if not said and thing is None and self.config.usual_colour_weight:
