@@ -141,9 +141,10 @@ def anchor_similarities(name: str, vector: np.ndarray, catalogue: CatalogueSurfa
 def _compound_of_another_kind(name: str, head: str, catalogue: CatalogueSurfaces) -> bool:
     """The dictionary defines the whole longer ``name`` as a thing none of whose kinds is the
     catalogue thing ``head`` its last words name: a "magnifying glass" is a magnifier, no
-    drinking glass; a "hot dog" no dog. Such a compound is not a kind of its last word (a
-    "coffee mug", which the dictionary does not list, still is a mug; a "paper towel" is a
-    towel by its kinds)."""
+    drinking glass; a "letter opener" a paper knife, no bottle opener. Such a compound is not a
+    kind of its last word (a "coffee mug", which the dictionary does not list, still is a mug;
+    a "paper towel" is a towel by its kinds, a "mobile phone" electronic equipment as a phone
+    is)."""
     from vilabot_warp.planner.categories import kind_chain
     from vilabot_warp.planner.glosses import lookup
 
@@ -151,8 +152,14 @@ def _compound_of_another_kind(name: str, head: str, catalogue: CatalogueSurfaces
     if found is None or len(found[0].split()) < 2 or found[0] != singular_words(name).lower() and \
             found[0] != name_words(name).lower():
         return False
-    return not any(exact_thing(kind, catalogue) == head or head_thing(kind, catalogue) == head
-                   for kind in kind_chain(name))
+    # The chain's first entry is the name's own words, which name ``head`` by construction.
+    chain = kind_chain(name)[1:]
+    if any(exact_thing(kind, catalogue) == head or head_thing(kind, catalogue) == head for kind in chain):
+        return False
+    # Nor where the compound is a kind of what its last word is ("mobile phone": a telephone,
+    # electronic equipment, as a phone is).
+    last = singular_words(name).split()[-1]
+    return not set(kind_chain(last)[:2]) & set(chain)
 
 
 def kind_things(name: str, catalogue: CatalogueSurfaces) -> list[str]:
