@@ -139,3 +139,9 @@ def test_the_fresh_probes_name_no_catalogue_or_dev_thing():
         assert kind in ("need", "attribute", "purpose", "nothing_fits")
         assert (kind == "nothing_fits") == (not good) and set(good) <= set(objects)
         assert not {canonical_name(n) for n in objects} & taken, objects
+
+
+def test_what_a_purpose_acts_on_is_not_the_kind_it_calls_for(planner):
+    # "To toast the bread": the catalogue's bread scores high, but the toaster serves it.
+    home = ("toaster", "pecans", "shoelaces", "oven mitt", "chalk", "birthday card")
+    assert _plan(planner, "I need something to toast the bread.", home).object == "toaster"

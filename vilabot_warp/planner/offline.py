@@ -317,6 +317,8 @@ class OfflinePlanner:
         self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
         self.thing_hubness = thing_hubness(self.catalogue_objects)
         # Catalogue things to eat or drink (a cup or mug holds a drink, and is none).
+        # Each catalogue object's surface words ("chocolate bar" -> chocolate).
+        self.object_words = {o: [k for k, name in self.object_table.items() if name == o] for o in self.object_names}
         self.catalogue_edible = np.array([bool({"food", "drink"} & set(o.tags)) and "vessel" not in o.tags
                                           for o in OBJECTS])
         self._name_vectors: dict[str, np.ndarray] = {}
@@ -520,7 +522,7 @@ class OfflinePlanner:
         if self.config.kind_agreement and not colour_asked:
             # What the request calls for is a thing to eat or drink, or not one (``eaten``); not
             # so for a colour, which things of every kind have (a red apple, a red dustpan).
-            scores = np.where(self._kind_clash(catalogue, home, says), -np.inf, scores)
+            scores = np.where(self._kind_clash(catalogue, home, says, acted), -np.inf, scores)
             if not np.isfinite(scores).any():
                 wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
                 raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
@@ -569,7 +571,8 @@ class OfflinePlanner:
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
 
-    def _kind_clash(self, catalogue: np.ndarray, home: HomeIndex, says: np.ndarray) -> np.ndarray:
+    def _kind_clash(self, catalogue: np.ndarray, home: HomeIndex, says: np.ndarray,
+                    acted: set[str] = frozenset()) -> np.ndarray:
         """(num_listed_objects,) True where a listed name is of the other kind than every
         catalogue thing the request calls for (those within ``absent_margin`` of the best):
         where they are all things to eat or drink ("I'm famished", "I'm thirsty"), a made thing
@@ -577,8 +580,15 @@ class OfflinePlanner:
         listen to a podcast", "something to tighten this screw"), a food is none (jam, a
         tangerine), however near its words come to the request's. A catalogue name (its own
         needs decide), a name known to have an asked attribute, and one the dictionary does
-        not know are never ruled out."""
+        not know are never ruled out. What a purpose acts on (``acted``, its words: "to toast
+        the bread") is not what it calls for, though the catalogue's bread scores high: the
+        toaster serves it."""
         wanted = catalogue >= catalogue.max() - self.config.absent_margin
+        if acted:
+            named = np.array([any(set(key) <= acted for key in self.object_words[o]) for o in self.object_names])
+            wanted &= ~named
+            if not wanted.any():
+                return np.zeros(len(home.objects), bool)
         edible = self.catalogue_edible[wanted]
         if edible.all():
             kind = True

@@ -253,22 +253,24 @@ def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
             right.append(plan is None if kind == "nothing_fits"
                          else plan is not None and plan.object in {canonical_name(g) for g in good})
         out[f"probe_{kind}"] = f"{sum(right)}/{len(right)}"
-    for which in ("a", "b", "c"):
+    for which in ("a", "b", "c", "d"):
         for kind, right in _count_by_kind(fresh_probe_results(planner, which)).items():
             out[f"fresh_{which}_{kind}"] = f"{sum(right)}/{len(right)}"
     return out
 
 
 def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]:
-    """Each of the fresh probes (``fresh_probes.FRESH_PROBES``, or with ``which`` "b" or "c"
-    ``FRESH_PROBES_B`` or ``FRESH_PROBES_C``) planned with all of E (their wordings are in no split): its kind,
+    """Each of the fresh probes (``fresh_probes.FRESH_PROBES``, or with ``which`` "b", "c" or
+    "d" ``FRESH_PROBES_B``, ``_C`` or ``_D``) planned with all of E (their wordings are in no split): its kind,
     request, home, what the planner did (the object, or the refusal) and whether that is right
     (an object that fits; a refusal for nothing_fits)."""
-    from vilabot_warp.planner.fresh_probes import FRESH_PROBES, FRESH_PROBES_B, FRESH_PROBES_C, RECEPTACLES
+    from vilabot_warp.planner.fresh_probes import (FRESH_PROBES, FRESH_PROBES_B, FRESH_PROBES_C, FRESH_PROBES_D,
+                                                   RECEPTACLES)
     from vilabot_warp.planner.vocabulary import canonical_name
 
     out = []
-    for kind, query, objects, good in {"a": FRESH_PROBES, "b": FRESH_PROBES_B, "c": FRESH_PROBES_C}[which]:
+    for kind, query, objects, good in {"a": FRESH_PROBES, "b": FRESH_PROBES_B, "c": FRESH_PROBES_C,
+                                       "d": FRESH_PROBES_D}[which]:
         try:
             plan = planner.plan(query, list(objects), list(RECEPTACLES))
             did = plan.object
@@ -315,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
     if args.fresh:
-        for which in ("a", "b", "c"):
+        for which in ("a", "b", "c", "d"):
             for row in fresh_probe_results(planner, which):
                 print(json.dumps({"set": which, **row}))
     elif args.dev:
