@@ -65,7 +65,14 @@ from vilabot_warp.planner.attributes import (
     names_attribute,
     usual_colour,
 )
-from vilabot_warp.planner.categories import KIND_TASTES, PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
+from vilabot_warp.planner.categories import (
+    KIND_TASTES,
+    PLAIN_KINDS,
+    acted_kinds,
+    holds_food,
+    kind_chain,
+    nearest_category,
+)
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,

@@ -264,8 +264,13 @@ def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]
     "d" ``FRESH_PROBES_B``, ``_C`` or ``_D``) planned with all of E (their wordings are in no split): its kind,
     request, home, what the planner did (the object, or the refusal) and whether that is right
     (an object that fits; a refusal for nothing_fits)."""
-    from vilabot_warp.planner.fresh_probes import (FRESH_PROBES, FRESH_PROBES_B, FRESH_PROBES_C, FRESH_PROBES_D,
-                                                   RECEPTACLES)
+    from vilabot_warp.planner.fresh_probes import (
+        FRESH_PROBES,
+        FRESH_PROBES_B,
+        FRESH_PROBES_C,
+        FRESH_PROBES_D,
+        RECEPTACLES,
+    )
     from vilabot_warp.planner.vocabulary import canonical_name
 
     out = []
