@@ -40,7 +40,7 @@ def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_we
     ("lemon: yellow oval fruit with juicy acidic flesh"), counting ``gloss_weight``."""
     from vilabot_warp.planner.vocabulary import name_words
 
-    own = [w for w in name_words(name).split() if w in FAMILY]
+    own = [w for w in (_NAME_WORDS.get(w, w) for w in name_words(name).lower().split()) if w in FAMILY]
     weight = 1.0
     if not any(FAMILY[w] == FAMILY[v] for w in own for v in asked) and gloss and gloss_weight:
         own, weight = gloss_attributes(gloss), gloss_weight
@@ -58,7 +58,18 @@ def names_attribute(name: str, asked: tuple[str, ...], gloss: str = "", gloss_we
 _GLOSS_WORDS = {"salted": "salty", "salt": "salty", "sugar": "sweet", "sugary": "sweet", "sweetened": "sweet",
                 "honey": "sweet", "candy": "sweet", "acid": "sour", "acidic": "sour", "tart": "sour",
                 "ice": "cold", "chilled": "cold", "frozen": "cold", "iced": "cold", "refrigerated": "cold",
-                "heated": "hot", "warmth": "warm", "steaming": "hot", "pepper": "spicy", "peppery": "spicy"}
+                "heated": "hot", "warmth": "warm", "steaming": "hot", "pepper": "spicy", "peppery": "spicy",
+                # Preserved in vinegar or brine (pickles, sauerkraut, olives): sour or salty.
+                "vinegar": "sour", "brine": "salty", "pungent": "spicy"}
+
+
+#: Words of a name that state an attribute without being one ("salted peanuts" are salty,
+#: "sweetened cereal" sweet, "pickled onions" sour): how the thing was prepared. Plain
+#: English; not the nouns of ``_GLOSS_WORDS`` ("salt shaker", "sugar bowl" hold the taste, and
+#: are made things with none).
+_NAME_WORDS = {"salted": "salty", "sweetened": "sweet", "sugared": "sweet", "candied": "sweet", "honeyed": "sweet",
+               "sugary": "sweet", "pickled": "sour", "refrigerated": "cold", "heated": "hot", "spiced": "spicy",
+               "peppered": "spicy"}
 
 
 def gloss_attributes(gloss: str) -> list[str]:
@@ -97,13 +108,15 @@ def ingredient_colour(name: str, asked: tuple[str, ...]) -> float:
 
 
 def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tuple[str, ...] = ("taste",),
-                   plain: bool = False) -> float:
+                   plain: bool = False, tastes: tuple[str, ...] | None = None) -> float:
     """+1 / -1 / 0 as ``names_attribute``, from what a name's kind says (``categories``): the
     taste and temperature tags of its kind ("candy": sweet; "frozen dessert": cold; "dish":
     served hot); a made thing (a WordNet artifact) has none of ``made_families`` (a taste; a
     temperature too, where the request asks for the thing that has it), a solid food no
     temperature but its kind's, and a ``plain`` kind (``categories.PLAIN_KINDS``: bread) no
-    taste. Colours are not read here: a kind says nothing of them."""
+    taste; with ``tastes`` (``categories.KIND_TASTES``: a fruit is sweet or sour), a taste
+    outside them is ruled out (a plum is not spicy), one inside them left open. Colours are not
+    read here: a kind says nothing of them."""
     own = [t for t in tags if t in FAMILY and FAMILY[t] != "colour"]
     total, counted = 0.0, 0
     for value in asked:
@@ -114,6 +127,7 @@ def kind_attribute(tags, made: bool, asked: tuple[str, ...], made_families: tupl
         if _canonical(value) in same:
             total += 1.0
         elif same or (made and FAMILY[value] in made_families) or (plain and FAMILY[value] == "taste") or (
+                tastes is not None and FAMILY[value] == "taste" and _canonical(value) not in tastes) or (
                 FAMILY[value] == "temperature" and "temperature" in made_families and _solid_food(tags)):
             total -= 1.0
     return total / counted if counted else 0.0

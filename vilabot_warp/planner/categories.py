@@ -32,10 +32,17 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "dessert": ("food", "sweet", "dessert"),
     "frozen dessert": ("food", "sweet", "dessert", "cold"),
     "pastry": ("food", "sweet"),
-    "cake": ("food", "sweet"),                 # cupcakes, doughnuts, pancakes
+    # A cake is a dessert (a cheesecake, a gateau, a cupcake: the catalogue's cake is one),
+    # but for the cakes fried or made on a griddle, nearer in their chains: a doughnut is a
+    # snack (as the catalogue's donut is), pancakes and waffles are for breakfast.
+    "cake": ("food", "sweet", "dessert"),
+    "friedcake": ("food", "sweet", "snack"),   # doughnuts, crullers
+    "pancake": ("food", "sweet", "breakfast"),
+    "waffle": ("food", "sweet", "breakfast"),
     "cookie": ("food", "sweet", "snack"),      # brownies, granola bars
     "chocolate candy": ("food", "sweet", "snack"),
     "popcorn": ("food", "snack"),
+    "edible nut": ("food", "snack"),           # peanuts, walnuts, cashews: nibbled, not a meal
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
@@ -63,7 +70,9 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     # "radio receiver", "speaker" its "loudspeaker"): a name is looked up by its own words.
     "radio": ("electronics", "music"),
     "speaker": ("electronics", "music"),
+    "audio system": ("electronics", "music"),  # stereos, boom boxes, record players
     "optical instrument": ("vision",),
+    "magnifier": ("vision",),                  # a magnifying glass, a loupe: to see small print
     "remote control": ("electronics", "tv"),
     "remote": ("electronics", "tv"),           # WordNet's first "remote" is the remote control
     "television receiver": ("electronics", "tv"),
@@ -144,10 +153,35 @@ HOT_DRINKS = frozenset({"coffee", "tea", "cocoa", "hot chocolate"})
 #: "muffin" is "a sweet quick bread" by its definition, which is read first.
 PLAIN_KINDS = frozenset({"bread"})
 
+#: ``CATEGORY_TAGS`` kinds and the tastes their members may have, where their own words or
+#: definition say none: a fruit is sweet or sour, never salty or spicy ("something spicy" is no
+#: call for the plums), and a nut has no marked taste unless salted or sweetened, which its
+#: name says ("salted peanuts", ``attributes._NAME_WORDS``). Read by ``attributes.kind_attribute``.
+KIND_TASTES: dict[str, tuple[str, ...]] = {"edible fruit": ("sweet", "sour"), "edible nut": ()}
+
 
 #: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:
 #: the catalogue's own mug is a warm drink, a cup a drink ("teacup", "thermos", "soup bowl").
 HOLDER_KINDS = frozenset({"vessel", "cup", "crockery"})
+
+
+@functools.lru_cache(maxsize=4096)
+def eaten(name: str) -> bool | None:
+    """What a listed name is, for a request: True for a thing to eat or drink (the dictionary's
+    food, or a kind the catalogue tags food or drink), False for a made thing that holds none
+    (a stapler, mittens; not a cup, bowl or bottle, ``holds_food``), None when the dictionary
+    does not say (``offline.OfflineConfig.kind_agreement``)."""
+    from vilabot_warp.planner.glosses import lookup
+
+    found = lookup(name)
+    # A medicine is swallowed, but is no food: the catalogue's is a made thing (its bottle).
+    if found is None or nearest_category(name) == "medicine":
+        return None
+    if found[3] == "food" or {"food", "drink"} & name_tags(name) and found[3] != "artifact":
+        return True
+    if found[3] == "artifact" and not holds_food(name):
+        return False
+    return None
 
 
 def holds_food(name: str) -> bool:
@@ -166,13 +200,24 @@ FOOD_CATEGORIES = frozenset(k for k, tags in CATEGORY_TAGS.items() if {"food", "
 MEDICINE_WORDS = frozenset({"medicated", "medicinal", "medication"})
 
 
+#: Ailments a remedy is named by ("cough syrup", "flu tablets", "allergy pills", "sinus spray"):
+#: a name with one before its last word is a medicine, whatever its last word is (WordNet's
+#: "syrup" is a sweetener). Not "cold", which names temperatures too ("cold brew", "cold pack").
+AILMENT_WORDS = frozenset({"cough", "flu", "allergy", "allergies", "sinus", "headache", "migraine", "fever",
+                           "nausea", "heartburn", "indigestion", "pain", "itch", "hayfever"})
+
+
 def nearest_category(name: str) -> str | None:
     """The nearest ``CATEGORY_TAGS`` category a listed name's dictionary sense is (``name_tags``).
     A made thing is no food whatever its hypernyms' words: WordNet's crockery "dish" (a soup
     bowl, a butter dish) shares its first lemma with the food "dish", a meal served hot. A
-    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``)."""
+    thing its definition calls medicated is a medicine (``MEDICINE_WORDS``), and so is one
+    named by an ailment (``AILMENT_WORDS``: "cough syrup")."""
     from vilabot_warp.planner.glosses import lookup
+    from vilabot_warp.planner.vocabulary import name_words
 
+    if AILMENT_WORDS & set(name_words(name).lower().split()[:-1]):
+        return "medicine"
     found = lookup(name)
     # Only a food or a substance: a plant "with medicinal bark" or a cabinet "for medications" is none.
     if found is not None and found[3] in ("food", "substance") and MEDICINE_WORDS & set(
@@ -231,6 +276,39 @@ CATEGORY_COLOURS: dict[str, tuple[str, ...]] = {
     "golf ball": ("white",),
     "tennis ball": ("yellow",),
     "basketball": ("orange",),
+    # Fruit and vegetables whose WordNet definitions name no colour (the others' do: "orange
+    # root", "red fruit", "green acidic fruit", read by ``attributes.gloss_attributes``).
+    "plum": ("purple",),
+    "prune": ("black", "purple"),
+    "raisin": ("brown", "black"),
+    "lettuce": ("green",),
+    "pea": ("green",),
+    "green bean": ("green",),
+    "celery": ("green",),
+    "kale": ("green",),
+    "asparagus": ("green",),
+    "cabbage": ("green",),
+    "gooseberry": ("green",),
+    "olive": ("green", "black"),
+    "corn": ("yellow",),
+    "pineapple": ("yellow",),
+    "mango": ("orange", "yellow"),
+    "papaya": ("orange",),
+    "peach": ("orange",),
+    "radish": ("red",),
+    "potato": ("brown",),
+    "garlic": ("white",),
+    "mushroom": ("white", "brown"),
+    "walnut": ("brown",),
+    "chestnut": ("brown",),
+    "coffee": ("brown", "black"),
+    "chocolate": ("brown",),
+    "milk": ("white",),
+    "egg": ("white", "brown"),
+    "rice": ("white",),
+    "sugar": ("white",),
+    "salt": ("white",),
+    "flour": ("white",),
 }
 
 

@@ -65,7 +65,14 @@ from vilabot_warp.planner.attributes import (
     names_attribute,
     usual_colour,
 )
-from vilabot_warp.planner.categories import PLAIN_KINDS, acted_kinds, holds_food, kind_chain, nearest_category
+from vilabot_warp.planner.categories import (
+    KIND_TASTES,
+    PLAIN_KINDS,
+    acted_kinds,
+    holds_food,
+    kind_chain,
+    nearest_category,
+)
 from vilabot_warp.planner.grounding import (
     CatalogueSurfaces,
     HomeIndex,
@@ -166,12 +173,17 @@ class OfflineConfig:
             as hot or cold as what it holds (``categories.HOLDER_KINDS``).
         acted_kind: a kind of what a purpose acts on does not serve it ("to slice the loaf":
             not the muffins, bread as the loaf is; ``categories.acted_kinds``).
+        kind_agreement: where every catalogue thing a request calls for is a thing to eat or
+            drink, a listed made thing is no answer, and where none is, a listed food is none
+            (``_kind_clash``, ``categories.eaten``; round 7, from the fresh DEV probes).
         purpose_min_standing, stated_need_margin: a purpose is answered by a name that is no
             catalogue thing only where its cosine to the request stands out from its cosines
             to E's implicit requests by at least ``purpose_min_standing`` of their standard
             deviations (whatever route scored it; None: no such check), unless its kind meets
             a need within ``stated_need_margin`` of the request's best ("something to quench
-            my thirst": orange juice is a drink).
+            my thirst": orange juice is a drink), where that need fits the request by at least
+            ``stated_need_least`` (round 7: a request's best need fits it by 0.27-0.5 where it
+            states none, on the fresh DEV probes' purposes).
         These were chosen on DEV (``validation --dev``) and checked on train validation.
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
@@ -225,7 +237,9 @@ class OfflineConfig:
     acted_kind: bool = True
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
+    stated_need_least: float = 0.5
     made_lacks: tuple[str, ...] = ("taste", "temperature")
+    kind_agreement: bool = True
     usual_colour_against: bool = False
     num_threads: int | None = 1
 
@@ -309,6 +323,11 @@ class OfflinePlanner:
         self.catalogue_objects = _catalogue(self.object_names, self.object_table, uses)
         self.catalogue_receptacles = _catalogue(self.receptacle_names, self.receptacle_table)
         self.thing_hubness = thing_hubness(self.catalogue_objects)
+        # Catalogue things to eat or drink (a cup or mug holds a drink, and is none).
+        # Each catalogue object's surface words ("chocolate bar" -> chocolate).
+        self.object_words = {o: [k for k, name in self.object_table.items() if name == o] for o in self.object_names}
+        self.catalogue_edible = np.array([bool({"food", "drink"} & set(o.tags)) and "vessel" not in o.tags
+                                          for o in OBJECTS])
         self._name_vectors: dict[str, np.ndarray] = {}
         self._homes: dict[tuple, HomeIndex] = {}
 
@@ -433,7 +452,9 @@ class OfflinePlanner:
         chat_like = _top_mean(chat_sims, k)
         # "Get me something yellow": a request for a thing by what it is like is a task, however
         # little its words resemble the examples.
-        if _asks_by_attribute(a) and _REQUEST_WORDS & set(a.tokens):
+        # So is one for a thing by what it is for ("I need something to check the tyre
+        # pressure"), and the bare "Something red, please", a request whose verb is understood.
+        if (_asks_by_attribute(a) or a.purpose) and _REQUEST_WORDS & set(a.tokens) or _bare_attribute_request(a):
             if a.is_question():
                 raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
                                   "an object")
@@ -504,6 +525,15 @@ class OfflinePlanner:
             held += [j for j, n in enumerate(objects) if kinds & set(kind_chain(n))]
         if len(set(held)) < len(objects):
             scores[held] = -np.inf
+        colour_asked = _asks_by_attribute(a) and any(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
+        if self.config.kind_agreement and not colour_asked:
+            # What the request calls for is a thing to eat or drink, or not one (``eaten``); not
+            # so for a colour, which things of every kind have (a red apple, a red dustpan).
+            scores = np.where(self._kind_clash(catalogue, home, says, acted), -np.inf, scores)
+            if not np.isfinite(scores).any():
+                wanted = [n for n, sc in zip(self.object_names, catalogue) if sc >= catalogue.max() - self.config.absent_margin]
+                raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
+                                  f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         if asked_colour and not (says > 0).any():
             # A request for a colour that no listed thing is known to have presupposes one is
             # here: a made thing of unknown colour may be it (a dustpan comes in any colour, a
@@ -522,7 +552,11 @@ class OfflinePlanner:
         # but a name whose kind meets the need the request states best ("something to quench my
         # thirst": orange juice is a drink) is known to serve it, however its words stand.
         stated = max(self.need_scores(need_sims, kept.needs).values(), default=-np.inf)
-        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin)
+        # ... where the request does state a need: every request fits some need a little
+        # ("something to put these flowers in" fits "I am cold" at 0.36), and a pullover is no
+        # vase for that (``stated_need_least``).
+        meets = np.isfinite(tagged) & (tagged >= self.config.tag_weight * stated - self.config.stated_need_margin) \
+            & (stated >= self.config.stated_need_least)
         standing_out = home.object_exact | (says > 0) | meets | (
             standing >= least_standing if least_standing is not None else True)
         j = int(np.argmax(scores))
@@ -543,6 +577,36 @@ class OfflinePlanner:
             raise PlanRefusal("absent", f"nothing in this home fits {query.strip()!r} (it calls for "
                               f"{' or '.join(n.replace('_', ' ') for n in wanted)})")
         return objects[j]
+
+    def _kind_clash(self, catalogue: np.ndarray, home: HomeIndex, says: np.ndarray,
+                    acted: set[str] = frozenset()) -> np.ndarray:
+        """(num_listed_objects,) True where a listed name is of the other kind than every
+        catalogue thing the request calls for (those within ``absent_margin`` of the best):
+        where they are all things to eat or drink ("I'm famished", "I'm thirsty"), a made thing
+        that holds no food is no answer (an envelope, dice); where none is ("I'm going to
+        listen to a podcast", "something to tighten this screw"), a food is none (jam, a
+        tangerine), however near its words come to the request's. A catalogue name (its own
+        needs decide), a name known to have an asked attribute, and one the dictionary does
+        not know are never ruled out. What a purpose acts on (``acted``, its words: "to toast
+        the bread") is not what it calls for, though the catalogue's bread scores high: the
+        toaster serves it."""
+        wanted = catalogue >= catalogue.max() - self.config.absent_margin
+        if acted:
+            named = np.array([any(set(key) <= acted for key in self.object_words[o]) for o in self.object_names])
+            wanted &= ~named
+            if not wanted.any():
+                return np.zeros(len(home.objects), bool)
+        edible = self.catalogue_edible[wanted]
+        if edible.all():
+            kind = True
+        elif not edible.any():
+            kind = False
+        else:
+            return np.zeros(len(home.objects), bool)
+        from vilabot_warp.planner.categories import eaten
+
+        return np.array([not exact and said <= 0 and eaten(n) is not None and eaten(n) != kind
+                         for n, exact, said in zip(home.objects, home.object_exact, says)])
 
     def _anchor_colour(self, home: HomeIndex, asked: tuple[str, ...]) -> np.ndarray:
         """(num_listed_objects,) 1 where a listed name's nearest catalogue thing, at likeness at
@@ -569,8 +633,9 @@ class OfflinePlanner:
             # (WordNet's first "cake" is a block, a made thing, and the catalogue's is sweet).
             # A cup or a bowl may be as hot as what it holds: only its taste is ruled out.
             lacks = tuple(f for f in lacks if f != "temperature" or not holds_food(name))
+            category = nearest_category(name)
             said = self.config.kind_attribute_weight * kind_attribute(tags, made, asked, lacks,
-                                                                    nearest_category(name) in PLAIN_KINDS)
+                                                                    category in PLAIN_KINDS, KIND_TASTES.get(category))
         if not said and thing is None and self.config.ingredient_colour:
             said = ingredient_colour(name, asked)
         if not said and thing is None and self.config.usual_colour_weight:
@@ -777,6 +842,15 @@ def _asks_by_attribute(a: QueryAnalysis) -> bool:
             if after_head or before_one:
                 return True
     return False
+
+
+def _bare_attribute_request(a: QueryAnalysis) -> bool:
+    """A clause that opens with an indefinite head and asks by an attribute, with no verb
+    ("Something red, please.", "Anything cold?"): the "bring me" is understood."""
+    firsts: dict[int, int] = {}
+    for i, clause in enumerate(a.clause_of):
+        firsts.setdefault(clause, i)
+    return _asks_by_attribute(a) and any(a.tokens[i] in ("something", "anything") for i in firsts.values())
 
 
 def _attribute_after_head(a: QueryAnalysis) -> bool:
