@@ -115,7 +115,11 @@ def newest_model(out: Path) -> Path | None:
 
 
 class Buffer:
-    """A FIFO of (groups, label) samples; map and memory layers are stored as uint8 (they are 0..1)."""
+    """A FIFO of (groups, label) samples; the egomap's layers are stored as uint8 (they are 0..1),
+    everything else as float16. The memory vector is not 0..1: its look-ahead bearings are
+    cos/sin in [-1, 1] and its step count runs to 2; stored as uint8 (clamped to 0..1) the
+    student never saw a bearing to its right, nor an angle past 90 degrees, and turned at random
+    where the teacher walked."""
 
     def __init__(self, capacity: int):
         self.capacity, self.data, self.labels, self.size, self.next = capacity, None, None, 0, 0
@@ -124,7 +128,7 @@ class Buffer:
     def _encode(key, value):
         import torch
 
-        if key in ("egomap", "memory"):
+        if key == "egomap":
             return (value.clamp(0, 1) * 255).round().to(torch.uint8)
         return value.to(torch.float16)
 

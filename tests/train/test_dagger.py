@@ -66,6 +66,36 @@ def test_resume_continues_the_iteration_count(run):
     assert torch.load(out / "model_5.pt", weights_only=False)["iter"] == 5
 
 
+def test_buffer_keeps_every_group_value():
+    """The memory vector's bearings are cos/sin in [-1, 1]: the buffer must hand them back (a
+    uint8 encoding clamped them to 0..1, and the student never saw a bearing to its right)."""
+    from tensordict import TensorDict
+
+    gen = torch.Generator().manual_seed(0)
+    memory = torch.tensor([[1.0, 0.0, 0.3, -0.98, -0.17, 1.0], [0.0, 1.0, 1.7, 0.5, 0.87, 1.0]])
+    egomap = torch.rand(2, 3, 4, 4, generator=gen)
+    buf = dagger_train.Buffer(8)
+    buf.add(TensorDict({"memory": memory, "egomap": egomap}, batch_size=[2]), torch.tensor([2, 3]))
+    batch, labels = buf.sample(64, gen)
+    for row, label in zip(batch["memory"], labels, strict=True):
+        want = memory[int(label) - 2]
+        assert torch.allclose(row, want, atol=2e-3), (row, want)  # float16
+    assert (batch["egomap"] - egomap[labels - 2]).abs().max() <= 0.5 / 255 + 1e-6  # uint8 steps
+
+
+def test_the_field_teacher_labels_find_per(tmp_path):
+    """--teacher fields: a DAgger run of FindPer whose teacher reads the student's memory."""
+    out = tmp_path / "find_per"
+    args = dagger_train.build_parser().parse_args(
+        ["--skill", "find_per", "--teacher", "fields", "--num-envs", "2", "--scenes", "box_home", "--iterations",
+         "2", "--steps-per-iter", "8", "--updates", "4", "--batch-size", "16", "--out", str(out)])
+    dagger_train.check_args(args)
+    history = dagger_train.train(args)
+    assert len(history) == 2 and history[-1]["dagger/buffer"] == 32
+    conf = json.loads((out / "config.json").read_text())
+    assert conf["teacher"].startswith("skills.learned.field_teacher.FieldTeacher")
+
+
 def test_test_homes_are_refused(tmp_path):
     args = dagger_train.build_parser().parse_args(["--scenes", "test_000", "--out", str(tmp_path / "x")])
     with pytest.raises(dagger_train.UserError, match="not a train home"):
@@ -97,6 +127,7 @@ def test_egomap_is_egocentric():
     (["--scenes", "test_003"], "not a train home"),
     (["--skill", "nope"], "invalid choice"),
     (["--resume"], "no model_"),
+    (["--skill", "pick_obj", "--teacher", "fields"], "Find skills only"),
 ])
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, says):
     out = tmp_path / "run"

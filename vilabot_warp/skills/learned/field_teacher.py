@@ -12,15 +12,17 @@ the student's input and can be imitated exactly; PPO then improves on it.
 The rule, per env and step (``FieldTeacherConfig`` holds the figures):
 
 1. the first ``spin_steps`` steps: turn left (map the surroundings, as the explorer does);
-2. a forward step that stalled: turn left (the bump is marked; the fields catch up within
+2. the target seen and within ``stop_m`` of the base (FindPer: its cells' centroid; the others:
+   its nearest cell, once inside the goal field's region), or inside that region with the last
+   forward step stalled (it cannot come closer): face it, then ``stop``;
+3. a forward step that stalled: turn left (the bump is marked; the fields catch up within
    ``MemoryConfig.field_every`` steps);
-3. the target seen and within ``stop_m`` of the base (FindPer: its cells' centroid; the others:
-   its nearest cell, once inside the goal field's region): face it, then ``stop``;
-   inside that region but farther (FindPer's centroid lies behind the surface seen): walk at it;
-4. the target's field reaches the robot: walk its look-ahead bearing (forward within
+4. inside the goal region but farther (FindPer's centroid lies behind the surface seen): walk at
+   the target;
+5. the target's field reaches the robot: walk its look-ahead bearing (forward within
    ``heading_tol_rad``, else turn toward it);
-5. else the frontier field's bearing the same way;
-6. nothing reachable: turn left ``exhausted_turns`` times, then ``stop``.
+6. else the frontier field's bearing the same way;
+7. nothing reachable: turn left ``exhausted_turns`` times, then ``stop``.
 
 FindObj's target is a goal-object cell within ``on_m`` of a start-receptacle cell (an object on
 a receptacle of the start category), as the classical FindObj's.
@@ -43,6 +45,10 @@ TURN_STEP_RAD = float(np.deg2rad(10.0))
 #: distance is measured to the target cells' centroid (FindPer's success is to the person's centre).
 TARGETS = {"find_per": ("person", True), "find_tar": ("target_receptacle", False),
            "find_obj": ("goal_object", False)}
+
+
+#: ``FieldTeacher.rule`` codes: which rule of the module docstring chose the last action.
+RULE_SPIN, RULE_STALL, RULE_FACE, RULE_CLOSE_IN, RULE_TARGET, RULE_FRONTIER, RULE_EXHAUSTED = range(1, 8)
 
 
 @dataclass(frozen=True)
@@ -99,6 +105,7 @@ class FieldTeacher:
         self.channel = memory.channels.index(channel)
         self.start_channel = memory.channels.index("start_receptacle") if skill == "find_obj" else None
         self.no_way = np.zeros(self.num_envs, np.int64)
+        self.rule = np.zeros(self.num_envs, np.int8)  # which RULE_* chose each env's last action
 
     def reset(self, env_ids) -> None:
         self.no_way[env_id_array(env_ids)] = 0
@@ -125,35 +132,42 @@ class FieldTeacher:
     def _decide(self, e, bearings, semantic, xy, cam_yaw, rc) -> int:
         mem, cfg, ids = self.memory, self.config, self.ids
         if mem.steps[e] < cfg.spin_steps:
-            return ids["turn_left"]
-        if mem.stalled[e]:
-            return ids["turn_left"]
+            return self._by(e, RULE_SPIN, ids["turn_left"])
         target = self._target_points(semantic)
         field = 1 + self.channel
         if len(target):
             d = np.linalg.norm(target - xy, axis=1)
             centre = target[d <= d.min() + cfg.cluster_m].mean(axis=0)
+            bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
             near = float(np.linalg.norm(centre - xy)) if self.to_centroid else float(d.min())
             inside = self._field_at(e, field, rc) <= cfg.goal_field_m
-            if near <= cfg.stop_m or (inside and not self.to_centroid):
-                bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
+            # Close enough, or in the goal region and blocked from closing in (a person's body,
+            # a chair in the way): face the target and stop.
+            if near <= cfg.stop_m or (inside and (mem.stalled[e] or not self.to_centroid)):
                 err = float(np.angle(np.exp(1j * (bearing - cam_yaw))))
                 if abs(err) <= cfg.face_tol_rad:
-                    return ids["stop"]
-                return ids["turn_left"] if err > 0 else ids["turn_right"]
+                    return self._by(e, RULE_FACE, ids["stop"])
+                return self._by(e, RULE_FACE, ids["turn_left"] if err > 0 else ids["turn_right"])
+            if mem.stalled[e]:
+                return self._by(e, RULE_STALL, ids["turn_left"])
             if inside:
                 # In the goal region but not yet close (FindPer's centroid lies behind the seen
                 # surface): walk straight at the target.
-                bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
                 base = cam_yaw - self.pan[e]
-                return self._walk(np.array([np.cos(bearing - base), np.sin(bearing - base)]))
+                return self._by(e, RULE_CLOSE_IN, self._walk(np.array([np.cos(bearing - base), np.sin(bearing - base)])))
             if bearings[field, 2] > 0:
-                return self._walk(bearings[field])
+                return self._by(e, RULE_TARGET, self._walk(bearings[field]))
+        if mem.stalled[e]:
+            return self._by(e, RULE_STALL, ids["turn_left"])
         if bearings[0, 2] > 0:
             self.no_way[e] = 0
-            return self._walk(bearings[0])
+            return self._by(e, RULE_FRONTIER, self._walk(bearings[0]))
         self.no_way[e] += 1
-        return ids["turn_left"] if self.no_way[e] <= cfg.exhausted_turns else ids["stop"]
+        return self._by(e, RULE_EXHAUSTED, ids["turn_left"] if self.no_way[e] <= cfg.exhausted_turns else ids["stop"])
+
+    def _by(self, e: int, rule: int, action: int) -> int:
+        self.rule[e] = rule
+        return action
 
     def _walk(self, bearing) -> int:
         err = float(np.arctan2(bearing[1], bearing[0]))
