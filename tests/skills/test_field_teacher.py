@@ -78,6 +78,21 @@ def test_faces_then_stops_near_the_person(person_xy, yaw, action):
     assert int(teacher.act(_groups(mem, {0: 90.0}, yaw=yaw))[0]) == action
 
 
+def test_closes_in_inside_the_goal_region_and_stops_when_blocked():
+    """0.9 m from the person's seen centroid (past stop_m), inside the person field's goal region:
+    walk at them; once a forward step stalls there (their body, a chair), face and stop."""
+    mem, teacher = _setup()
+    _put_cells(mem, 0, [(0.9, 0.0)])
+    w = mem.raw_fields.shape[-1]
+    mem.raw_fields[0, 1] = np.full((w, w), np.inf)
+    mem.raw_fields[0, 1, w // 2 - 2:w // 2 + 2, w // 2 - 2:w // 2 + 2] = 0.0  # the robot's cells: goal region
+    assert int(teacher.act(_groups(mem, {0: 90.0, 1: 90.0}))[0]) == FORWARD  # at the person, not the bearings
+    mem.stalled[0] = True
+    assert int(teacher.act(_groups(mem, {0: 90.0, 1: 90.0}))[0]) == STOP
+    _put_cells(mem, 0, [(0.9, 0.9)])  # the centroid now 22 degrees to the left: face it first
+    assert int(teacher.act(_groups(mem, {0: 90.0, 1: 90.0}))[0]) == LEFT
+
+
 def test_gives_up_after_the_exhausted_turns():
     mem, teacher = _setup()
     turns = [int(teacher.act(_groups(mem, {}))[0]) for _ in range(teacher.config.exhausted_turns + 1)]

@@ -21,7 +21,9 @@ The rule, per env and step (``FieldTeacherConfig`` holds the figures):
    the target;
 5. the target's field reaches the robot: walk its look-ahead bearing (forward within
    ``heading_tol_rad``, else turn toward it);
-6. else the frontier field's bearing the same way;
+6. FindObj, standing by a start receptacle not looked at yet (``MemoryConfig.inspect_channel``):
+   turn to it; else the frontier field's bearing the same way (its goals include the stand-off
+   cells of the start receptacles not looked at yet);
 7. nothing reachable: turn left ``exhausted_turns`` times, then ``stop``.
 
 FindObj's target is a goal-object cell within ``on_m`` of a start-receptacle cell (an object on
@@ -48,7 +50,7 @@ TARGETS = {"find_per": ("person", True), "find_tar": ("target_receptacle", False
 
 
 #: ``FieldTeacher.rule`` codes: which rule of the module docstring chose the last action.
-RULE_SPIN, RULE_STALL, RULE_FACE, RULE_CLOSE_IN, RULE_TARGET, RULE_FRONTIER, RULE_EXHAUSTED = range(1, 8)
+RULE_SPIN, RULE_STALL, RULE_FACE, RULE_CLOSE_IN, RULE_TARGET, RULE_FRONTIER, RULE_EXHAUSTED, RULE_INSPECT = range(1, 9)
 
 
 @dataclass(frozen=True)
@@ -159,11 +161,33 @@ class FieldTeacher:
                 return self._by(e, RULE_TARGET, self._walk(bearings[field]))
         if mem.stalled[e]:
             return self._by(e, RULE_STALL, ids["turn_left"])
+        act = self._face_pending(e, xy, cam_yaw)
+        if act is not None:
+            return self._by(e, RULE_INSPECT, act)
         if bearings[0, 2] > 0:
             self.no_way[e] = 0
             return self._by(e, RULE_FRONTIER, self._walk(bearings[0]))
         self.no_way[e] += 1
         return self._by(e, RULE_EXHAUSTED, ids["turn_left"] if self.no_way[e] <= cfg.exhausted_turns else ids["stop"])
+
+    def _face_pending(self, e, xy, cam_yaw):
+        """Standing by an inspect-channel cell not looked at yet: a turn toward the nearby ones
+        (looking marks them), or None (none near, or no inspect channel)."""
+        mem = self.memory
+        if mem.inspect_index is None:
+            return None
+        rc = np.argwhere(mem.pending(e))
+        if not len(rc):
+            return None
+        pts = (rc[:, ::-1] - mem.map.half + 0.5) * mem.map.config.cell_m
+        d = np.linalg.norm(pts - xy, axis=1)
+        if d.min() > mem.config.inspect_stand_m + 0.3:
+            return None
+        c = pts[d <= d.min() + 0.3].mean(axis=0)
+        err = float(np.angle(np.exp(1j * (np.arctan2(c[1] - xy[1], c[0] - xy[0]) - cam_yaw))))
+        if abs(err) <= self.config.face_tol_rad:
+            return None  # faced: the next observation marks them looked at
+        return self.ids["turn_left"] if err > 0 else self.ids["turn_right"]
 
     def _by(self, e: int, rule: int, action: int) -> int:
         self.rule[e] = rule

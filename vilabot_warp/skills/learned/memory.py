@@ -70,6 +70,15 @@ class MemoryConfig:
     arrive_m: see ``visit_radius_m``, m.
     waypoint_m: add each field's look-ahead bearing to ``memory`` (m down the descent; 0: none,
         the memory of the checkpoints trained before it).
+    inspect_channel: a semantic channel whose cells must be looked at from close by before the
+        search gives up on them (FindObj's start receptacles: a small object on one shows only from
+        near); the free cells within ``inspect_stand_m`` of its cells not yet looked at join the
+        frontier field's goals, as the classical explorer's stand-off spots join its frontier.
+        None: off (the memory of the checkpoints trained before it).
+    inspect_range_m, inspect_fov_frac: a cell counts as looked at once it lies within
+        ``inspect_range_m`` (m) and within ``inspect_fov_frac`` of the camera's half horizontal
+        field of view of its heading (the classical explorer's figures).
+    inspect_stand_m: see ``inspect_channel``, m.
     """
 
     crop_cells: int = 48
@@ -86,6 +95,10 @@ class MemoryConfig:
     visit_radius_m: float = 0.0
     arrive_m: float = 0.2
     waypoint_m: float = 0.0
+    inspect_channel: str | None = None
+    inspect_range_m: float = 1.3
+    inspect_fov_frac: float = 0.8
+    inspect_stand_m: float = 0.9
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -145,9 +158,10 @@ def _grid_graph(free: np.ndarray):
 
 
 def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.ndarray, robot_rc, config: MemoryConfig,
-                    cell_m: float, visited: np.ndarray | None = None) -> np.ndarray:
+                    cell_m: float, visited: np.ndarray | None = None, pending: np.ndarray | None = None) -> np.ndarray:
     """(1 + C, h, w) float32 geodesic distances, m (inf: unreachable), over one window's maps:
-    to the nearest frontier cell (not ``visited`` (h, w) bool, where given), then to the free
+    to the nearest frontier cell, or free cell within ``inspect_stand_m`` of a ``pending`` (h, w)
+    bool cell where given (either not ``visited`` (h, w) bool, where given), then to the free
     cells within ``goal_radius_m`` of each channel of ``semantic`` (C, h, w). Obstacles are grown by ``inflate_cells``; the robot's own cell and
     its free neighbours stay enterable (it must be able to leave where it stands)."""
     disk = ndimage.generate_binary_structure(2, 1)
@@ -158,6 +172,8 @@ def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.nda
     free = ~blocked
     graph = _grid_graph(free)
     frontier = frontier_mask(explored, obstacle) & free
+    if pending is not None and pending.any():
+        frontier |= free & (ndimage.distance_transform_edt(~pending) * cell_m <= config.inspect_stand_m)
     goals = [frontier if visited is None else frontier & ~visited]
     for ch in semantic:
         near = ch.any() and (ndimage.distance_transform_edt(~ch) * cell_m <= config.goal_radius_m)
@@ -193,6 +209,10 @@ class EgoMapMemory:
         self.bumps = np.zeros((num_envs, g, g), np.uint8)
         self.trail = np.zeros((num_envs, g, g), np.uint8)
         self.visited = np.zeros((num_envs, g, g), bool)  # struck-off frontier (visit_radius_m)
+        self.inspected = np.zeros((num_envs, g, g), bool)  # inspect-channel cells looked at
+        if config.inspect_channel is not None and config.inspect_channel not in self.channels:
+            raise UserError(f"MemoryConfig.inspect_channel {config.inspect_channel!r} is not one of {self.channels}")
+        self.inspect_index = None if config.inspect_channel is None else self.channels.index(config.inspect_channel)
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -216,6 +236,7 @@ class EgoMapMemory:
         self.bumps[ids] = 0
         self.trail[ids] = 0
         self.visited[ids] = False
+        self.inspected[ids] = False
         self.last_action[ids] = -1
         self.stalled[ids] = False
         self.steps[ids] = 0
@@ -267,6 +288,8 @@ class EgoMapMemory:
         crops = np.stack([stack[e, :, origin[e, 0]:origin[e, 0] + win, origin[e, 1]:origin[e, 1] + win] for e in range(n)])
         pooled = F.max_pool2d(torch.from_numpy(crops).float(), self.pool)
         out = [self._sample(pooled, origin, self.pool, xy, yaw, "nearest")]
+        if self.inspect_index is not None:
+            self._mark_inspected(semantic[:, self.inspect_index] > 0, xy, yaw + pan)
         if cfg.fields:
             if cfg.visit_radius_m > 0:
                 self._strike_reached_frontier(xy, rc)
@@ -314,6 +337,26 @@ class EgoMapMemory:
                 out[e, f] = (1.0, 0.0, 1.0) if at_robot else (np.cos(bearing), np.sin(bearing), 1.0)
         return torch.from_numpy(out.reshape(n, nf * 3))
 
+    def pending(self, e: int) -> np.ndarray:
+        """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""
+        if self.inspect_index is None:
+            return np.zeros(self.inspected.shape[1:], bool)
+        return (self.map.semantic.numpy()[e, self.inspect_index] > 0) & ~self.inspected[e]
+
+    def _mark_inspected(self, cells, xy, cam_yaw) -> None:
+        """Mark the ``cells`` (N, G, G) bool within range and in view of each camera as looked at."""
+        cfg, fine = self.config, self.map.config.cell_m
+        half_fov = 0.5 * np.deg2rad(self.intrinsics.hfov_deg)
+        for e in range(self.num_envs):
+            rc = np.argwhere(cells[e] & ~self.inspected[e])
+            if not len(rc):
+                continue
+            rel = (rc[:, ::-1] - self.map.half + 0.5) * fine - xy[e]
+            bearing = np.angle(np.exp(1j * (np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw[e])))
+            seen = (np.hypot(rel[:, 0], rel[:, 1]) <= cfg.inspect_range_m) & \
+                   (np.abs(bearing) <= cfg.inspect_fov_frac * half_fov)
+            self.inspected[e, rc[seen, 0], rc[seen, 1]] = True
+
     def _strike_reached_frontier(self, xy, rc) -> None:
         """Where the frontier field says the robot stands at a frontier, strike off the frontier
         around it (``visit_radius_m``) and plan the fields afresh in this step."""
@@ -346,14 +389,17 @@ class EgoMapMemory:
         for e in due:
             o = np.clip(rc[e] - w // 2, 0, g - w)
             sl = (slice(o[0], o[0] + w), slice(o[1], o[1] + w))
+            pending = self.pending(e) if self.inspect_index is not None else np.zeros_like(self.visited[e])
             windows.append(np.concatenate([obstacle[e][None, sl[0], sl[1]], explored[e][None, sl[0], sl[1]],
-                                           self.visited[e][None, sl[0], sl[1]], semantic[e][:, sl[0], sl[1]]]))
+                                           self.visited[e][None, sl[0], sl[1]], pending[None, sl[0], sl[1]],
+                                           semantic[e][:, sl[0], sl[1]]]))
             origins.append(o)
         pooled = F.max_pool2d(torch.from_numpy(np.stack(windows)).float(), self.pool).numpy() > 0
         for k, e in enumerate(due):
             robot = tuple(int(v) for v in (rc[e] - origins[k]) // self.pool)
             visited = pooled[k, 2] if cfg.visit_radius_m > 0 else None
-            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 3:], robot, cfg, cell, visited)
+            pending = pooled[k, 3] if self.inspect_index is not None else None
+            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 4:], robot, cfg, cell, visited, pending)
             self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
             self.raw_fields[e] = d
             self.field_origin[e] = origins[k]

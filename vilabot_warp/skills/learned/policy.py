@@ -23,8 +23,10 @@ NAV_SKILLS = ("find_per", "find_obj", "find_tar")
 def memory_config(skill: str) -> MemoryConfig:
     """The memory a skill's policy builds: fields for navigation, the pooled image for the rest."""
     if skill in NAV_SKILLS:
-        # The classical explorer's NavConfig.visit_radius_m and lookahead_m.
-        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75)
+        # The classical explorer's NavConfig.visit_radius_m and lookahead_m; FindObj looks at
+        # every start receptacle from close by, as the classical FindObj does.
+        inspect = "start_receptacle" if skill == "find_obj" else None
+        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, inspect_channel=inspect)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
