@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig, descent_point, distance_fields
 
@@ -83,10 +84,44 @@ def test_old_checkpoints_memory_is_unchanged_by_default():
     """A config without the new keys (the checkpoints trained before them) builds the old memory:
     no strike-off, no bearings, the same memory vector width."""
     old = MemoryConfig.from_dict({"crop_cells": 48})
-    assert old.visit_radius_m == 0.0 and old.waypoint_m == 0.0
+    assert old.visit_radius_m == 0.0 and old.waypoint_m == 0.0 and old.inspect_channel is None
     obs = {"image": torch.zeros(1, 2, INTR.height, INTR.width), "proprio": torch.zeros(1, 10)}
     obs["proprio"][0, 3] = 1.0  # cos(yaw): yaw 0
     for config, width in ((old, 4 + 3), (MemoryConfig(waypoint_m=0.75), 4 + 3 + 3 * 2)):
         mem = EgoMapMemory(1, ("person",), 4, INTR, config)
         mem.reset([0])
         assert mem.observe(obs)["memory"].shape == (1, width)
+
+
+def test_pending_receptacle_stand_cells_join_the_frontier_goals():
+    """An explored room with no frontier: with a start receptacle not yet looked at, the frontier
+    field leads to the free cells within inspect_stand_m of it; without one it reaches nothing."""
+    obstacle = np.zeros((30, 30), bool)
+    explored = np.ones((30, 30), bool)
+    cfg = MemoryConfig(inflate_cells=0, inspect_channel="start_receptacle")
+    semantic = np.zeros((1, 30, 30), bool)
+    none = distance_fields(obstacle, explored, semantic, (15, 2), cfg, 0.1)[0]
+    assert np.isinf(none).all()
+    pending = np.zeros((30, 30), bool)
+    pending[15, 25] = True
+    field = distance_fields(obstacle, explored, semantic, (15, 2), cfg, 0.1, pending=pending)[0]
+    assert field[15, 2] == pytest.approx((25 - 2) * 0.1 - 0.9, abs=0.06)  # to 0.9 m short of it
+
+
+def test_looking_at_a_receptacle_marks_it_inspected():
+    cfg = MemoryConfig(inspect_channel="start_receptacle")
+    mem = EgoMapMemory(1, ("goal_object", "start_receptacle"), 4, INTR, cfg)
+    sem = mem.map.semantic.numpy()
+    near_ahead, near_behind, far_ahead = mem.map.world_to_cell(np.array([[1.0, 0.0], [-1.0, 0.0], [3.0, 0.0]]))
+    for r, c in (near_ahead, near_behind, far_ahead):
+        sem[0, 1, r, c] = 1
+    mem.map.semantic.assign(sem)
+    cells = mem.map.semantic.numpy()[:, 1] > 0
+    mem._mark_inspected(cells, np.zeros((1, 2)), np.array([0.0]))  # the camera looks along +x
+    assert mem.inspected[0][tuple(near_ahead)] and not mem.inspected[0][tuple(near_behind)]
+    assert not mem.inspected[0][tuple(far_ahead)]  # past inspect_range_m
+    assert mem.pending(0).sum() == 2
+    mem.reset([0])
+    assert not mem.inspected.any()
+    with pytest.raises(UserError, match="inspect_channel"):
+        EgoMapMemory(1, ("person",), 4, INTR, cfg)
