@@ -28,11 +28,11 @@ def _setup(skill="find_per", channels=("person",), steps=50):
 
 def _groups(mem, bearings, yaw=0.0, xy=(0.0, 0.0)):
     """The student's groups: the memory vector with ``bearings`` {field: degrees} (others unreachable)."""
-    a, nf = mem.num_actions, 1 + len(mem.channels)
-    vec = np.zeros((1, a + 3 + 3 * nf), np.float32)
+    a, nf, b = mem.num_actions, 1 + len(mem.channels), mem.bearing_width
+    vec = np.zeros((1, a + 3 + b * nf), np.float32)
     for f, deg in bearings.items():
         r = np.deg2rad(deg)
-        vec[0, a + 3 + 3 * f: a + 6 + 3 * f] = (np.cos(r), np.sin(r), 1.0)
+        vec[0, a + 3 + b * f: a + 6 + b * f] = (np.cos(r), np.sin(r), 1.0)
     proprio = np.array([[xy[0], xy[1], np.sin(yaw), np.cos(yaw), 0.0, 0.0]], np.float32)
     return {"memory": torch.from_numpy(vec), "proprio": torch.from_numpy(proprio)}
 

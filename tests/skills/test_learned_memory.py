@@ -44,6 +44,10 @@ def test_waypoint_bearing_is_relative_to_the_base_heading(yaw, goal_xy, bearing)
     got = np.rad2deg(np.arctan2(out[1], out[0]))
     assert out[2] == 1.0 and abs((got - bearing + 180) % 360 - 180) < 6.0, got
     assert out[3:].tolist() == [0.0, 0.0, 0.0]  # the person field reaches nothing
+    mem.config = MemoryConfig(waypoint_m=0.75, field_window_cells=64, bearing_turns=True)
+    turns = mem._waypoint_bearings(np.zeros((1, 2)), np.array([yaw]), rc).numpy()[0]
+    assert turns.shape == (8,) and turns[3] == pytest.approx(np.clip(got / 10.0, -3, 3), abs=1e-4)
+    assert turns[4:].tolist() == [0.0] * 4
 
 
 def test_a_reached_frontier_is_struck_off():
@@ -85,9 +89,11 @@ def test_old_checkpoints_memory_is_unchanged_by_default():
     no strike-off, no bearings, the same memory vector width."""
     old = MemoryConfig.from_dict({"crop_cells": 48})
     assert old.visit_radius_m == 0.0 and old.waypoint_m == 0.0 and old.inspect_channel is None
+    assert not old.bearing_turns
     obs = {"image": torch.zeros(1, 2, INTR.height, INTR.width), "proprio": torch.zeros(1, 10)}
     obs["proprio"][0, 3] = 1.0  # cos(yaw): yaw 0
-    for config, width in ((old, 4 + 3), (MemoryConfig(waypoint_m=0.75), 4 + 3 + 3 * 2)):
+    for config, width in ((old, 4 + 3), (MemoryConfig(waypoint_m=0.75), 4 + 3 + 3 * 2),
+                          (MemoryConfig(waypoint_m=0.75, bearing_turns=True), 4 + 3 + 4 * 2)):
         mem = EgoMapMemory(1, ("person",), 4, INTR, config)
         mem.reset([0])
         assert mem.observe(obs)["memory"].shape == (1, width)

@@ -37,11 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from vilabot_warp.conventions import TURN_STEP_RAD
 from vilabot_warp.errors import UserError
 from vilabot_warp.skills.classical.protocol import action_array, env_id_array, require_actions
 from vilabot_warp.skills.learned.memory import EgoMapMemory
-
-TURN_STEP_RAD = float(np.deg2rad(10.0))
 
 #: Per Find skill: the semantic channel whose field leads to the target, and whether the stop
 #: distance is measured to the target cells' centroid (FindPer's success is to the person's centre).
@@ -119,7 +118,7 @@ class FieldTeacher:
         mem, cfg = self.memory, self.config
         n = self.num_envs
         a = mem.num_actions
-        bearings = groups["memory"][:, a + 3:].reshape(n, -1, 3).numpy()
+        bearings = groups["memory"][:, a + 3:].reshape(n, -1, mem.bearing_width).numpy()
         proprio = groups["proprio"].numpy().astype(np.float64)
         xy = proprio[:, 0:2]
         self.pan = proprio[:, 4]

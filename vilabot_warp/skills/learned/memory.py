@@ -16,14 +16,18 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ 3 (1 + C)]) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)], B = 3, or 4 with ``bearing_turns``) float32: the last action one-hot (A actions, plus "none" at
   an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
   reach the robot). The classical explorer turns toward such a look-ahead point on its path and
   walks once it is within 6 degrees of ahead; the crop alone resolves that bearing to about one
   0.1 m cell at 0.75 m (8 degrees), so a student reading only the crop confuses "forward" with
-  a turn and swings left and right around its path.
+  a turn and swings left and right around its path. With ``bearing_turns`` each field's entry
+  gains a fourth value, the bearing in 10-degree turns clipped to +-3 (0 where unreachable):
+  the walk-or-turn boundary (6 degrees) is then 0.6 of a unit, not a change of 0.1 in a sine that
+  a network fed a few thousand map features beside it did not resolve (students of the field
+  teacher turned where it walked on 83-87% of its walking states within 5 degrees of ahead).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -41,7 +45,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from tensordict import TensorDict
 
-from vilabot_warp.conventions import CAMERA_HEIGHT_M
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.frontier import frontier_mask
@@ -70,6 +74,8 @@ class MemoryConfig:
     arrive_m: see ``visit_radius_m``, m.
     waypoint_m: add each field's look-ahead bearing to ``memory`` (m down the descent; 0: none,
         the memory of the checkpoints trained before it).
+    bearing_turns: add each look-ahead bearing in 10-degree turns, clipped to +-3 (see the
+        module docstring; False: not, the memory of the checkpoints trained before it).
     inspect_channel: a semantic channel whose cells must be looked at from close by before the
         search gives up on them (FindObj's start receptacles: a small object on one shows only from
         near); the free cells within ``inspect_stand_m`` of its cells not yet looked at join the
@@ -95,6 +101,7 @@ class MemoryConfig:
     visit_radius_m: float = 0.0
     arrive_m: float = 0.2
     waypoint_m: float = 0.0
+    bearing_turns: bool = False
     inspect_channel: str | None = None
     inspect_range_m: float = 1.3
     inspect_fov_frac: float = 0.8
@@ -317,12 +324,13 @@ class EgoMapMemory:
         return torch.from_numpy(vec)
 
     def _waypoint_bearings(self, xy, yaw, rc) -> torch.Tensor:
-        """(N, 3 (1 + C)): per field, (cos, sin, 1) of the look-ahead point's bearing from the base
-        heading, or zeros where the field does not reach the robot (see ``waypoint_m``)."""
+        """(N, B (1 + C)): per field, (cos, sin, 1[, turns]) of the look-ahead point's bearing from
+        the base heading, or zeros where the field does not reach the robot (see ``waypoint_m``,
+        ``bearing_turns``)."""
         cfg = self.config
         cell = self.map.config.cell_m * self.pool
         n, nf = self.raw_fields.shape[:2]
-        out = np.zeros((n, nf, 3), np.float32)
+        out = np.zeros((n, nf, self.bearing_width), np.float32)
         for e in range(n):
             start = tuple(int(v) for v in (rc[e] - self.field_origin[e]) // self.pool)
             for f in range(nf):
@@ -334,8 +342,17 @@ class EgoMapMemory:
                 wy, wx = (fine - self.map.half) * self.map.config.cell_m
                 bearing = np.arctan2(wy - xy[e, 1], wx - xy[e, 0]) - yaw[e]
                 at_robot = np.hypot(wx - xy[e, 0], wy - xy[e, 1]) < 0.5 * cell
-                out[e, f] = (1.0, 0.0, 1.0) if at_robot else (np.cos(bearing), np.sin(bearing), 1.0)
-        return torch.from_numpy(out.reshape(n, nf * 3))
+                if at_robot:
+                    bearing = 0.0
+                out[e, f, :3] = (np.cos(bearing), np.sin(bearing), 1.0)
+                if cfg.bearing_turns:
+                    out[e, f, 3] = np.clip(np.angle(np.exp(1j * bearing)) / TURN_STEP_RAD, -3.0, 3.0)
+        return torch.from_numpy(out.reshape(n, nf * self.bearing_width))
+
+    @property
+    def bearing_width(self) -> int:
+        """Values per field in the memory vector's bearings: (cos, sin, reached[, turns])."""
+        return 4 if self.config.bearing_turns else 3
 
     def pending(self, e: int) -> np.ndarray:
         """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""

@@ -26,7 +26,7 @@ def memory_config(skill: str) -> MemoryConfig:
         # The classical explorer's NavConfig.visit_radius_m and lookahead_m; FindObj looks at
         # every start receptacle from close by, as the classical FindObj does.
         inspect = "start_receptacle" if skill == "find_obj" else None
-        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, inspect_channel=inspect)
+        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True, inspect_channel=inspect)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
