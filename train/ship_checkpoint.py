@@ -47,15 +47,20 @@ def ship(run: Path, iteration: int | None, command: str, note: str, dest_root: P
     steps, times = scalars.get("perf/iteration_s", ([], []))
     loop_s = sum(t for s, t in zip(steps, times) if s <= it)
     steps_sr, sr = scalars.get("episodes/student_success", ([], []))
-    plot_training_curve(run, dest / "curve.png", title=f"{skill}: DAgger from the classical controller")
-    (dest / "README.md").write_text(f"""# {skill}: learned policy (DAgger warm start from the classical controller)
+    fields = conf.get("run", {}).get("teacher") == "fields"
+    teacher = "the field teacher" if fields else "the classical controller"
+    plot_training_curve(run, dest / "curve.png", title=f"{skill}: DAgger from {teacher}")
+    why = ("\n- Teacher: `skills/learned/field_teacher.py` (`--teacher fields`), which decides from the\n"
+           "  student's own memory (its fields, their bearings, its map), so its labels can be imitated;\n"
+           "  its own score: `vilabot skill-eval --skill " + skill + " --policy field-teacher`.") if fields else ""
+    (dest / "README.md").write_text(f"""# {skill}: learned policy (DAgger warm start from {teacher})
 
 - Command (run from the repository root, `.venv` active):
 
       {command}
 
 - Shipped: `policy.pt` = `model_{it}.pt` of that run ({it} iterations), without the optimizer state;
-  `config.json` is the run's (env, train, memory, action_names, channels, run).
+  `config.json` is the run's (env, train, memory, action_names, channels, run).{why}
 - Training loop wall time to iteration {it}: {loop_s:.0f} s ({loop_s / 60:.1f} min; the sum of the logged
   iteration times, plus about half a minute of set-up: homes, Warp kernels).
 - Machine: {platform.machine()} CPU VM, 2 cores, no GPU, {note}.

@@ -94,6 +94,13 @@ def test_the_field_teacher_labels_find_per(tmp_path):
     assert len(history) == 2 and history[-1]["dagger/buffer"] == 32
     conf = json.loads((out / "config.json").read_text())
     assert conf["teacher"].startswith("skills.learned.field_teacher.FieldTeacher")
+    from train.ship_checkpoint import ship
+
+    dest = ship(out, None, "python train/dagger_train.py --teacher fields ...", "a test", tmp_path / "checkpoints")
+    readme = (dest / "README.md").read_text()
+    assert "DAgger warm start from the field teacher" in readme and "--policy field-teacher" in readme
+    assert "optimizer_state_dict" not in torch.load(dest / "policy.pt", weights_only=False)
+    assert (dest / "curve.png").stat().st_size > 1000
 
 
 def test_test_homes_are_refused(tmp_path):
