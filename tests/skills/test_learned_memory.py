@@ -129,5 +129,13 @@ def test_looking_at_a_receptacle_marks_it_inspected():
     assert mem.pending(0).sum() == 2
     mem.reset([0])
     assert not mem.inspected.any()
+    sem = mem.map.semantic.numpy()
+    sem[0, 1, near_behind[0], near_behind[1]] = 1
+    mem.map.semantic.assign(sem)
+    obs = {"image": torch.zeros(1, 3, INTR.height, INTR.width), "proprio": torch.zeros(1, 10)}
+    obs["proprio"][0, 3] = 1.0
+    egomap = mem.observe(obs)["egomap"]
+    assert egomap.shape[1] == mem.num_layers == 3 + 2 + 1 + 3  # the pending layer before the fields
+    assert egomap[0, 5].sum() > 0  # the receptacle cell behind, still to be looked at (within the crop)
     with pytest.raises(UserError, match="inspect_channel"):
         EgoMapMemory(1, ("person",), 4, INTR, cfg)

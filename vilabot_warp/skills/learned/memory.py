@@ -8,7 +8,8 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
 - ``egomap`` (N, K, S, S) float32: an S x S crop of ``crop_cell_m`` cells centred on the robot and
   turned to its heading (row 0 is ahead, column 0 to the left). Layers, in order: obstacle
   (with the places a forward step stalled), explored, the robot's trail, one per semantic
-  channel, and with ``fields`` the map's geodesic distance (m / ``field_scale_m``, clipped to 1;
+  channel, with ``inspect_channel`` that channel's cells not yet looked at, and with ``fields``
+  the map's geodesic distance (m / ``field_scale_m``, clipped to 1;
   1 where unreachable) to the nearest frontier and to the nearest free cell within
   ``goal_radius_m`` of each semantic channel's cells. With ``visit_radius_m`` a frontier the
   robot has reached is struck off (every frontier cell within that radius of where it stood),
@@ -144,7 +145,7 @@ def descent_point(field: np.ndarray, start, length_cells: float):
 
 def num_layers(config: MemoryConfig, num_channels: int) -> int:
     """K, the egomap's layers for a skill with ``num_channels`` semantic channels."""
-    return 3 + num_channels + ((1 + num_channels) if config.fields else 0)
+    return 3 + num_channels + (config.inspect_channel is not None) + ((1 + num_channels) if config.fields else 0)
 
 
 def _grid_graph(free: np.ndarray):
@@ -287,6 +288,11 @@ class EgoMapMemory:
         explored = self.map.explored.numpy()
         semantic = self.map.semantic.numpy()[:, : len(self.channels)]
         layers = [obstacle[:, None], explored[:, None], self.trail[:, None], semantic]
+        if self.inspect_index is not None:
+            # What is still to be looked at is part of the state the search acts on: a layer.
+            self._mark_inspected(semantic[:, self.inspect_index] > 0, xy, yaw + pan)
+            pending = (semantic[:, self.inspect_index] > 0) & ~self.inspected
+            layers.append(pending[:, None].astype(np.uint8))
         # A window around each robot, pooled to the crop's cell size (max: a thin wall survives).
         half_m = 0.5 * cfg.crop_cells * cfg.crop_cell_m * 1.5
         win = int(np.ceil(half_m / self.map.config.cell_m / self.pool)) * 2 * self.pool
@@ -295,8 +301,6 @@ class EgoMapMemory:
         crops = np.stack([stack[e, :, origin[e, 0]:origin[e, 0] + win, origin[e, 1]:origin[e, 1] + win] for e in range(n)])
         pooled = F.max_pool2d(torch.from_numpy(crops).float(), self.pool)
         out = [self._sample(pooled, origin, self.pool, xy, yaw, "nearest")]
-        if self.inspect_index is not None:
-            self._mark_inspected(semantic[:, self.inspect_index] > 0, xy, yaw + pan)
         if cfg.fields:
             if cfg.visit_radius_m > 0:
                 self._strike_reached_frontier(xy, rc)
