@@ -118,3 +118,11 @@ def test_bad_input_is_one_clear_error():
         FieldTeacher("find_per", EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig()), NAV_ACTIONS)
     with pytest.raises(UserError, match="no 'target_receptacle'"):
         FieldTeacher("find_tar", mem, NAV_ACTIONS)
+
+
+def test_skill_eval_refuses_the_field_teacher_for_other_skills():
+    from vilabot_warp.eval.skill_eval import check_request
+
+    with pytest.raises(UserError, match="Find skills only"):
+        check_request("pick_obj", "field-teacher", "gt", "auto")
+    assert check_request("find_tar", "field-teacher", "gt", "auto") is None

@@ -115,7 +115,7 @@ class FieldTeacher:
         action_array(actions)  # nothing to remember: the memory is told by the student's commit
 
     def act(self, groups, active=None) -> torch.Tensor:
-        mem, cfg = self.memory, self.config
+        mem = self.memory
         n = self.num_envs
         a = mem.num_actions
         bearings = groups["memory"][:, a + 3:].reshape(n, -1, mem.bearing_width).numpy()
