@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from vilabot_warp.conventions import TURN_STEP_RAD
+from vilabot_warp.conventions import TURN_STEP_RAD, wrap_angle
 from vilabot_warp.errors import UserError
 from vilabot_warp.skills.classical.protocol import action_array, env_id_array, require_actions
 from vilabot_warp.skills.learned.memory import EgoMapMemory
@@ -145,10 +145,7 @@ class FieldTeacher:
             # Close enough, or in the goal region and blocked from closing in (a person's body,
             # a chair in the way): face the target and stop.
             if near <= cfg.stop_m or (inside and (mem.stalled[e] or not self.to_centroid)):
-                err = float(np.angle(np.exp(1j * (bearing - cam_yaw))))
-                if abs(err) <= cfg.face_tol_rad:
-                    return self._by(e, RULE_FACE, ids["stop"])
-                return self._by(e, RULE_FACE, ids["turn_left"] if err > 0 else ids["turn_right"])
+                return self._by(e, RULE_FACE, self._face(bearing - cam_yaw, ids["stop"]))
             if mem.stalled[e]:
                 return self._by(e, RULE_STALL, ids["turn_left"])
             if inside:
@@ -178,14 +175,20 @@ class FieldTeacher:
         rc = np.argwhere(mem.pending(e))
         if not len(rc):
             return None
-        pts = (rc[:, ::-1] - mem.map.half + 0.5) * mem.map.config.cell_m
+        pts = mem.map.cell_to_world(rc)
         d = np.linalg.norm(pts - xy, axis=1)
         if d.min() > mem.config.inspect_stand_m + 0.3:
             return None
         c = pts[d <= d.min() + 0.3].mean(axis=0)
-        err = float(np.angle(np.exp(1j * (np.arctan2(c[1] - xy[1], c[0] - xy[0]) - cam_yaw))))
+        # Faced: None, and the next observation marks them looked at.
+        return self._face(np.arctan2(c[1] - xy[1], c[0] - xy[0]) - cam_yaw, None)
+
+    def _face(self, err: float, faced):
+        """A turn toward a bearing ``err`` (rad) off the camera heading, or ``faced`` within
+        ``face_tol_rad``."""
+        err = float(wrap_angle(err))
         if abs(err) <= self.config.face_tol_rad:
-            return None  # faced: the next observation marks them looked at
+            return faced
         return self.ids["turn_left"] if err > 0 else self.ids["turn_right"]
 
     def _by(self, e: int, rule: int, action: int) -> int:
@@ -218,8 +221,7 @@ class FieldTeacher:
                 return np.zeros((0, 2))
             near = ndimage.distance_transform_edt(~rec) * mem.map.config.cell_m <= self.config.on_m
             cells &= near
-        rc = np.argwhere(cells)
-        return (rc[:, ::-1] - mem.map.half + 0.5) * mem.map.config.cell_m
+        return mem.map.cell_to_world(np.argwhere(cells))
 
 
 class FieldTeacherPolicy:

@@ -46,7 +46,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from tensordict import TensorDict
 
-from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.frontier import frontier_mask
@@ -288,6 +288,7 @@ class EgoMapMemory:
         explored = self.map.explored.numpy()
         semantic = self.map.semantic.numpy()[:, : len(self.channels)]
         layers = [obstacle[:, None], explored[:, None], self.trail[:, None], semantic]
+        pending = None
         if self.inspect_index is not None:
             # What is still to be looked at is part of the state the search acts on: a layer.
             self._mark_inspected(semantic[:, self.inspect_index] > 0, xy, yaw + pan)
@@ -304,7 +305,7 @@ class EgoMapMemory:
         if cfg.fields:
             if cfg.visit_radius_m > 0:
                 self._strike_reached_frontier(xy, rc)
-            self._refresh_fields(obstacle, explored, semantic, rc)
+            self._refresh_fields(obstacle, explored, semantic, rc, pending)
             # Sampled as 1 - field with zero padding: outside the window reads unreachable (1).
             out.append(1.0 - self._sample(1.0 - self.fields, self.field_origin, self.pool, xy, yaw, "bilinear"))
         vec = self._memory_vector()
@@ -350,7 +351,7 @@ class EgoMapMemory:
                     bearing = 0.0
                 out[e, f, :3] = (np.cos(bearing), np.sin(bearing), 1.0)
                 if cfg.bearing_turns:
-                    out[e, f, 3] = np.clip(np.angle(np.exp(1j * bearing)) / TURN_STEP_RAD, -3.0, 3.0)
+                    out[e, f, 3] = np.clip(wrap_angle(bearing) / TURN_STEP_RAD, -3.0, 3.0)
         return torch.from_numpy(out.reshape(n, nf * self.bearing_width))
 
     @property
@@ -366,14 +367,14 @@ class EgoMapMemory:
 
     def _mark_inspected(self, cells, xy, cam_yaw) -> None:
         """Mark the ``cells`` (N, G, G) bool within range and in view of each camera as looked at."""
-        cfg, fine = self.config, self.map.config.cell_m
+        cfg = self.config
         half_fov = 0.5 * np.deg2rad(self.intrinsics.hfov_deg)
         for e in range(self.num_envs):
             rc = np.argwhere(cells[e] & ~self.inspected[e])
             if not len(rc):
                 continue
-            rel = (rc[:, ::-1] - self.map.half + 0.5) * fine - xy[e]
-            bearing = np.angle(np.exp(1j * (np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw[e])))
+            rel = self.map.cell_to_world(rc) - xy[e]
+            bearing = wrap_angle(np.arctan2(rel[:, 1], rel[:, 0]) - cam_yaw[e])
             seen = (np.hypot(rel[:, 0], rel[:, 1]) <= cfg.inspect_range_m) & \
                    (np.abs(bearing) <= cfg.inspect_fov_frac * half_fov)
             self.inspected[e, rc[seen, 0], rc[seen, 1]] = True
@@ -398,7 +399,9 @@ class EgoMapMemory:
             self.visited[e, r0:r1, c0:c1] |= disk[r0 - r + k:r1 - r + k, c0 - c + k:c1 - c + k]
             self.field_age[e] = cfg.field_every  # due now
 
-    def _refresh_fields(self, obstacle, explored, semantic, rc) -> None:
+    def _refresh_fields(self, obstacle, explored, semantic, rc, pending=None) -> None:
+        """Plan the fields of the envs that are due; ``pending`` (N, G, G) bool: the inspect
+        channel's cells not yet looked at (None: no inspect channel)."""
         cfg = self.config
         g = self.map.config.size_cells
         w = cfg.field_window_cells * self.pool
@@ -410,17 +413,17 @@ class EgoMapMemory:
         for e in due:
             o = np.clip(rc[e] - w // 2, 0, g - w)
             sl = (slice(o[0], o[0] + w), slice(o[1], o[1] + w))
-            pending = self.pending(e) if self.inspect_index is not None else np.zeros_like(self.visited[e])
+            todo = pending[e] if pending is not None else np.zeros_like(self.visited[e])
             windows.append(np.concatenate([obstacle[e][None, sl[0], sl[1]], explored[e][None, sl[0], sl[1]],
-                                           self.visited[e][None, sl[0], sl[1]], pending[None, sl[0], sl[1]],
+                                           self.visited[e][None, sl[0], sl[1]], todo[None, sl[0], sl[1]],
                                            semantic[e][:, sl[0], sl[1]]]))
             origins.append(o)
         pooled = F.max_pool2d(torch.from_numpy(np.stack(windows)).float(), self.pool).numpy() > 0
         for k, e in enumerate(due):
             robot = tuple(int(v) for v in (rc[e] - origins[k]) // self.pool)
             visited = pooled[k, 2] if cfg.visit_radius_m > 0 else None
-            pending = pooled[k, 3] if self.inspect_index is not None else None
-            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 4:], robot, cfg, cell, visited, pending)
+            todo = pooled[k, 3] if pending is not None else None
+            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 4:], robot, cfg, cell, visited, todo)
             self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
             self.raw_fields[e] = d
             self.field_origin[e] = origins[k]
