@@ -126,3 +126,18 @@ def test_skill_eval_refuses_the_field_teacher_for_other_skills():
     with pytest.raises(UserError, match="Find skills only"):
         check_request("pick_obj", "field-teacher", "gt", "auto")
     assert check_request("find_tar", "field-teacher", "gt", "auto") is None
+
+
+@pytest.mark.parametrize("skill", ["find_per", "find_obj", "find_tar"])
+def test_student_memory_shares_the_teachers_figures(skill):
+    """The walk band the student is given is the teacher's walk test, and FindObj's goal field
+    keeps the objects the teacher counts as on a start receptacle."""
+    from vilabot_warp.skills.learned.field_teacher import default_config
+    from vilabot_warp.skills.learned.policy import memory_config
+
+    memory, teacher = memory_config(skill), default_config(skill)
+    assert memory.walk_band_rad == pytest.approx(teacher.heading_tol_rad)
+    if skill == "find_obj":
+        assert memory.goal_on == ("goal_object", "start_receptacle") and memory.goal_on_m == teacher.on_m
+    else:
+        assert memory.goal_on is None

@@ -139,3 +139,59 @@ def test_looking_at_a_receptacle_marks_it_inspected():
     assert egomap[0, 5].sum() > 0  # the receptacle cell behind, still to be looked at (within the crop)
     with pytest.raises(UserError, match="inspect_channel"):
         EgoMapMemory(1, ("person",), 4, INTR, cfg)
+
+
+@pytest.mark.parametrize("goal_xy, side", [((2.0, 0.05), 0.0), ((2.0, 1.0), 1.0), ((2.0, -1.0), -1.0)])
+def test_walk_band_gives_the_side_of_the_look_ahead_bearing(goal_xy, side):
+    """Within ``walk_band_rad`` of ahead the side is 0 (walk), else +1 left / -1 right; an
+    unreachable field gives 0 with its reached flag 0."""
+    cfg = MemoryConfig(waypoint_m=0.75, field_window_cells=64, bearing_turns=True, walk_band_rad=np.deg2rad(6.0))
+    mem = EgoMapMemory(1, ("person",), 4, INTR, cfg)
+    assert mem.bearing_width == 5
+    cell = mem.map.config.cell_m * mem.pool
+    half, w = mem.map.half, 64
+    mem.field_origin[0] = (half - w // 2 * mem.pool, half - w // 2 * mem.pool)
+    goal_rc = (np.array(goal_xy[::-1]) / cell + w // 2).astype(int)
+    mem.raw_fields[0, 0] = _euclid((w, w), goal_rc) * cell
+    rc = mem.map.world_to_cell(np.zeros((1, 2)))
+    out = mem._waypoint_bearings(np.zeros((1, 2)), np.array([0.0]), rc).numpy()[0].reshape(2, 5)
+    got = np.rad2deg(np.arctan2(out[0, 1], out[0, 0]))
+    assert out[0, 2] == 1.0 and out[0, 4] == side, (got, out[0])
+    assert (abs(got) <= 6.0) == (side == 0.0)
+    assert out[1].tolist() == [0.0] * 5  # the person field reaches nothing
+
+
+def test_goal_on_keeps_only_goal_cells_on_the_support():
+    """FindObj's goal field with ``goal_on``: a goal object on the start receptacle draws it, one
+    lying elsewhere does not (without ``goal_on`` the nearer one, off the receptacle, wins)."""
+    channels = ("goal_object", "start_receptacle")
+
+    def goal_field_at_robot(config):
+        mem = EgoMapMemory(1, channels, 4, INTR, config)
+        g = mem.map.config.size_cells
+        at = mem.map.world_to_cell
+        sem = np.zeros((1, 2, g, g), bool)
+        near_off, far_on = at(np.array([[1.5, 0.0], [-3.0, 0.0]]))
+        sem[0, 0][tuple(near_off)] = sem[0, 0][tuple(far_on)] = True
+        support = at(np.array([[-3.1, 0.0], [-3.2, 0.0]]))
+        sem[0, 1][support[:, 0], support[:, 1]] = True
+        rc = at(np.zeros((1, 2)))
+        mem._refresh_fields(np.zeros((1, g, g), np.uint8), np.ones((1, g, g), np.uint8), sem, rc)
+        window = (rc[0] - mem.field_origin[0]) // mem.pool
+        return float(mem.raw_fields[0, 1, window[0], window[1]])
+
+    plain = dict(inflate_cells=0, goal_radius_m=0.5)
+    assert goal_field_at_robot(MemoryConfig(**plain)) == pytest.approx(1.5 - 0.5, abs=0.15)
+    on = goal_field_at_robot(MemoryConfig(**plain, goal_on=channels, goal_on_m=0.3))
+    assert on == pytest.approx(3.0 - 0.5, abs=0.15)
+    with pytest.raises(UserError, match="goal_on"):
+        EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(goal_on=channels))
+
+
+def test_new_memory_keys_round_trip_and_default_off():
+    cfg = MemoryConfig(walk_band_rad=0.1, goal_on=("goal_object", "start_receptacle"))
+    import json
+
+    assert MemoryConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+    old = MemoryConfig.from_dict({"crop_cells": 48})
+    assert old.walk_band_rad == 0.0 and old.goal_on is None

@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)], B = 3, or 4 with ``bearing_turns``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -29,6 +29,9 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   the walk-or-turn boundary (6 degrees) is then 0.6 of a unit, not a change of 0.1 in a sine that
   a network fed a few thousand map features beside it did not resolve (students of the field
   teacher turned where it walked on 83-87% of its walking states within 5 degrees of ahead).
+  With ``walk_band_rad`` each entry gains one more value, the side of that bearing: 0 within the
+  band of ahead, +1 left, -1 right (the classical explorer's walk-or-turn test, made from the
+  same bearing).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -86,6 +89,18 @@ class MemoryConfig:
         ``inspect_range_m`` (m) and within ``inspect_fov_frac`` of the camera's half horizontal
         field of view of its heading (the classical explorer's figures).
     inspect_stand_m: see ``inspect_channel``, m.
+    walk_band_rad: add each look-ahead bearing's side: 0 within this of ahead (walk), +1 left of
+        it, -1 right of it (0 where unreachable; the reached flag tells the two apart). The
+        field teacher walks within the same band (``FieldTeacherConfig.heading_tol_rad``); a
+        student fed only the bearing still turned where it walked on most of its states within
+        10 degrees of ahead (FindObj at 60 DAgger iterations: 1 in 3), so the boundary is given
+        as the classical explorer has it. 0: off (the memory of the checkpoints trained before it).
+    goal_on: (channel, support): the channel's field counts only its cells within ``goal_on_m``
+        of a ``support`` cell (FindObj: a goal object on a start receptacle, the only one that
+        ends the search). Without it the goal field's reached flag and bearing also point at
+        goal objects elsewhere, which the teacher ignores, and its student could not tell when
+        to follow that field. None: off (the memory of the checkpoints trained before it).
+    goal_on_m: see ``goal_on``, m.
     """
 
     crop_cells: int = 48
@@ -107,6 +122,9 @@ class MemoryConfig:
     inspect_range_m: float = 1.3
     inspect_fov_frac: float = 0.8
     inspect_stand_m: float = 0.9
+    walk_band_rad: float = 0.0
+    goal_on: tuple[str, str] | None = None
+    goal_on_m: float = 0.3
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -114,8 +132,9 @@ class MemoryConfig:
     @classmethod
     def from_dict(cls, d: dict) -> MemoryConfig:
         d = dict(d)
-        if d.get("view_size") is not None:
-            d["view_size"] = tuple(d["view_size"])
+        for key in ("view_size", "goal_on"):
+            if d.get(key) is not None:
+                d[key] = tuple(d[key])
         return cls(**d)
 
 
@@ -221,6 +240,9 @@ class EgoMapMemory:
         if config.inspect_channel is not None and config.inspect_channel not in self.channels:
             raise UserError(f"MemoryConfig.inspect_channel {config.inspect_channel!r} is not one of {self.channels}")
         self.inspect_index = None if config.inspect_channel is None else self.channels.index(config.inspect_channel)
+        if config.goal_on is not None and not set(config.goal_on) <= set(self.channels):
+            raise UserError(f"MemoryConfig.goal_on {config.goal_on!r} names a channel not in {self.channels}")
+        self.goal_on_index = None if config.goal_on is None else tuple(self.channels.index(c) for c in config.goal_on)
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -352,12 +374,15 @@ class EgoMapMemory:
                 out[e, f, :3] = (np.cos(bearing), np.sin(bearing), 1.0)
                 if cfg.bearing_turns:
                     out[e, f, 3] = np.clip(wrap_angle(bearing) / TURN_STEP_RAD, -3.0, 3.0)
+                if cfg.walk_band_rad > 0:
+                    b = float(wrap_angle(bearing))
+                    out[e, f, -1] = 0.0 if abs(b) <= cfg.walk_band_rad else np.sign(b)
         return torch.from_numpy(out.reshape(n, nf * self.bearing_width))
 
     @property
     def bearing_width(self) -> int:
-        """Values per field in the memory vector's bearings: (cos, sin, reached[, turns])."""
-        return 4 if self.config.bearing_turns else 3
+        """Values per field in the memory vector's bearings: (cos, sin, reached[, turns][, side])."""
+        return 3 + int(self.config.bearing_turns) + int(self.config.walk_band_rad > 0)
 
     def pending(self, e: int) -> np.ndarray:
         """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""
@@ -423,7 +448,12 @@ class EgoMapMemory:
             robot = tuple(int(v) for v in (rc[e] - origins[k]) // self.pool)
             visited = pooled[k, 2] if cfg.visit_radius_m > 0 else None
             todo = pooled[k, 3] if pending is not None else None
-            d = distance_fields(pooled[k, 0], pooled[k, 1], pooled[k, 4:], robot, cfg, cell, visited, todo)
+            sem = pooled[k, 4:]
+            if self.goal_on_index is not None:
+                goal, support = self.goal_on_index
+                sem = sem.copy()
+                sem[goal] &= ndimage.distance_transform_edt(~sem[support]) * cell <= cfg.goal_on_m
+            d = distance_fields(pooled[k, 0], pooled[k, 1], sem, robot, cfg, cell, visited, todo)
             self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
             self.raw_fields[e] = d
             self.field_origin[e] = origins[k]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDict
 
+from vilabot_warp.conventions import TURN_STEP_RAD
 from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig
 
 #: rsl-rl's model class and our categorical distribution, named as ``resolve_class`` expects.
@@ -23,10 +24,15 @@ NAV_SKILLS = ("find_per", "find_obj", "find_tar")
 def memory_config(skill: str) -> MemoryConfig:
     """The memory a skill's policy builds: fields for navigation, the pooled image for the rest."""
     if skill in NAV_SKILLS:
-        # The classical explorer's NavConfig.visit_radius_m and lookahead_m; FindObj looks at
-        # every start receptacle from close by, as the classical FindObj does.
-        inspect = "start_receptacle" if skill == "find_obj" else None
-        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True, inspect_channel=inspect)
+        # The classical explorer's NavConfig.visit_radius_m and lookahead_m, and its walk band
+        # (6 degrees, the field teacher's heading_tol_rad); FindObj looks at every start
+        # receptacle from close by, as the classical FindObj does, and its goal field leads only
+        # to goal objects on one (the field teacher's on_m).
+        find_obj = skill == "find_obj"
+        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True,
+                            walk_band_rad=0.6 * TURN_STEP_RAD,
+                            inspect_channel="start_receptacle" if find_obj else None,
+                            goal_on=("goal_object", "start_receptacle") if find_obj else None, goal_on_m=0.3)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
