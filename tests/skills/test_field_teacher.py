@@ -135,9 +135,20 @@ def test_student_memory_shares_the_teachers_figures(skill):
     from vilabot_warp.skills.learned.field_teacher import default_config
     from vilabot_warp.skills.learned.policy import memory_config
 
+    from vilabot_warp.skills.learned.field_teacher import TARGETS
+
     memory, teacher = memory_config(skill), default_config(skill)
     assert memory.walk_band_rad == pytest.approx(teacher.heading_tol_rad)
+    assert memory.target_channel == TARGETS[skill][0]
     if skill == "find_obj":
-        assert memory.goal_on == ("goal_object", "start_receptacle") and memory.goal_on_m == teacher.on_m
+        assert memory.goal_on == ("goal_object", "start_receptacle")
     else:
         assert memory.goal_on is None
+
+
+def test_refuses_a_memory_without_its_target():
+    import dataclasses
+
+    config = dataclasses.replace(memory_config("find_per"), target_channel=None)
+    with pytest.raises(UserError, match="target_channel"):
+        FieldTeacher("find_per", EgoMapMemory(1, ("person",), 4, INTR, config), NAV_ACTIONS)

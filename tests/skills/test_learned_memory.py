@@ -195,3 +195,36 @@ def test_new_memory_keys_round_trip_and_default_off():
     assert MemoryConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
     old = MemoryConfig.from_dict({"crop_cells": 48})
     assert old.walk_band_rad == 0.0 and old.goal_on is None
+
+
+def test_target_features_say_where_the_mapped_target_is():
+    """A person's cells 1 m ahead and 0.5 m to the left: seen, 1.12 m, 26.6 degrees (2.66 turns,
+    left of the walk band); FindObj's goal object counts only on a start receptacle."""
+    cfg = MemoryConfig(waypoint_m=0.75, walk_band_rad=np.deg2rad(6.0), target_channel="person", target_cluster_m=0.9)
+    mem = EgoMapMemory(1, ("person",), 4, INTR, cfg)
+    rc0 = mem.map.world_to_cell(np.zeros((1, 2)))
+    assert mem._target_features(np.zeros((1, 2)), np.array([0.0]), rc0).numpy().tolist() == [[0.0] * 8]
+    sem = mem.map.semantic.numpy()
+    r, c = mem.map.world_to_cell(np.array([[1.0, 0.5]]))[0]
+    sem[0, 0, r, c] = 1
+    mem.map.semantic.assign(sem)
+    centre = mem.map.cell_to_world(np.array([[r, c]]))[0]
+    out = mem._target_features(np.zeros((1, 2)), np.array([0.0]), rc0).numpy()[0]
+    b = np.arctan2(centre[1], centre[0])
+    assert out[0] == 1.0 and out[1] == pytest.approx(np.hypot(*centre), abs=1e-5) and out[2] == out[1]
+    assert out[3:6] == pytest.approx([np.cos(b), np.sin(b), b / np.deg2rad(10.0)], abs=1e-5)
+    assert out[6] == 1.0 and out[7] == 1.0  # left of the band; the field (not planned) reads unreachable
+    facing = mem._target_features(np.zeros((1, 2)), np.array([b]), rc0).numpy()[0]
+    assert facing[6] == 0.0 and facing[5] == pytest.approx(0.0, abs=1e-5)
+
+    obj = MemoryConfig(waypoint_m=0.75, target_channel="goal_object", goal_on=("goal_object", "start_receptacle"))
+    mem = EgoMapMemory(1, ("goal_object", "start_receptacle"), 4, INTR, obj)
+    sem = mem.map.semantic.numpy()
+    sem[0, 0, r, c] = 1  # an object with no receptacle under it
+    mem.map.semantic.assign(sem)
+    assert mem.target_summary(0, np.zeros(2)) is None
+    sem[0, 1, r, c + 1] = 1
+    mem.map.semantic.assign(sem)
+    assert mem.target_summary(0, np.zeros(2))[0] == pytest.approx(np.hypot(*centre), abs=1e-5)
+    with pytest.raises(UserError, match="target_channel"):
+        EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(target_channel="person"))

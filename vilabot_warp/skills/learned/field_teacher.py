@@ -26,8 +26,9 @@ The rule, per env and step (``FieldTeacherConfig`` holds the figures):
    cells of the start receptacles not looked at yet);
 7. nothing reachable: turn left ``exhausted_turns`` times, then ``stop``.
 
-FindObj's target is a goal-object cell within ``on_m`` of a start-receptacle cell (an object on
-a receptacle of the start category), as the classical FindObj's.
+The target is where the memory's ``target_summary`` puts it; FindObj's is a goal-object cell
+within ``MemoryConfig.goal_on_m`` of a start-receptacle cell (an object on a receptacle of the
+start category), as the classical FindObj's.
 """
 
 from __future__ import annotations
@@ -59,11 +60,9 @@ class FieldTeacherConfig:
     stop_m: stop once the target is this close (centroid or nearest cell, see ``TARGETS``), m.
     goal_field_m: the target-field distance at which the robot counts as inside its goal region
         (free cells within ``MemoryConfig.goal_radius_m`` of the target), m.
-    cluster_m: the target is the cells within this of its nearest cell, m.
     face_tol_rad: stop once the target's centroid is this close to the camera heading, rad.
     heading_tol_rad: walk once the look-ahead bearing is this close to ahead, rad.
     exhausted_turns: with nothing reachable, turn this many times, then stop.
-    on_m: FindObj: an object cell within this of a start-receptacle cell is on it, m.
     """
 
     spin_steps: int = 36
@@ -73,15 +72,15 @@ class FieldTeacherConfig:
     face_tol_rad: float = float(np.deg2rad(12.0))
     heading_tol_rad: float = 0.6 * TURN_STEP_RAD
     exhausted_turns: int = 36
-    on_m: float = 0.3
 
 
 def default_config(skill: str) -> FieldTeacherConfig:
-    """The classical skill's figures for ``skill`` (FindPer stops at 0.7 m of the centroid and
-    clusters 0.9 m; the receptacle skills stop inside the goal region and cluster 0.5 m)."""
+    """The classical skill's figures for ``skill`` (FindPer stops at 0.7 m of the centroid; the
+    receptacle skills stop inside the goal region). Where the target is (its cells, their centre)
+    is the memory's ``target_summary``, with the memory's figures."""
     if skill == "find_per":
         return FieldTeacherConfig()
-    return FieldTeacherConfig(stop_m=0.6, cluster_m=0.5)
+    return FieldTeacherConfig(stop_m=0.6)
 
 
 class FieldTeacher:
@@ -99,12 +98,14 @@ class FieldTeacher:
         channel, self.to_centroid = TARGETS[skill]
         if channel not in memory.channels:
             raise UserError(f"{skill}: the memory has no {channel!r} channel ({memory.channels})")
+        if memory.config.target_channel != channel:
+            raise UserError(f"the field teacher of {skill} needs a memory whose target_channel is {channel!r} "
+                            f"(policy.memory_config), not {memory.config.target_channel!r}")
         self.skill, self.memory = skill, memory
         self.config = config or default_config(skill)
         self.num_envs = memory.num_envs
         self.ids = require_actions("FieldTeacher", ("stop", "move_forward", "turn_left", "turn_right"), action_names)
         self.channel = memory.channels.index(channel)
-        self.start_channel = memory.channels.index("start_receptacle") if skill == "find_obj" else None
         self.no_way = np.zeros(self.num_envs, np.int64)
         self.rule = np.zeros(self.num_envs, np.int8)  # which RULE_* chose each env's last action
 
@@ -118,30 +119,29 @@ class FieldTeacher:
         mem = self.memory
         n = self.num_envs
         a = mem.num_actions
-        bearings = groups["memory"][:, a + 3:].reshape(n, -1, mem.bearing_width).numpy()
+        nf = 1 + len(mem.channels)
+        bearings = groups["memory"][:, a + 3:a + 3 + nf * mem.bearing_width].reshape(n, nf, mem.bearing_width).numpy()
         proprio = groups["proprio"].numpy().astype(np.float64)
         xy = proprio[:, 0:2]
         self.pan = proprio[:, 4]
         cam_yaw = np.arctan2(proprio[:, 2], proprio[:, 3]) + self.pan
-        semantic = mem.map.semantic.numpy()
         rc = mem.map.world_to_cell(xy)
         out = np.empty(n, np.int64)
         for e in range(n):
-            out[e] = self._decide(e, bearings[e], semantic[e], xy[e], cam_yaw[e], rc[e])
+            out[e] = self._decide(e, bearings[e], xy[e], cam_yaw[e], rc[e])
         return torch.from_numpy(out)
 
-    def _decide(self, e, bearings, semantic, xy, cam_yaw, rc) -> int:
+    def _decide(self, e, bearings, xy, cam_yaw, rc) -> int:
         mem, cfg, ids = self.memory, self.config, self.ids
         if mem.steps[e] < cfg.spin_steps:
             return self._by(e, RULE_SPIN, ids["turn_left"])
-        target = self._target_points(semantic)
+        found = mem.target_summary(e, xy)
         field = 1 + self.channel
-        if len(target):
-            d = np.linalg.norm(target - xy, axis=1)
-            centre = target[d <= d.min() + cfg.cluster_m].mean(axis=0)
+        if found is not None:
+            nearest, centre = found
             bearing = np.arctan2(centre[1] - xy[1], centre[0] - xy[0])
-            near = float(np.linalg.norm(centre - xy)) if self.to_centroid else float(d.min())
-            inside = self._field_at(e, field, rc) <= cfg.goal_field_m
+            near = float(np.linalg.norm(centre - xy)) if self.to_centroid else nearest
+            inside = mem.target_field_at(e, rc) <= cfg.goal_field_m
             # Close enough, or in the goal region and blocked from closing in (a person's body,
             # a chair in the way): face the target and stop.
             if near <= cfg.stop_m or (inside and (mem.stalled[e] or not self.to_centroid)):
@@ -200,28 +200,6 @@ class FieldTeacher:
         if abs(err) <= self.config.heading_tol_rad:
             return self.ids["move_forward"]
         return self.ids["turn_left"] if err > 0 else self.ids["turn_right"]
-
-    def _field_at(self, e, field, rc) -> float:
-        mem = self.memory
-        at = (rc - mem.field_origin[e]) // mem.pool
-        w = mem.raw_fields.shape[-1]
-        if not ((at >= 0).all() and (at < w).all()):
-            return float("inf")
-        return float(mem.raw_fields[e, field, at[0], at[1]])
-
-    def _target_points(self, semantic) -> np.ndarray:
-        """(K, 2) map-frame xy of the target's cells (FindObj: goal-object cells on a start receptacle)."""
-        mem = self.memory
-        cells = semantic[self.channel] > 0
-        if self.start_channel is not None and cells.any():
-            from scipy import ndimage
-
-            rec = semantic[self.start_channel] > 0
-            if not rec.any():
-                return np.zeros((0, 2))
-            near = ndimage.distance_transform_edt(~rec) * mem.map.config.cell_m <= self.config.on_m
-            cells &= near
-        return mem.map.cell_to_world(np.argwhere(cells))
 
 
 class FieldTeacherPolicy:

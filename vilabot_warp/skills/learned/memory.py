@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -32,6 +32,9 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   With ``walk_band_rad`` each entry gains one more value, the side of that bearing: 0 within the
   band of ahead, +1 left, -1 right (the classical explorer's walk-or-turn test, made from the
   same bearing).
+  With ``target_channel`` 8 values follow: where the target is on the map (``target_summary``:
+  seen, nearest and centre distances, the centre's bearing as cos, sin, turns and side, and the
+  target field's distance at the robot).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -101,6 +104,16 @@ class MemoryConfig:
         goal objects elsewhere, which the teacher ignores, and its student could not tell when
         to follow that field. None: off (the memory of the checkpoints trained before it).
     goal_on_m: see ``goal_on``, m.
+    target_channel: add where the skill's target is to ``memory``, as the field teacher and the
+        classical Find skills reckon it from the map (see ``target_summary``): whether its cells
+        are mapped, the distance to the nearest (m) and to the centre of those within
+        ``target_cluster_m`` of it (m), that centre's bearing from the base heading (cos, sin,
+        turns, side of ``walk_band_rad``) and the target field's distance at the robot (m, 0 inside
+        its goal region). The teacher's stop, face and close-in rules test these; from the
+        egomap alone a student read them to a cell at best (the field's 0.05 m "inside" test is
+        0.006 of its unit) and disagreed with it on half of those states (FindPer, 90 DAgger
+        iterations, 8 train homes). None: off (the memory of the checkpoints trained before it).
+    target_cluster_m: see ``target_channel``, m.
     """
 
     crop_cells: int = 48
@@ -125,6 +138,8 @@ class MemoryConfig:
     walk_band_rad: float = 0.0
     goal_on: tuple[str, str] | None = None
     goal_on_m: float = 0.3
+    target_channel: str | None = None
+    target_cluster_m: float = 0.9
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -243,6 +258,10 @@ class EgoMapMemory:
         if config.goal_on is not None and not set(config.goal_on) <= set(self.channels):
             raise UserError(f"MemoryConfig.goal_on {config.goal_on!r} names a channel not in {self.channels}")
         self.goal_on_index = None if config.goal_on is None else tuple(self.channels.index(c) for c in config.goal_on)
+        if config.target_channel is not None and config.target_channel not in self.channels:
+            raise UserError(f"MemoryConfig.target_channel {config.target_channel!r} is not one of {self.channels}")
+        if config.target_channel is not None and not (config.fields and config.waypoint_m > 0):
+            raise UserError("MemoryConfig.target_channel needs fields and look-ahead bearings (waypoint_m > 0)")
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -333,6 +352,8 @@ class EgoMapMemory:
         vec = self._memory_vector()
         if cfg.fields and cfg.waypoint_m > 0:
             vec = torch.cat([vec, self._waypoint_bearings(xy, yaw, rc)], 1)
+        if cfg.target_channel is not None:
+            vec = torch.cat([vec, self._target_features(xy, yaw, rc)], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size
@@ -383,6 +404,55 @@ class EgoMapMemory:
     def bearing_width(self) -> int:
         """Values per field in the memory vector's bearings: (cos, sin, reached[, turns][, side])."""
         return 3 + int(self.config.bearing_turns) + int(self.config.walk_band_rad > 0)
+
+    #: Values of ``_target_features``: seen, nearest m, centre m, cos, sin, turns, side, field m.
+    TARGET_WIDTH = 8
+
+    def target_summary(self, e: int, xy):
+        """Where env ``e``'s target lies on its map, from base position ``xy`` (2,): (nearest cell's
+        distance m, the centre (2,) of the cells within ``target_cluster_m`` of it), or None when
+        none is mapped. The target is ``target_channel``'s cells, with ``goal_on`` only those near
+        its support channel (FindObj: a goal object on a start receptacle)."""
+        cfg = self.config
+        channel = self.channels.index(cfg.target_channel)
+        semantic = self.map.semantic.numpy()[e]
+        cells = semantic[channel] > 0
+        if self.goal_on_index is not None and self.goal_on_index[0] == channel and cells.any():
+            support = semantic[self.goal_on_index[1]] > 0
+            if not support.any():
+                return None
+            cells &= ndimage.distance_transform_edt(~support) * self.map.config.cell_m <= cfg.goal_on_m
+        if not cells.any():
+            return None
+        points = self.map.cell_to_world(np.argwhere(cells))
+        d = np.linalg.norm(points - xy, axis=1)
+        return float(d.min()), points[d <= d.min() + cfg.target_cluster_m].mean(axis=0)
+
+    def target_field_at(self, e: int, rc) -> float:
+        """The target field's distance (m) at fine map cell ``rc`` (inf: unreachable, or outside
+        the window)."""
+        field = 1 + self.channels.index(self.config.target_channel)
+        at = (np.asarray(rc) - self.field_origin[e]) // self.pool
+        w = self.raw_fields.shape[-1]
+        if not ((at >= 0).all() and (at < w).all()):
+            return float("inf")
+        return float(self.raw_fields[e, field, at[0], at[1]])
+
+    def _target_features(self, xy, yaw, rc) -> torch.Tensor:
+        """(N, 8): see ``MemoryConfig.target_channel`` (zeros where no target is mapped; distances
+        clipped to 3 m, the field's to 1 m)."""
+        cfg = self.config
+        out = np.zeros((self.num_envs, self.TARGET_WIDTH), np.float32)
+        for e in range(self.num_envs):
+            found = self.target_summary(e, xy[e])
+            if found is None:
+                continue
+            near, centre = found
+            b = float(wrap_angle(np.arctan2(centre[1] - xy[e, 1], centre[0] - xy[e, 0]) - yaw[e]))
+            side = 0.0 if abs(b) <= cfg.walk_band_rad else np.sign(b)
+            out[e] = (1.0, min(near, 3.0), min(float(np.linalg.norm(centre - xy[e])), 3.0), np.cos(b), np.sin(b),
+                      np.clip(b / TURN_STEP_RAD, -3.0, 3.0), side, min(self.target_field_at(e, rc[e]), 1.0))
+        return torch.from_numpy(out)
 
     def pending(self, e: int) -> np.ndarray:
         """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""

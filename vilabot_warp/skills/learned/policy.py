@@ -26,13 +26,17 @@ def memory_config(skill: str) -> MemoryConfig:
     if skill in NAV_SKILLS:
         # The classical explorer's NavConfig.visit_radius_m and lookahead_m, and its walk band
         # (6 degrees, the field teacher's heading_tol_rad); FindObj looks at every start
-        # receptacle from close by, as the classical FindObj does, and its goal field leads only
-        # to goal objects on one (the field teacher's on_m).
+        # receptacle from close by, as the classical FindObj does, and its target is a goal
+        # object on one. Where the target is, as the classical skills reckon it (FindPer
+        # clusters 0.9 m, the receptacle skills 0.5 m), is given too (the teacher's stop rules).
+        from vilabot_warp.skills.learned.field_teacher import TARGETS
+
         find_obj = skill == "find_obj"
         return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True,
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
-                            goal_on=("goal_object", "start_receptacle") if find_obj else None, goal_on_m=0.3)
+                            goal_on=("goal_object", "start_receptacle") if find_obj else None, goal_on_m=0.3,
+                            target_channel=TARGETS[skill][0], target_cluster_m=0.9 if skill == "find_per" else 0.5)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
