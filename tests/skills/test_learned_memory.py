@@ -228,3 +228,31 @@ def test_target_features_say_where_the_mapped_target_is():
     assert mem.target_summary(0, np.zeros(2))[0] == pytest.approx(np.hypot(*centre), abs=1e-5)
     with pytest.raises(UserError, match="target_channel"):
         EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(target_channel="person"))
+
+
+def test_goal_on_target_matches_the_whole_map_distance_transform():
+    """``target_summary`` transforms only around the goal cells; on random maps it keeps exactly
+    the goal cells that the whole-map transform keeps (brute-force reference)."""
+    from scipy import ndimage
+
+    cfg = MemoryConfig(waypoint_m=0.75, target_channel="goal_object", goal_on=("goal_object", "start_receptacle"))
+    mem = EgoMapMemory(1, ("goal_object", "start_receptacle"), 4, INTR, cfg)
+    g, fine = mem.map.config.size_cells, mem.map.config.cell_m
+    rng = np.random.default_rng(3)
+    xy = np.array([0.3, -0.2])
+    for _ in range(20):
+        sem = np.zeros_like(mem.map.semantic.numpy())
+        centre = rng.integers(20, g - 20, 2)
+        for ch, count in ((0, 6), (1, 12)):
+            pts = np.clip(centre + rng.integers(-15, 16, (count, 2)), 0, g - 1)
+            sem[0, ch, pts[:, 0], pts[:, 1]] = 1
+        mem.map.semantic.assign(sem)
+        goal, support = sem[0, 0] > 0, sem[0, 1] > 0
+        kept = goal & (ndimage.distance_transform_edt(~support) * fine <= cfg.goal_on_m)
+        got = mem.target_summary(0, xy)
+        if not kept.any():
+            assert got is None
+            continue
+        pts = mem.map.cell_to_world(np.argwhere(kept))
+        d = np.linalg.norm(pts - xy, axis=1)
+        assert got[0] == pytest.approx(d.min()) and got[1] == pytest.approx(pts[d <= d.min() + cfg.target_cluster_m].mean(0))

@@ -418,10 +418,20 @@ class EgoMapMemory:
         semantic = self.map.semantic.numpy()[e]
         cells = semantic[channel] > 0
         if self.goal_on_index is not None and self.goal_on_index[0] == channel and cells.any():
-            support = semantic[self.goal_on_index[1]] > 0
+            # Only support cells within goal_on_m of a goal cell matter: the distance transform
+            # runs on the goal cells' bounding box grown by that much, not the whole map (it runs
+            # for every env and step, for the memory and for the teacher).
+            fine = self.map.config.cell_m
+            rows, cols = np.nonzero(cells)
+            pad = int(np.ceil(cfg.goal_on_m / fine)) + 1
+            r0, c0 = max(rows.min() - pad, 0), max(cols.min() - pad, 0)
+            r1, c1 = rows.max() + pad + 1, cols.max() + pad + 1
+            support = semantic[self.goal_on_index[1], r0:r1, c0:c1] > 0
             if not support.any():
                 return None
-            cells &= ndimage.distance_transform_edt(~support) * self.map.config.cell_m <= cfg.goal_on_m
+            on = np.zeros_like(cells)
+            on[r0:r1, c0:c1] = ndimage.distance_transform_edt(~support) * fine <= cfg.goal_on_m
+            cells &= on
         if not cells.any():
             return None
         points = self.map.cell_to_world(np.argwhere(cells))
