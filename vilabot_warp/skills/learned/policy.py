@@ -27,16 +27,21 @@ def memory_config(skill: str) -> MemoryConfig:
         # The classical explorer's NavConfig.visit_radius_m and lookahead_m, and its walk band
         # (6 degrees, the field teacher's heading_tol_rad); FindObj looks at every start
         # receptacle from close by, as the classical FindObj does, and its target is a goal
-        # object on one. Where the target is, as the classical skills reckon it (FindPer
-        # clusters 0.9 m, the receptacle skills 0.5 m), is given too (the teacher's stop rules).
+        # object on one. Where the target is, as the classical skills reckon it (their
+        # cluster_m and on_m), is given too (the teacher's stop rules test it).
+        from vilabot_warp.skills.classical.find_object import FindObjectController
+        from vilabot_warp.skills.classical.find_person import FindPersonController
+        from vilabot_warp.skills.classical.nav import NavConfig
         from vilabot_warp.skills.learned.field_teacher import TARGETS
 
         find_obj = skill == "find_obj"
+        cluster_m = (FindPersonController.default_config if skill == "find_per" else NavConfig()).cluster_m
         return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True,
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
-                            goal_on=("goal_object", "start_receptacle") if find_obj else None, goal_on_m=0.3,
-                            target_channel=TARGETS[skill][0], target_cluster_m=0.9 if skill == "find_per" else 0.5)
+                            goal_on=("goal_object", "start_receptacle") if find_obj else None,
+                            goal_on_m=FindObjectController.on_m,
+                            target_channel=TARGETS[skill][0], target_cluster_m=cluster_m)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
