@@ -166,7 +166,7 @@ def test_goal_on_keeps_only_goal_cells_on_the_support():
     lying elsewhere does not (without ``goal_on`` the nearer one, off the receptacle, wins)."""
     channels = ("goal_object", "start_receptacle")
 
-    def goal_field_at_robot(config):
+    def goal_field_at_robot(config, with_support=True):
         mem = EgoMapMemory(1, channels, 4, INTR, config)
         g = mem.map.config.size_cells
         at = mem.map.world_to_cell
@@ -174,8 +174,14 @@ def test_goal_on_keeps_only_goal_cells_on_the_support():
         near_off, far_on = at(np.array([[1.5, 0.0], [-3.0, 0.0]]))
         sem[0, 0][tuple(near_off)] = sem[0, 0][tuple(far_on)] = True
         support = at(np.array([[-3.1, 0.0], [-3.2, 0.0]]))
-        sem[0, 1][support[:, 0], support[:, 1]] = True
+        sem[0, 1][support[:, 0], support[:, 1]] = with_support
         rc = at(np.zeros((1, 2)))
+        if not with_support:
+            # And one at the field window's corner, where a distance transform of a mask with no
+            # support cell reads 1 cell (its distances run from that corner).
+            w = config.field_window_cells * mem.pool
+            corner = np.clip(rc[0] - w // 2, 0, g - w)
+            sem[0, 0][corner[0], corner[1]] = True
         mem._refresh_fields(np.zeros((1, g, g), np.uint8), np.ones((1, g, g), np.uint8), sem, rc)
         window = (rc[0] - mem.field_origin[0]) // mem.pool
         return float(mem.raw_fields[0, 1, window[0], window[1]])
@@ -184,6 +190,8 @@ def test_goal_on_keeps_only_goal_cells_on_the_support():
     assert goal_field_at_robot(MemoryConfig(**plain)) == pytest.approx(1.5 - 0.5, abs=0.15)
     on = goal_field_at_robot(MemoryConfig(**plain, goal_on=channels, goal_on_m=0.3))
     assert on == pytest.approx(3.0 - 0.5, abs=0.15)
+    # No support cell mapped: no goal object counts, the field reaches nothing.
+    assert np.isinf(goal_field_at_robot(MemoryConfig(**plain, goal_on=channels, goal_on_m=0.3), with_support=False))
     with pytest.raises(UserError, match="goal_on"):
         EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(goal_on=channels))
 

@@ -56,6 +56,7 @@ from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.frontier import frontier_mask
+from vilabot_warp.skills.classical.path_planning import within
 from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap
 
 
@@ -430,7 +431,7 @@ class EgoMapMemory:
             if not support.any():
                 return None
             on = np.zeros_like(cells)
-            on[r0:r1, c0:c1] = ndimage.distance_transform_edt(~support) * fine <= cfg.goal_on_m
+            on[r0:r1, c0:c1] = within(support, cfg.goal_on_m, fine)
             cells &= on
         if not cells.any():
             return None
@@ -532,7 +533,9 @@ class EgoMapMemory:
             if self.goal_on_index is not None:
                 goal, support = self.goal_on_index
                 sem = sem.copy()
-                sem[goal] &= ndimage.distance_transform_edt(~sem[support]) * cell <= cfg.goal_on_m
+                # within, not a distance transform: with no support cell in the window the
+                # transform's distances run from the window's corner, which kept goal cells there.
+                sem[goal] &= within(sem[support], cfg.goal_on_m, cell)
             d = distance_fields(pooled[k, 0], pooled[k, 1], sem, robot, cfg, cell, visited, todo)
             self.fields[e] = torch.from_numpy(np.minimum(d / cfg.field_scale_m, 1.0))
             self.raw_fields[e] = d
