@@ -67,6 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
                         help="who labels the states: the classical controller, or (Find skills) the "
                              "field teacher, which decides from the student's own memory "
                              "(skills/learned/field_teacher.py), so that its labels can be imitated")
+    parser.add_argument("--no-actor-goal", action="store_true",
+                        help="the student does not read the goal embedding (its semantic channels already "
+                             "mark the goal categories; see policy.train_dict)")
+    parser.add_argument("--rule-weight-power", type=float, default=0.0,
+                        help="--teacher fields: weigh each sample's loss by (1 / the share of its teacher "
+                             "rule in the batch) to this power (0: every sample alike; 1: every rule alike). "
+                             "The rules that end a search (face and stop, look at a receptacle) label a few "
+                             "percent of the states, and a student trained without it disagreed with the "
+                             "teacher on half of them")
     parser.add_argument("--seed", type=int, default=0, help="seeds torch and the episodes")
     parser.add_argument("--torch-threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--out", default="runs/dagger", metavar="DIR", help="run folder (made if missing)")
@@ -88,7 +97,7 @@ def check_args(args) -> None:
         if value < low:
             raise UserError(f"{option} must be at least {low}, got {value}")
     for option, value in (("--beta-start", args.beta_start), ("--beta-decay", args.beta_decay),
-                          ("--beta-min", args.beta_min)):
+                          ("--beta-min", args.beta_min), ("--rule-weight-power", args.rule_weight_power)):
         if not 0.0 <= value <= 1.0:
             raise UserError(f"{option} must be in [0, 1], got {value}")
     train, _ = split_scenes("train")
@@ -101,6 +110,8 @@ def check_args(args) -> None:
     check_output_dir(args.out)
     if args.teacher == "fields" and args.skill not in ("find_per", "find_obj", "find_tar"):
         raise UserError(f"--teacher fields drives the Find skills only, not {args.skill}")
+    if args.rule_weight_power > 0 and args.teacher != "fields":
+        raise UserError("--rule-weight-power weighs the field teacher's rules: it needs --teacher fields")
     if args.resume and not list(Path(args.out).glob("model_*.pt")):
         raise UserError(f"--resume: no model_*.pt in {args.out}")
 
@@ -115,14 +126,15 @@ def newest_model(out: Path) -> Path | None:
 
 
 class Buffer:
-    """A FIFO of (groups, label) samples; the egomap's layers are stored as uint8 (they are 0..1),
+    """A FIFO of (groups, label, rule) samples (rule: the field teacher's ``RULE_*``, 0 for another
+    teacher); the egomap's layers are stored as uint8 (they are 0..1),
     everything else as float16. The memory vector is not 0..1: its look-ahead bearings are
     cos/sin in [-1, 1] and its step count runs to 2; stored as uint8 (clamped to 0..1) the
     student never saw a bearing to its right, nor an angle past 90 degrees, and turned at random
     where the teacher walked."""
 
     def __init__(self, capacity: int):
-        self.capacity, self.data, self.labels, self.size, self.next = capacity, None, None, 0, 0
+        self.capacity, self.data, self.labels, self.rules, self.size, self.next = capacity, None, None, None, 0, 0
 
     @staticmethod
     def _encode(key, value):
@@ -138,7 +150,7 @@ class Buffer:
 
         return value.float() / 255 if value.dtype == torch.uint8 else value.float()
 
-    def add(self, groups, labels) -> None:
+    def add(self, groups, labels, rules=None) -> None:
         import torch
 
         n = labels.shape[0]
@@ -146,10 +158,12 @@ class Buffer:
             self.data = {k: torch.zeros((self.capacity,) + tuple(groups[k].shape[1:]), dtype=self._encode(k, groups[k][:1]).dtype)
                          for k in groups.keys()}  # noqa: SIM118
             self.labels = torch.zeros(self.capacity, dtype=torch.long)
+            self.rules = torch.zeros(self.capacity, dtype=torch.long)
         idx = (self.next + torch.arange(n)) % self.capacity
         for k in self.data:
             self.data[k][idx] = self._encode(k, groups[k])
         self.labels[idx] = labels
+        self.rules[idx] = 0 if rules is None else torch.as_tensor(rules, dtype=torch.long)
         self.next = int((self.next + n) % self.capacity)
         self.size = min(self.capacity, self.size + n)
 
@@ -159,7 +173,17 @@ class Buffer:
 
         idx = torch.randint(0, self.size, (min(batch, self.size),), generator=generator)
         return TensorDict({k: self._decode(k, v[idx]) for k, v in self.data.items()}, batch_size=[len(idx)]), \
-            self.labels[idx]
+            self.labels[idx], self.rules[idx]
+
+
+def rule_weights(rules, power: float):
+    """(B,) loss weights: 1 / the share of each sample's rule in the batch, to ``power``,
+    normalised to mean 1 (all ones at power 0)."""
+    import torch
+
+    counts = torch.bincount(rules)
+    w = (len(rules) / counts[rules].float()) ** power
+    return w / w.mean()
 
 
 def train(args) -> list[dict]:
@@ -194,7 +218,8 @@ def train(args) -> list[dict]:
     has_goal = "goal" in obs.keys()  # noqa: SIM118
     memory = memory_config(args.skill)
     train_cfg = train_dict(args.skill, len(task.action_names), has_goal, memory,
-                           dataclasses.asdict(PPOConfig()), args.steps_per_iter, args.save_interval)
+                           dataclasses.asdict(PPOConfig()), args.steps_per_iter, args.save_interval,
+                           actor_goal=not args.no_actor_goal)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     teacher_name = (f"skills.learned.field_teacher.FieldTeacher({args.skill!r})" if args.teacher == "fields"
@@ -253,7 +278,7 @@ def train(args) -> list[dict]:
             with torch.no_grad():
                 student_a = actor(groups)[:, 0].long()
             teacher_a = torch.as_tensor(teacher.act(groups if args.teacher == "fields" else obs), dtype=torch.long)
-            buffer.add(groups, teacher_a)
+            buffer.add(groups, teacher_a, teacher.rule if args.teacher == "fields" else None)
             agree += int((student_a == teacher_a).sum())  # on every state visited, either driver
             total += n
             actions = torch.where(teacher_drives, teacher_a, student_a)
@@ -273,14 +298,15 @@ def train(args) -> list[dict]:
             groups = student.groups(obs)
         t_collect = time.time() - t0
         with torch.no_grad():  # the imitation accuracy before this iteration's updates
-            batch, labels = buffer.sample(args.batch_size, gen)
+            batch, labels, _ = buffer.sample(args.batch_size, gen)
             acc_before = float((actor.mlp(actor.get_latent(batch)).argmax(-1) == labels).float().mean())
         actor.train()
         losses, accs = [], []
         for _ in range(args.updates):
-            batch, labels = buffer.sample(args.batch_size, gen)
+            batch, labels, rules = buffer.sample(args.batch_size, gen)
             logits = actor.mlp(actor.get_latent(batch))
-            loss = torch.nn.functional.cross_entropy(logits, labels)
+            loss = (torch.nn.functional.cross_entropy(logits, labels, reduction="none")
+                    * rule_weights(rules, args.rule_weight_power)).mean()
             optimizer.zero_grad()
             loss.backward()
             torch.nn.utils.clip_grad_norm_(actor.parameters(), 1.0)

@@ -76,11 +76,41 @@ def test_buffer_keeps_every_group_value():
     egomap = torch.rand(2, 3, 4, 4, generator=gen)
     buf = dagger_train.Buffer(8)
     buf.add(TensorDict({"memory": memory, "egomap": egomap}, batch_size=[2]), torch.tensor([2, 3]))
-    batch, labels = buf.sample(64, gen)
+    batch, labels, rules = buf.sample(64, gen)
+    assert (rules == 0).all()  # no field teacher: no rule
     for row, label in zip(batch["memory"], labels, strict=True):
         want = memory[int(label) - 2]
         assert torch.allclose(row, want, atol=2e-3), (row, want)  # float16
     assert (batch["egomap"] - egomap[labels - 2]).abs().max() <= 0.5 / 255 + 1e-6  # uint8 steps
+
+
+def test_rule_weights_even_out_the_rules():
+    """Power 1: every rule present weighs the same in the batch; power 0: every sample; mean 1."""
+    rules = torch.tensor([6, 6, 6, 6, 6, 6, 3, 3])
+    w = dagger_train.rule_weights(rules, 1.0)
+    assert torch.isclose(w.mean(), torch.tensor(1.0))
+    assert torch.isclose(w[rules == 6].sum(), w[rules == 3].sum())  # 6 x 2/3 = 2 x 2
+    assert torch.equal(dagger_train.rule_weights(rules, 0.0), torch.ones(8))
+    half = dagger_train.rule_weights(rules, 0.5)
+    assert torch.isclose(half[6] / half[0], torch.tensor(3.0).sqrt())  # (8/2 / (8/6)) ** 0.5
+
+
+def test_buffer_hands_back_each_samples_rule():
+    from tensordict import TensorDict
+
+    gen = torch.Generator().manual_seed(0)
+    buf = dagger_train.Buffer(4)
+    for k in range(3):  # 6 samples into 4 places: the FIFO keeps the last 4
+        memory = torch.full((2, 1), float(2 * k))
+        memory[1] += 1
+        buf.add(TensorDict({"memory": memory}, batch_size=[2]), torch.tensor([0, 1]), np.array([2 * k, 2 * k + 1], np.int8))
+    seen = set()
+    for _ in range(20):  # a batch is at most the buffer's size, drawn with replacement
+        batch, labels, rules = buf.sample(64, gen)
+        assert torch.equal(batch["memory"][:, 0].long(), rules)  # each sample's own rule
+        assert torch.equal(labels, rules % 2)
+        seen |= set(rules.tolist())
+    assert seen == {2, 3, 4, 5}
 
 
 def test_the_field_teacher_labels_find_per(tmp_path):
@@ -135,6 +165,8 @@ def test_egomap_is_egocentric():
     (["--skill", "nope"], "invalid choice"),
     (["--resume"], "no model_"),
     (["--skill", "pick_obj", "--teacher", "fields"], "Find skills only"),
+    (["--rule-weight-power", "0.5"], "needs --teacher fields"),
+    (["--teacher", "fields", "--rule-weight-power", "2"], "--rule-weight-power"),
 ])
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, says):
     out = tmp_path / "run"
@@ -153,3 +185,28 @@ def test_composed_eval_finds_the_shipped_checkpoints():
     assert shipped, "no checkpoints/<skill>/policy.pt in the repository"
     for skill, policy in chosen.items():
         assert policy == (str(CHECKPOINTS / skill) if skill in shipped else "heuristic")
+
+
+def test_an_actor_without_the_goal_embedding_ignores_it():
+    """``--no-actor-goal``: the actor's groups leave ``goal`` out (the critic keeps it), so two
+    goals give the same action logits."""
+    from tensordict import TensorDict
+
+    from vilabot_warp.skills.learned.policy import build_model, memory_config, train_dict
+
+    memory = memory_config("find_obj")
+    train = train_dict("find_obj", 4, True, memory, {}, actor_goal=False)
+    assert "goal" not in train["obs_groups"]["actor"] and "goal" in train["obs_groups"]["critic"]
+    assert train_dict("find_obj", 4, True, memory, {})["obs_groups"]["actor"][-1] == "goal"
+    gen = torch.Generator().manual_seed(0)
+    example = TensorDict({"egomap": torch.rand(2, 9, 48, 48, generator=gen), "proprio": torch.rand(2, 8, generator=gen),
+                          "memory": torch.rand(2, 40, generator=gen), "goal": torch.rand(2, 768, generator=gen)},
+                         batch_size=[2])
+    actor = build_model(train, "actor", example)
+    other = example.clone()
+    other["goal"] = torch.rand(2, 768, generator=gen)
+    with torch.no_grad():
+        assert torch.equal(actor.mlp(actor.get_latent(example)), actor.mlp(actor.get_latent(other)))
+    critic = build_model(train, "critic", example)
+    with torch.no_grad():
+        assert not torch.equal(critic(example), critic(other))

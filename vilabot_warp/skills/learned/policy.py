@@ -51,9 +51,15 @@ def obs_groups(memory: MemoryConfig, has_goal: bool) -> list[str]:
 
 
 def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryConfig, algorithm: dict,
-               num_steps_per_env: int = 32, save_interval: int = 5) -> dict:
-    """The rsl-rl ``OnPolicyRunner`` config (plain JSON) of a learned policy of ``skill``."""
+               num_steps_per_env: int = 32, save_interval: int = 5, actor_goal: bool = True) -> dict:
+    """The rsl-rl ``OnPolicyRunner`` config (plain JSON) of a learned policy of ``skill``.
+
+    ``actor_goal``: the actor reads the goal embedding (when the skill has one). The Find skills'
+    semantic channels already mark the goal categories, and a FindObj student fed the 768 values
+    of its two embeddings fitted its DAgger buffer to 99% but agreed with its teacher on 81-90% of
+    the new states each iteration (a FindPer student, which has none: 97%). The critic keeps it."""
     groups = obs_groups(memory, has_goal)
+    actor = obs_groups(memory, has_goal and actor_goal)
     cnn = {"egomap": {"output_channels": [32, 64, 64], "kernel_size": [5, 3, 3], "stride": [2, 2, 2],
                       "padding": "zeros", "activation": "elu"}}
     if memory.view_size:
@@ -64,7 +70,7 @@ def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryCo
     return {
         "num_steps_per_env": num_steps_per_env,
         "save_interval": save_interval,
-        "obs_groups": {"actor": groups, "critic": list(groups)},
+        "obs_groups": {"actor": actor, "critic": groups},
         "actor": {"class_name": CNN_MODEL, "hidden_dims": [256, 128], "activation": "elu", "cnn_cfg": cnn,
                   "distribution_cfg": {"class_name": CATEGORICAL, "num_categories": num_categories}},
         "critic": {"class_name": CNN_MODEL, "hidden_dims": [128, 64], "activation": "elu", "cnn_cfg": critic_cnn},
