@@ -110,6 +110,21 @@ def test_find_obj_needs_the_object_on_a_start_receptacle():
     assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == STOP
 
 
+def test_find_obj_turns_to_a_receptacle_still_to_look_at():
+    """A start receptacle 1 m to the left, not looked at: turn to it before the frontier; once it
+    is looked at, or when it lies 2 m off (past inspect_stand_m + inspect_cluster_m), the frontier."""
+    channels = ("goal_object", "start_receptacle")
+    mem, teacher = _setup("find_obj", channels)
+    _put_cells(mem, 1, [(0.0, 1.0)])
+    assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == LEFT
+    assert int(teacher.act(_groups(mem, {0: -60.0}, yaw=np.pi / 2))[0]) == RIGHT  # faced: on to the frontier
+    mem.inspected[0] = mem.pending(0)
+    assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == RIGHT
+    mem2, teacher2 = _setup("find_obj", channels)
+    _put_cells(mem2, 1, [(0.0, 2.0)])
+    assert int(teacher2.act(_groups(mem2, {0: -60.0}))[0]) == RIGHT
+
+
 def test_bad_input_is_one_clear_error():
     mem = EgoMapMemory(1, ("person",), len(NAV_ACTIONS), INTR, memory_config("find_per"))
     with pytest.raises(UserError, match="Find skills"):

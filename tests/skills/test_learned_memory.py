@@ -264,3 +264,39 @@ def test_goal_on_target_matches_the_whole_map_distance_transform():
         pts = mem.map.cell_to_world(np.argwhere(kept))
         d = np.linalg.norm(pts - xy, axis=1)
         assert got[0] == pytest.approx(d.min()) and got[1] == pytest.approx(pts[d <= d.min() + cfg.target_cluster_m].mean(0))
+
+
+def test_pending_features_say_where_the_receptacle_still_to_look_at_is():
+    """Two receptacle cells 1.0 m and 1.2 m ahead-left, not looked at: seen, the nearer's distance,
+    the centre of both (within inspect_cluster_m), its bearing; a third 2 m beyond that is not in
+    the centre; looked-at cells are not pending; the features are the summary's."""
+    cfg = MemoryConfig(waypoint_m=0.75, walk_band_rad=np.deg2rad(6.0), inspect_channel="start_receptacle",
+                       inspect_summary=True)
+    mem = EgoMapMemory(1, ("goal_object", "start_receptacle"), 4, INTR, cfg)
+    xy = np.zeros((1, 2))
+    assert mem.pending_summary(0, xy[0]) is None
+    assert mem._pending_features(xy, np.array([0.0])).numpy().tolist() == [[0.0] * 7]
+    cells = mem.map.world_to_cell(np.array([[1.0, 0.3], [1.2, 0.3], [3.2, 0.3]]))
+    sem = mem.map.semantic.numpy()
+    sem[0, 1, cells[:, 0], cells[:, 1]] = 1
+    mem.map.semantic.assign(sem)
+    pts = mem.map.cell_to_world(cells)
+    near, centre = mem.pending_summary(0, xy[0])
+    assert near == pytest.approx(np.hypot(*pts[0]), abs=1e-6)
+    assert centre == pytest.approx(pts[:2].mean(axis=0), abs=1e-6)
+    out = mem._pending_features(xy, np.array([0.0])).numpy()[0]
+    b = np.arctan2(centre[1], centre[0])
+    assert out[:3] == pytest.approx([1.0, near, np.hypot(*centre)], abs=1e-5)
+    assert out[3:7] == pytest.approx([np.cos(b), np.sin(b), b / np.deg2rad(10.0), 1.0], abs=1e-5)
+    mem.inspected[0, cells[0, 0], cells[0, 1]] = True  # the nearest looked at: the next one leads
+    near2, _ = mem.pending_summary(0, xy[0])
+    assert near2 == pytest.approx(np.hypot(*pts[1]), abs=1e-6)
+    with pytest.raises(UserError, match="inspect_channel"):
+        EgoMapMemory(1, ("goal_object",), 4, INTR, MemoryConfig(inspect_summary=True))
+
+
+def test_find_obj_memory_has_the_pending_features():
+    from vilabot_warp.skills.learned.policy import memory_config
+
+    assert memory_config("find_obj").inspect_summary and not memory_config("find_per").inspect_summary
+    assert not MemoryConfig().inspect_summary  # off for the checkpoints trained before it

@@ -172,14 +172,10 @@ class FieldTeacher:
         mem = self.memory
         if mem.inspect_index is None:
             return None
-        rc = np.argwhere(mem.pending(e))
-        if not len(rc):
+        found = mem.pending_summary(e, xy)
+        if found is None or found[0] > mem.config.inspect_stand_m + mem.config.inspect_cluster_m:
             return None
-        pts = mem.map.cell_to_world(rc)
-        d = np.linalg.norm(pts - xy, axis=1)
-        if d.min() > mem.config.inspect_stand_m + 0.3:
-            return None
-        c = pts[d <= d.min() + 0.3].mean(axis=0)
+        c = found[1]
         # Faced: None, and the next observation marks them looked at.
         return self._face(np.arctan2(c[1] - xy[1], c[0] - xy[0]) - cam_yaw, None)
 

@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -34,7 +34,9 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   same bearing).
   With ``target_channel`` 8 values follow: where the target is on the map (``target_summary``:
   seen, nearest and centre distances, the centre's bearing as cos, sin, turns and side, and the
-  target field's distance at the robot).
+  target field's distance at the robot). With ``inspect_summary`` 7 more: where the nearest
+  inspect-channel cells not looked at yet are (``pending_summary``: seen, nearest and centre
+  distances, the centre's bearing as cos, sin, turns and side).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -115,6 +117,15 @@ class MemoryConfig:
         0.006 of its unit) and disagreed with it on half of those states (FindPer, 90 DAgger
         iterations, 8 train homes). None: off (the memory of the checkpoints trained before it).
     target_cluster_m: see ``target_channel``, m.
+    inspect_summary: add where the nearest cells still to be looked at are (with
+        ``inspect_channel``; see ``pending_summary``): whether any are mapped, the distance to the
+        nearest (m) and to the centre of those within ``inspect_cluster_m`` of it (m), that
+        centre's bearing from the base heading (cos, sin, turns, side). The field teacher turns
+        to that centre when it stands within ``inspect_stand_m`` + ``inspect_cluster_m`` of it;
+        a FindObj student reading those cells from the egomap's layer alone agreed with that
+        turn on 3 of 16 states (60 DAgger iterations, 8 train homes it had not trained on).
+        False: off (the memory of the checkpoints trained before it).
+    inspect_cluster_m: see ``inspect_summary``, m.
     """
 
     crop_cells: int = 48
@@ -141,6 +152,8 @@ class MemoryConfig:
     goal_on_m: float = 0.3
     target_channel: str | None = None
     target_cluster_m: float = 0.9
+    inspect_summary: bool = False
+    inspect_cluster_m: float = 0.3
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -263,6 +276,8 @@ class EgoMapMemory:
             raise UserError(f"MemoryConfig.target_channel {config.target_channel!r} is not one of {self.channels}")
         if config.target_channel is not None and not (config.fields and config.waypoint_m > 0):
             raise UserError("MemoryConfig.target_channel needs fields and look-ahead bearings (waypoint_m > 0)")
+        if config.inspect_summary and config.inspect_channel is None:
+            raise UserError("MemoryConfig.inspect_summary needs an inspect_channel")
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -355,6 +370,8 @@ class EgoMapMemory:
             vec = torch.cat([vec, self._waypoint_bearings(xy, yaw, rc)], 1)
         if cfg.target_channel is not None:
             vec = torch.cat([vec, self._target_features(xy, yaw, rc)], 1)
+        if cfg.inspect_summary:
+            vec = torch.cat([vec, self._pending_features(xy, yaw)], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size
@@ -449,20 +466,47 @@ class EgoMapMemory:
             return float("inf")
         return float(self.raw_fields[e, field, at[0], at[1]])
 
+    def _place_features(self, found, xy, yaw) -> tuple:
+        """(seen, nearest m, centre m, cos, sin, turns, side) of a ``target_summary`` or
+        ``pending_summary`` answer ``found`` from base pose ``xy`` (2,), ``yaw`` (all zero where
+        nothing is mapped; distances clipped to 3 m, turns to +-3)."""
+        if found is None:
+            return (0.0,) * 7
+        near, centre = found
+        b = float(wrap_angle(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]) - yaw))
+        side = 0.0 if abs(b) <= self.config.walk_band_rad else float(np.sign(b))
+        return (1.0, min(near, 3.0), min(float(np.linalg.norm(centre - xy)), 3.0), np.cos(b), np.sin(b),
+                float(np.clip(b / TURN_STEP_RAD, -3.0, 3.0)), side)
+
     def _target_features(self, xy, yaw, rc) -> torch.Tensor:
-        """(N, 8): see ``MemoryConfig.target_channel`` (zeros where no target is mapped; distances
-        clipped to 3 m, the field's to 1 m)."""
-        cfg = self.config
+        """(N, 8): see ``MemoryConfig.target_channel`` (zeros where no target is mapped; the
+        field's distance clipped to 1 m)."""
         out = np.zeros((self.num_envs, self.TARGET_WIDTH), np.float32)
         for e in range(self.num_envs):
             found = self.target_summary(e, xy[e])
-            if found is None:
-                continue
-            near, centre = found
-            b = float(wrap_angle(np.arctan2(centre[1] - xy[e, 1], centre[0] - xy[e, 0]) - yaw[e]))
-            side = 0.0 if abs(b) <= cfg.walk_band_rad else np.sign(b)
-            out[e] = (1.0, min(near, 3.0), min(float(np.linalg.norm(centre - xy[e])), 3.0), np.cos(b), np.sin(b),
-                      np.clip(b / TURN_STEP_RAD, -3.0, 3.0), side, min(self.target_field_at(e, rc[e]), 1.0))
+            if found is not None:
+                out[e] = (*self._place_features(found, xy[e], yaw[e]), min(self.target_field_at(e, rc[e]), 1.0))
+        return torch.from_numpy(out)
+
+    #: Values of ``_pending_features``: seen, nearest m, centre m, cos, sin, turns, side.
+    PENDING_WIDTH = 7
+
+    def pending_summary(self, e: int, xy):
+        """Where env ``e``'s inspect-channel cells not looked at yet lie, from base position ``xy``
+        (2,): (nearest cell's distance m, the centre (2,) of those within ``inspect_cluster_m`` of
+        it), or None when there are none."""
+        rc = np.argwhere(self.pending(e))
+        if not len(rc):
+            return None
+        points = self.map.cell_to_world(rc)
+        d = np.linalg.norm(points - xy, axis=1)
+        return float(d.min()), points[d <= d.min() + self.config.inspect_cluster_m].mean(axis=0)
+
+    def _pending_features(self, xy, yaw) -> torch.Tensor:
+        """(N, 7): see ``MemoryConfig.inspect_summary``."""
+        out = np.zeros((self.num_envs, self.PENDING_WIDTH), np.float32)
+        for e in range(self.num_envs):
+            out[e] = self._place_features(self.pending_summary(e, xy[e]), xy[e], yaw[e])
         return torch.from_numpy(out)
 
     def pending(self, e: int) -> np.ndarray:

@@ -28,7 +28,8 @@ def memory_config(skill: str) -> MemoryConfig:
         # (6 degrees, the field teacher's heading_tol_rad); FindObj looks at every start
         # receptacle from close by, as the classical FindObj does, and its target is a goal
         # object on one. Where the target is, as the classical skills reckon it (their
-        # cluster_m and on_m), is given too (the teacher's stop rules test it).
+        # cluster_m and on_m), is given too (the teacher's stop rules test it), and for FindObj
+        # where the receptacle cells still to be looked at are (its inspect rule tests that).
         from vilabot_warp.skills.classical.find_object import FindObjectController
         from vilabot_warp.skills.classical.find_person import FindPersonController
         from vilabot_warp.skills.classical.nav import NavConfig
@@ -39,6 +40,7 @@ def memory_config(skill: str) -> MemoryConfig:
         return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True,
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
+                            inspect_summary=find_obj,
                             goal_on=("goal_object", "start_receptacle") if find_obj else None,
                             goal_on_m=FindObjectController.on_m,
                             target_channel=TARGETS[skill][0], target_cluster_m=cluster_m)
