@@ -300,3 +300,28 @@ def test_find_obj_memory_has_the_pending_features():
 
     assert memory_config("find_obj").inspect_summary and not memory_config("find_per").inspect_summary
     assert not MemoryConfig().inspect_summary  # off for the checkpoints trained before it
+
+
+def test_without_last_action_the_one_hot_stays_zero_and_the_stall_flag_stays():
+    """``last_action=False``: the vector keeps its width, its one-hot is zeros, the step count and
+    the stalled flag (a forward step that did not move) are still there."""
+    from tensordict import TensorDict
+
+    def observe(mem):
+        image = torch.zeros(1, 1 + len(mem.channels), INTR.height, INTR.width)
+        image[:, 0] = 5.0  # nothing near
+        proprio = torch.tensor([[0.0, 0.0, 0.0, 1.0, 0.0, 0.0]])
+        return mem.observe(TensorDict({"image": image, "proprio": proprio}, batch_size=[1]))["memory"][0]
+
+    on = EgoMapMemory(1, (), 4, INTR, MemoryConfig(fields=False))
+    off = EgoMapMemory(1, (), 4, INTR, MemoryConfig(fields=False, last_action=False))
+    for mem in (on, off):
+        observe(mem)
+        mem.commit(torch.tensor([1]), forward_action=1)  # a forward step that goes nowhere
+    a, b = observe(on), observe(off)
+    assert a.shape == b.shape == (4 + 3,)
+    assert a[:5].tolist() == [0, 1, 0, 0, 0] and b[:5].tolist() == [0, 0, 0, 0, 0]
+    assert a[5:].tolist() == b[5:].tolist() and b[6] == 1.0  # steps / max_steps, stalled
+    from vilabot_warp.skills.learned.policy import memory_config
+
+    assert not memory_config("find_per").last_action and memory_config("pick_obj").last_action

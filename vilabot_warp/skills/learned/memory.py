@@ -18,7 +18,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
 - ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
-  an episode start), steps so far / ``max_steps``, whether the last forward step stalled, and with
+  an episode start; zeros without ``last_action``), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
   reach the robot). The classical explorer turns toward such a look-ahead point on its path and
@@ -126,6 +126,13 @@ class MemoryConfig:
         turn on 3 of 16 states (60 DAgger iterations, 8 train homes it had not trained on).
         False: off (the memory of the checkpoints trained before it).
     inspect_cluster_m: see ``inspect_summary``, m.
+    last_action: give the last action's one-hot in ``memory`` (False: those values stay 0, the
+        vector keeps its width). A student that reads its own last action can learn to answer it
+        rather than the state, the "copycat" problem of imitation with a history (Wen et al.,
+        NeurIPS 2020): the field teacher never reads it (a stalled step has its own flag), and a
+        FindObj student stood still at a goal object straight ahead for 170 steps answering
+        each turn_left with turn_right and each turn_right with turn_left (357 states, teacher:
+        move_forward; 8 train homes it had not trained on). True: the checkpoints trained before it.
     """
 
     crop_cells: int = 48
@@ -154,6 +161,7 @@ class MemoryConfig:
     target_cluster_m: float = 0.9
     inspect_summary: bool = False
     inspect_cluster_m: float = 0.3
+    last_action: bool = True
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -383,8 +391,9 @@ class EgoMapMemory:
     def _memory_vector(self) -> torch.Tensor:
         n, a = self.num_envs, self.num_actions
         vec = np.zeros((n, a + 3), np.float32)
-        last = np.where(self.last_action < 0, a, self.last_action)
-        vec[np.arange(n), last] = 1.0
+        if self.config.last_action:
+            last = np.where(self.last_action < 0, a, self.last_action)
+            vec[np.arange(n), last] = 1.0
         vec[:, a + 1] = np.minimum(self.steps / self.config.max_steps, 2.0)
         vec[:, a + 2] = self.stalled
         return torch.from_numpy(vec)

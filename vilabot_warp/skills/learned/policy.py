@@ -30,6 +30,7 @@ def memory_config(skill: str) -> MemoryConfig:
         # object on one. Where the target is, as the classical skills reckon it (their
         # cluster_m and on_m), is given too (the teacher's stop rules test it), and for FindObj
         # where the receptacle cells still to be looked at are (its inspect rule tests that).
+        # The last action is left out: the teacher does not read it (see last_action).
         from vilabot_warp.skills.classical.find_object import FindObjectController
         from vilabot_warp.skills.classical.find_person import FindPersonController
         from vilabot_warp.skills.classical.nav import NavConfig
@@ -41,6 +42,7 @@ def memory_config(skill: str) -> MemoryConfig:
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
                             inspect_summary=find_obj,
+                            last_action=False,
                             goal_on=("goal_object", "start_receptacle") if find_obj else None,
                             goal_on_m=FindObjectController.on_m,
                             target_channel=TARGETS[skill][0], target_cluster_m=cluster_m)
