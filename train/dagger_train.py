@@ -70,6 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-actor-goal", action="store_true",
                         help="the student does not read the goal embedding (its semantic channels already "
                              "mark the goal categories; see policy.train_dict)")
+    parser.add_argument("--no-actor-egomap", action="store_true",
+                        help="the student is an MLP on proprio and the memory vector, without the egomap's "
+                             "CNN (see policy.train_dict; the critic keeps it)")
     parser.add_argument("--rule-weight-power", type=float, default=0.0,
                         help="--teacher fields: weigh each sample's loss by (1 / the share of its teacher "
                              "rule in the batch) to this power (0: every sample alike; 1: every rule alike). "
@@ -110,6 +113,9 @@ def check_args(args) -> None:
     check_output_dir(args.out)
     if args.teacher == "fields" and args.skill not in ("find_per", "find_obj", "find_tar"):
         raise UserError(f"--teacher fields drives the Find skills only, not {args.skill}")
+    if args.no_actor_egomap and args.skill not in ("find_per", "find_obj", "find_tar"):
+        raise UserError(f"--no-actor-egomap is for the Find skills, whose memory vector holds what their "
+                        f"field teacher reads; {args.skill}'s student needs its egomap and view")
     if args.rule_weight_power > 0 and args.teacher != "fields":
         raise UserError("--rule-weight-power weighs the field teacher's rules: it needs --teacher fields")
     if args.resume and not list(Path(args.out).glob("model_*.pt")):
@@ -219,7 +225,7 @@ def train(args) -> list[dict]:
     memory = memory_config(args.skill)
     train_cfg = train_dict(args.skill, len(task.action_names), has_goal, memory,
                            dataclasses.asdict(PPOConfig()), args.steps_per_iter, args.save_interval,
-                           actor_goal=not args.no_actor_goal)
+                           actor_goal=not args.no_actor_goal, actor_egomap=not args.no_actor_egomap)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     teacher_name = (f"skills.learned.field_teacher.FieldTeacher({args.skill!r})" if args.teacher == "fields"

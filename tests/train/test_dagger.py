@@ -166,6 +166,7 @@ def test_egomap_is_egocentric():
     (["--resume"], "no model_"),
     (["--skill", "pick_obj", "--teacher", "fields"], "Find skills only"),
     (["--rule-weight-power", "0.5"], "needs --teacher fields"),
+    (["--skill", "pick_obj", "--no-actor-egomap"], "for the Find skills"),
     (["--teacher", "fields", "--rule-weight-power", "2"], "--rule-weight-power"),
 ])
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, says):
@@ -210,3 +211,41 @@ def test_an_actor_without_the_goal_embedding_ignores_it():
     critic = build_model(train, "critic", example)
     with torch.no_grad():
         assert not torch.equal(critic(example), critic(other))
+
+
+def test_an_mlp_student_without_the_egomap_trains_and_loads(tmp_path):
+    """``--no-actor-egomap``: the student is rsl-rl's MLPModel on proprio and the memory vector;
+    its checkpoint loads through load_policy and acts, and changing the egomap changes nothing."""
+    out = tmp_path / "find_per"
+    args = dagger_train.build_parser().parse_args(
+        ["--skill", "find_per", "--teacher", "fields", "--no-actor-egomap", "--rule-weight-power", "0.5",
+         "--num-envs", "2", "--scenes", "box_home", "--iterations", "2", "--steps-per-iter", "8", "--updates", "4",
+         "--batch-size", "16", "--out", str(out)])
+    dagger_train.check_args(args)
+    dagger_train.train(args)
+    conf = json.loads((out / "config.json").read_text())
+    assert conf["train"]["actor"]["class_name"] == "rsl_rl.models:MLPModel"
+    assert conf["train"]["obs_groups"]["actor"] == ["proprio", "memory"]
+    assert "egomap" in conf["train"]["obs_groups"]["critic"]
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.eval.checkpoints import load_policy
+    from vilabot_warp.skills.registry import make_env
+
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per"))
+    act = load_policy(str(out), env)
+    act.reset(torch.arange(2))
+    obs = env.get_observations()
+    for _ in range(3):
+        a = act(obs)
+        assert a.shape == (2,) and ((a >= 0) & (a < len(env.task.action_names))).all()
+        obs, *_ = env.step(a)
+    actor = act.learned.actor
+    groups = act.learned.memory.observe(obs)
+    batch = {"proprio": obs["proprio"], "memory": groups["memory"], "egomap": groups["egomap"]}
+    from tensordict import TensorDict
+
+    one = TensorDict(batch, batch_size=[2])
+    other = one.clone()
+    other["egomap"] = torch.rand_like(other["egomap"])
+    with torch.no_grad():
+        assert torch.equal(actor.mlp(actor.get_latent(one)), actor.mlp(actor.get_latent(other)))

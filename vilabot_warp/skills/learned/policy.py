@@ -16,6 +16,7 @@ from vilabot_warp.skills.learned.memory import EgoMapMemory, MemoryConfig
 
 #: rsl-rl's model class and our categorical distribution, named as ``resolve_class`` expects.
 CNN_MODEL = "rsl_rl.models:CNNModel"
+MLP_MODEL = "rsl_rl.models:MLPModel"
 CATEGORICAL = "vilabot_warp.env.categorical:CategoricalDistribution"
 #: The skills that navigate (a map with geodesic fields); the others also see the pooled image.
 NAV_SKILLS = ("find_per", "find_obj", "find_tar")
@@ -55,15 +56,26 @@ def obs_groups(memory: MemoryConfig, has_goal: bool) -> list[str]:
 
 
 def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryConfig, algorithm: dict,
-               num_steps_per_env: int = 32, save_interval: int = 5, actor_goal: bool = True) -> dict:
+               num_steps_per_env: int = 32, save_interval: int = 5, actor_goal: bool = True,
+               actor_egomap: bool = True) -> dict:
     """The rsl-rl ``OnPolicyRunner`` config (plain JSON) of a learned policy of ``skill``.
 
     ``actor_goal``: the actor reads the goal embedding (when the skill has one). The Find skills'
     semantic channels already mark the goal categories, and a FindObj student fed the 768 values
     of its two embeddings fitted its DAgger buffer to 99% but agreed with its teacher on 81-90% of
-    the new states each iteration (a FindPer student, which has none: 97%). The critic keeps it."""
+    the new states each iteration (a FindPer student, which has none: 97%). The critic keeps it.
+
+    ``actor_egomap``: the actor reads the egomap (a CNN); without it, an MLP on ``proprio`` and
+    ``memory`` only (and ``goal``). Why: the Find skills' memory vector holds every figure their
+    field teacher decides from (the bearings and their sides, where the target and the receptacles
+    still to look at are, the stall flag, the step count), and a student that also read the
+    egomap fitted its buffer to 99% on 16 train homes yet, on train homes it had not seen, turned
+    back and forth for 170 steps with the goal field's bearing straight ahead: it had learned the
+    homes' map shapes, not the rule. The critic keeps the egomap."""
     groups = obs_groups(memory, has_goal)
     actor = obs_groups(memory, has_goal and actor_goal)
+    if not actor_egomap:
+        actor = [g for g in actor if g not in ("egomap", "view")]
     cnn = {"egomap": {"output_channels": [32, 64, 64], "kernel_size": [5, 3, 3], "stride": [2, 2, 2],
                       "padding": "zeros", "activation": "elu"}}
     if memory.view_size:
@@ -76,7 +88,9 @@ def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryCo
         "save_interval": save_interval,
         "obs_groups": {"actor": actor, "critic": groups},
         "actor": {"class_name": CNN_MODEL, "hidden_dims": [256, 128], "activation": "elu", "cnn_cfg": cnn,
-                  "distribution_cfg": {"class_name": CATEGORICAL, "num_categories": num_categories}},
+                  "distribution_cfg": {"class_name": CATEGORICAL, "num_categories": num_categories}}
+        if actor_egomap else {"class_name": MLP_MODEL, "hidden_dims": [256, 128], "activation": "elu",
+                              "distribution_cfg": {"class_name": CATEGORICAL, "num_categories": num_categories}},
         "critic": {"class_name": CNN_MODEL, "hidden_dims": [128, 64], "activation": "elu", "cnn_cfg": critic_cnn},
         "algorithm": dict(algorithm),
         "check_for_nan": True,
