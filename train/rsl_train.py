@@ -200,10 +200,12 @@ def warm_start_config(args) -> dict | None:
 
 def fine_tune_config(warm: dict, steps_per_env: int, save_interval: int) -> dict:
     """The runner config of a PPO fine-tune of ``warm``'s actor: its actor and PPO settings, a critic
-    that also reads the ``privileged`` group."""
+    that reads the warm run's critic groups (the actor's, and what an actor without the goal or
+    the egomap left to the critic) and the ``privileged`` group."""
     train = json.loads(json.dumps(warm["train"]))
     actor_groups = list(train["obs_groups"]["actor"])
-    train["obs_groups"] = {"actor": actor_groups, "critic": [*actor_groups, "privileged"]}
+    critic_groups = list(train["obs_groups"].get("critic", actor_groups))
+    train["obs_groups"] = {"actor": actor_groups, "critic": [*critic_groups, "privileged"]}
     return {**train, "num_steps_per_env": steps_per_env, "save_interval": save_interval}
 
 

@@ -126,3 +126,16 @@ def test_critic_first_freezes_the_actor_and_holds_the_step_size():
     assert seen == [False, False, True]
     assert alg.learning_rate == pytest.approx(1.5e-3)  # held twice, raised by the third only
     assert optimizer.param_groups[0]["lr"] == pytest.approx(1.5e-3)
+
+
+def test_the_fine_tune_critic_keeps_what_the_actor_left_to_it():
+    """A DAgger student without the egomap or the goal (--no-actor-egomap, --no-actor-goal): its
+    PPO critic still reads them (the warm run's critic groups) and ``privileged``."""
+    from vilabot_warp.skills.learned.policy import memory_config, train_dict
+
+    warm = {"train": train_dict("find_obj", 4, True, memory_config("find_obj"), {}, actor_goal=False,
+                                actor_egomap=False)}
+    conf = rsl_train.fine_tune_config(warm, 16, 5)
+    assert conf["obs_groups"]["actor"] == ["proprio", "memory"]
+    assert conf["obs_groups"]["critic"] == ["egomap", "proprio", "memory", "goal", "privileged"]
+    assert conf["num_steps_per_env"] == 16 and conf["actor"]["class_name"] == "rsl_rl.models:MLPModel"
