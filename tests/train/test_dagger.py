@@ -34,25 +34,32 @@ def test_imitation_accuracy_rises(run):
     assert history[-1]["dagger/train_accuracy"] > 0.6
 
 
+def _load_and_act(out, skill, steps=3):
+    """Load the run in ``out`` through load_policy on box_home (2 envs) and step ``steps`` times,
+    checking each action; the policy and the last observation."""
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.eval.checkpoints import load_policy
+    from vilabot_warp.skills.registry import make_env
+
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill=skill))
+    act = load_policy(str(out), env)
+    act.reset(torch.arange(2))
+    obs = env.get_observations()
+    for _ in range(steps):
+        a = act(obs)
+        assert a.shape == (2,) and a.dtype == torch.long
+        assert ((a >= 0) & (a < len(env.task.action_names))).all()
+        obs, *_ = env.step(a)
+    return act, obs
+
+
 def test_checkpoint_loads_and_acts(run):
     out, _, _ = run
     conf = json.loads((out / "config.json").read_text())
     assert set(conf) >= {"env", "train", "memory", "action_names", "channels", "run"}
     state = torch.load(out / "policy.pt", weights_only=False)
     assert {"actor_state_dict", "critic_state_dict", "iter"} <= set(state)
-    from vilabot_warp.env.config import EnvConfig
-    from vilabot_warp.eval.checkpoints import load_policy
-    from vilabot_warp.skills.registry import make_env
-
-    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="gaze_at_obj"))
-    act = load_policy(str(out), env)
-    act.reset(torch.arange(2))
-    obs = env.get_observations()
-    for _ in range(3):
-        a = act(obs)
-        assert a.shape == (2,) and a.dtype == torch.long
-        assert ((a >= 0) & (a < len(env.task.action_names))).all()
-        obs, *_ = env.step(a)
+    act, _ = _load_and_act(out, "gaze_at_obj")
     assert int(act.learned.memory.steps.max()) == 3
 
 
@@ -227,18 +234,7 @@ def test_an_mlp_student_without_the_egomap_trains_and_loads(tmp_path):
     assert conf["train"]["actor"]["class_name"] == "rsl_rl.models:MLPModel"
     assert conf["train"]["obs_groups"]["actor"] == ["proprio", "memory"]
     assert "egomap" in conf["train"]["obs_groups"]["critic"]
-    from vilabot_warp.env.config import EnvConfig
-    from vilabot_warp.eval.checkpoints import load_policy
-    from vilabot_warp.skills.registry import make_env
-
-    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), skill="find_per"))
-    act = load_policy(str(out), env)
-    act.reset(torch.arange(2))
-    obs = env.get_observations()
-    for _ in range(3):
-        a = act(obs)
-        assert a.shape == (2,) and ((a >= 0) & (a < len(env.task.action_names))).all()
-        obs, *_ = env.step(a)
+    act, obs = _load_and_act(out, "find_per")
     actor = act.learned.actor
     groups = act.learned.memory.observe(obs)
     batch = {"proprio": obs["proprio"], "memory": groups["memory"], "egomap": groups["egomap"]}
