@@ -63,7 +63,9 @@ def train_dict(skill: str, num_categories: int, has_goal: bool, memory: MemoryCo
     ``actor_goal``: the actor reads the goal embedding (when the skill has one). The Find skills'
     semantic channels already mark the goal categories, and a FindObj student fed the 768 values
     of its two embeddings fitted its DAgger buffer to 99% but agreed with its teacher on 81-90% of
-    the new states each iteration (a FindPer student, which has none: 97%). The critic keeps it.
+    the new states each iteration (a FindPer student, which has none: 97%). Alone it changed
+    nothing on the test homes (that CNN student: 48.2% with and without it); the shipped MLP
+    students leave it out all the same, as their field teacher never reads it. The critic keeps it.
 
     ``actor_egomap``: the actor reads the egomap (a CNN); without it, an MLP on ``proprio`` and
     ``memory`` only (and ``goal``). Why: the Find skills' memory vector holds every figure their
