@@ -48,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--iterations", type=int, default=40, help="DAgger iterations (a rollout, then updates)")
     parser.add_argument("--steps-per-iter", type=int, default=32, help="rollout steps per env and iteration")
     parser.add_argument("--scenes", nargs="+", default=None, metavar="HOME",
-                        help="train homes by name (default: the first --num-envs of the train split)")
+                        help="train homes by name (default: the first --num-envs of the train split, never the val split's 6)")
     parser.add_argument("--max-episode-steps", type=int, default=500, help="episode time-out, steps")
     parser.add_argument("--beta-start", type=float, default=1.0, help="share of teacher-driven episodes at first")
     parser.add_argument("--beta-decay", type=float, default=0.9, help="beta's factor per iteration")
@@ -88,7 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def check_args(args) -> None:
-    from vilabot_warp.eval.homes import split_scenes
+    from vilabot_warp.eval.homes import split_scenes, training_homes
     from vilabot_warp.paths import check_output_dir
 
     for option, value, low in (("--num-envs", args.num_envs, 1), ("--iterations", args.iterations, 1),
@@ -105,7 +105,8 @@ def check_args(args) -> None:
             raise UserError(f"{option} must be in [0, 1], got {value}")
     train, _ = split_scenes("train")
     if args.scenes is None:
-        args.scenes = list(train[: max(1, min(args.num_envs, len(train)))])
+        # Never the val split's homes by default: checkpoints are chosen on them.
+        args.scenes = list(training_homes(args.num_envs))
     bad = [s for s in args.scenes if s not in train and not s.startswith("box_home")]
     if bad:
         raise UserError(f"--scenes: {bad[0]!r} is not a train home (scenes_usd/splits.json); "

@@ -349,3 +349,15 @@ def test_objects_keep_clear_of_people(homes):
             for p in people:
                 apart = (np.any(obj.aabb_max[:2] <= p.aabb_min[:2]) or np.any(p.aabb_max[:2] <= obj.aabb_min[:2]))
                 assert apart, (obj.prim, p.prim)
+
+
+def test_val_split_is_the_last_train_homes_and_training_leaves_it_out():
+    from vilabot_warp.eval.homes import VALIDATION_HOMES, split_scenes, training_homes
+
+    train, seed = split_scenes("train")
+    val, val_seed = split_scenes("val")
+    assert val == train[-VALIDATION_HOMES:] and val_seed == seed  # generated as in train
+    assert training_homes(16) == train[:16]  # the runs before the split are unchanged
+    assert len(training_homes(64)) == len(train) - VALIDATION_HOMES
+    assert not set(training_homes(64)) & set(val)
+    assert training_homes(0) == train[:1]

@@ -167,3 +167,57 @@ def test_refuses_a_memory_without_its_target():
     config = dataclasses.replace(memory_config("find_per"), target_channel=None)
     with pytest.raises(UserError, match="target_channel"):
         FieldTeacher("find_per", EgoMapMemory(1, ("person",), 4, INTR, config), NAV_ACTIONS)
+
+
+def _flags(mem, xy=(0.0, 0.0), yaw=0.0):
+    rc = mem.map.world_to_cell(np.array([xy], np.float64))
+    return mem._decision_flags(np.array([xy], np.float64), np.array([yaw]), rc).numpy()[0].tolist()
+
+
+@pytest.mark.parametrize("skill", ["find_per", "find_obj", "find_tar"])
+def test_the_memory_gives_the_teachers_tests_with_its_thresholds(skill):
+    from vilabot_warp.skills.learned.field_teacher import default_config
+
+    cfg, teacher = memory_config(skill), default_config(skill)
+    assert cfg.decision_flags and not MemoryConfig().decision_flags  # off for the checkpoints before it
+    assert (cfg.flag_spin_steps, cfg.flag_stop_m, cfg.flag_face_rad, cfg.flag_goal_field_m) == \
+        (teacher.spin_steps, teacher.stop_m, teacher.face_tol_rad, teacher.goal_field_m)
+    assert cfg.flag_stop_to_centre == (skill == "find_per")
+
+
+def test_decision_flags_decide_as_the_teacher_does():
+    """FindObj: a goal object on a start receptacle, a receptacle still to look at; at each pose
+    the flags say what the teacher's rules test (spin, near, side at its 12-degree face tolerance,
+    the receptacle within inspect_stand_m + inspect_cluster_m), and the teacher acts on them."""
+    channels = ("goal_object", "start_receptacle")
+    mem, teacher = _setup("find_obj", channels, steps=3)
+    assert _flags(mem) == [1.0, 0, 0, 0, 0, 0]  # spinning, nothing mapped
+    mem.steps[0] = 50
+    _put_cells(mem, 0, [(0.5, 0.0)])
+    _put_cells(mem, 1, [(0.55, 0.0)])  # the object 0.5 m ahead, on a start receptacle
+    w = mem.raw_fields.shape[-1]
+    mem.raw_fields[0] = np.inf  # nowhere in a goal region
+    near_cell = mem.pending_summary(0, np.zeros(2))[0]
+    # ahead (faced, near), 11 degrees off (still faced), 13 degrees off (turn), 0.7 m off (not near)
+    assert _flags(mem)[:4] == [0.0, 1.0, 0.0, 0.0]
+    assert int(teacher.act(_groups(mem, {0: -60.0}))[0]) == STOP
+    assert _flags(mem, yaw=np.deg2rad(11.0))[3] == 0.0
+    assert _flags(mem, yaw=np.deg2rad(-13.0))[3] == 1.0  # the object is to the left of the camera
+    assert int(teacher.act(_groups(mem, {0: -60.0}, yaw=np.deg2rad(-13.0)))[0]) == LEFT
+    assert _flags(mem, xy=(-0.25, 0.0))[1] == 0.0  # 0.75 m: past stop_m 0.6
+    mem.raw_fields[0, 1, w // 2 - 2:w // 2 + 2, w // 2 - 2:w // 2 + 2] = 0.0
+    assert _flags(mem)[2] == 1.0  # now inside the goal object's region
+    # The receptacle cell is still to be looked at: near within 1.2 m, on which side.
+    assert near_cell == pytest.approx(0.55, abs=0.05)
+    assert _flags(mem)[4:] == [1.0, 0.0]
+    assert _flags(mem, xy=(0.0, 1.2))[4:] == [0.0, -1.0]  # 1.33 m off, to the right of a +x heading
+    mem.inspected[0] = mem.pending(0)
+    assert _flags(mem)[4:] == [0.0, 0.0]
+
+
+def test_the_teacher_refuses_a_memory_whose_flags_disagree():
+    import dataclasses
+
+    cfg = dataclasses.replace(memory_config("find_per"), flag_stop_m=0.9)
+    with pytest.raises(UserError, match="decision flags"):
+        FieldTeacher("find_per", EgoMapMemory(1, ("person",), len(NAV_ACTIONS), INTR, cfg), NAV_ACTIONS)

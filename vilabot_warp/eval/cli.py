@@ -22,7 +22,9 @@ def register(subparsers) -> None:
                    help="'heuristic' (the classical controller), 'do-nothing' (the terminal action at step 0: "
                         "the baseline), 'field-teacher' (Find skills: the DAgger teacher that reads the learned "
                         "policy's own memory) or an rsl-rl checkpoint (.pt or its folder)")
-    p.add_argument("--split", default="test", help="which homes (default: test, the 11 unseen homes)")
+    p.add_argument("--split", default="test",
+                   help="which homes (default: test, the 11 unseen homes; val: the 6 train homes the training "
+                        "scripts leave out by default, to choose a checkpoint on)")
     p.add_argument("--episodes", type=int, default=110, help="episodes in all, spread over the homes (default 110)")
     p.add_argument("--num-envs", type=int, default=None, help="robots stepped at once (default: one per home)")
     p.add_argument("--seg", default="gt", metavar="{gt,pred}",
@@ -56,7 +58,9 @@ def register_eval(subparsers) -> None:
     p.add_argument("--skills", default="heuristic",
                    help="heuristic (default), rl (the shipped checkpoints where they exist), or "
                         "skill=heuristic|rl|PATH,... per skill")
-    p.add_argument("--split", default="test", help="which homes (default: test, the 11 unseen homes)")
+    p.add_argument("--split", default="test",
+                   help="which homes (default: test, the 11 unseen homes; val: the 6 train homes the training "
+                        "scripts leave out by default, to choose a checkpoint on)")
     p.add_argument("--scenes", default=None, help="a directory of .usda homes instead of generated ones")
     p.add_argument("--episodes-per-scene", type=int, default=100, help="episodes per home and task (default 100)")
     p.add_argument("--seed", type=int, default=0, help="episode seed (default 0)")

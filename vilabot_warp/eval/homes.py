@@ -21,8 +21,24 @@ from vilabot_warp.errors import UserError
 from vilabot_warp.paths import cache_dir  # where built homes are kept (VILABOT_CACHE; --no-home-cache skips it)
 
 
+#: The last this many train homes form the ``val`` split: the training scripts leave them out of
+#: their default homes (``training_homes``), so a checkpoint can be chosen on homes it never saw
+#: without looking at the test homes.
+VALIDATION_HOMES = 6
+
+
+def training_homes(count: int) -> tuple[str, ...]:
+    """The first ``count`` train homes outside the ``val`` split (at least 1): the training
+    scripts' default homes, one per env."""
+    train, _ = split_scenes("train")
+    fit = train[:-VALIDATION_HOMES] if len(train) > VALIDATION_HOMES else train
+    return tuple(fit[: max(1, min(count, len(fit)))])
+
+
 def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
     """The home names of ``split`` and the seed they are generated from.
+
+    ``val`` is the last ``VALIDATION_HOMES`` train homes (generated as they are in ``train``).
 
     With ``--scenes DIR`` (``.usda`` homes): the stems of the files whose name starts with the
     split (all files when none does), seed None (loaded, not generated). Otherwise the authoring
@@ -41,6 +57,9 @@ def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, 
     from vilabot_warp.scene.authoring_cli import DEFAULT_SEED, read_splits
 
     splits = read_splits(None)
+    if split == "val" and "val" not in splits:
+        names, seed = split_scenes("train")
+        return names[-VALIDATION_HOMES:], seed
     if split not in splits or not isinstance(splits[split], list):
         names = [k for k, v in splits.items() if isinstance(v, list)]
         raise UserError(f"unknown split {split!r}; choose one of {', '.join(names)}")

@@ -83,6 +83,19 @@ def default_config(skill: str) -> FieldTeacherConfig:
     return FieldTeacherConfig(stop_m=0.6)
 
 
+def flag_settings(skill: str, config: FieldTeacherConfig) -> dict:
+    """The ``MemoryConfig`` fields whose ``decision_flags`` decide this teacher's tests for ``skill``."""
+    return {"flag_spin_steps": config.spin_steps, "flag_stop_m": config.stop_m,
+            "flag_stop_to_centre": TARGETS[skill][1], "flag_face_rad": config.face_tol_rad,
+            "flag_goal_field_m": config.goal_field_m}
+
+
+def flag_settings_of(memory) -> dict:
+    """The same fields of a ``MemoryConfig``."""
+    return {k: getattr(memory, k) for k in ("flag_spin_steps", "flag_stop_m", "flag_stop_to_centre",
+                                            "flag_face_rad", "flag_goal_field_m")}
+
+
 class FieldTeacher:
     """The rule above for a batch of envs; reads ``memory`` (the student's, after ``observe``).
 
@@ -103,6 +116,9 @@ class FieldTeacher:
                             f"(policy.memory_config), not {memory.config.target_channel!r}")
         self.skill, self.memory = skill, memory
         self.config = config or default_config(skill)
+        if memory.config.decision_flags and flag_settings(skill, self.config) != flag_settings_of(memory.config):
+            raise UserError(f"the memory's decision flags test {flag_settings_of(memory.config)}, the field teacher "
+                            f"{flag_settings(skill, self.config)}: the student would read other tests than its teacher's")
         self.num_envs = memory.num_envs
         self.ids = require_actions("FieldTeacher", ("stop", "move_forward", "turn_left", "turn_right"), action_names)
         self.channel = memory.channels.index(channel)

@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start; zeros without ``last_action``), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -36,7 +36,9 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   seen, nearest and centre distances, the centre's bearing as cos, sin, turns and side, and the
   target field's distance at the robot). With ``inspect_summary`` 7 more: where the nearest
   inspect-channel cells not looked at yet are (``pending_summary``: seen, nearest and centre
-  distances, the centre's bearing as cos, sin, turns and side).
+  distances, the centre's bearing as cos, sin, turns and side). With ``decision_flags`` 6 more:
+  the field teacher's tests, decided (spinning; the target near, inside its region, its side;
+  the receptacle cells still to look at near, their side).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -133,6 +135,21 @@ class MemoryConfig:
         FindObj student stood still at a goal object straight ahead for 170 steps answering
         each turn_left with turn_right and each turn_right with turn_left (357 states, teacher:
         move_forward; 8 train homes it had not trained on). True: the checkpoints trained before it.
+    decision_flags: add the field teacher's tests, each already decided (needs ``target_channel``):
+        still spinning (steps < ``flag_spin_steps``); the target within ``flag_stop_m`` (of its
+        centre with ``flag_stop_to_centre``, else of its nearest cell); inside its goal region (its
+        field at the robot <= ``flag_goal_field_m``); the side of its centre from the camera
+        heading (0 within ``flag_face_rad``, else +1 left, -1 right); the receptacle cells still to
+        be looked at within ``inspect_stand_m`` + ``inspect_cluster_m``; their centre's side, the
+        same way. Why: a student given only the distances and bearings those tests threshold draws
+        its own boundary near each threshold, not the teacher's: a FindObj MLP student on a val
+        home turned left toward receptacle cells 1.31 m off (the teacher turns to them within
+        1.2 m) and, one turn later, right with the teacher, for 370 steps (the walk band's side,
+        given since ``walk_band_rad``, had fixed the same fault for the walk rule). The thresholds
+        are the teacher's (``policy.memory_config``; ``FieldTeacher`` refuses a memory whose flags
+        disagree with it). False: off (the memory of the checkpoints trained before it).
+    flag_spin_steps, flag_stop_m, flag_stop_to_centre, flag_face_rad, flag_goal_field_m: see
+        ``decision_flags`` (steps, m, -, rad, m).
     """
 
     crop_cells: int = 48
@@ -162,6 +179,12 @@ class MemoryConfig:
     inspect_summary: bool = False
     inspect_cluster_m: float = 0.3
     last_action: bool = True
+    decision_flags: bool = False
+    flag_spin_steps: int = 36
+    flag_stop_m: float = 0.6
+    flag_stop_to_centre: bool = False
+    flag_face_rad: float = float(np.deg2rad(12.0))
+    flag_goal_field_m: float = 0.05
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -286,6 +309,8 @@ class EgoMapMemory:
             raise UserError("MemoryConfig.target_channel needs fields and look-ahead bearings (waypoint_m > 0)")
         if config.inspect_summary and config.inspect_channel is None:
             raise UserError("MemoryConfig.inspect_summary needs an inspect_channel")
+        if config.decision_flags and config.target_channel is None:
+            raise UserError("MemoryConfig.decision_flags needs a target_channel")
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -376,10 +401,16 @@ class EgoMapMemory:
         vec = self._memory_vector()
         if cfg.fields and cfg.waypoint_m > 0:
             vec = torch.cat([vec, self._waypoint_bearings(xy, yaw, rc)], 1)
+        # Each summary once per env and step: the features and the flags read the same answer.
+        targets = [self.target_summary(e, xy[e]) for e in range(n)] if cfg.target_channel is not None else None
+        pendings = ([self.pending_summary(e, xy[e]) for e in range(n)]
+                    if cfg.inspect_summary or (cfg.decision_flags and self.inspect_index is not None) else None)
         if cfg.target_channel is not None:
-            vec = torch.cat([vec, self._target_features(xy, yaw, rc)], 1)
+            vec = torch.cat([vec, self._target_features(xy, yaw, rc, targets)], 1)
         if cfg.inspect_summary:
-            vec = torch.cat([vec, self._pending_features(xy, yaw)], 1)
+            vec = torch.cat([vec, self._pending_features(xy, yaw, pendings)], 1)
+        if cfg.decision_flags:
+            vec = torch.cat([vec, self._decision_flags(xy, yaw + pan, rc, targets, pendings)], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size
@@ -487,12 +518,12 @@ class EgoMapMemory:
         return (1.0, min(near, 3.0), min(float(np.linalg.norm(centre - xy)), 3.0), np.cos(b), np.sin(b),
                 float(np.clip(b / TURN_STEP_RAD, -3.0, 3.0)), side)
 
-    def _target_features(self, xy, yaw, rc) -> torch.Tensor:
+    def _target_features(self, xy, yaw, rc, targets=None) -> torch.Tensor:
         """(N, 8): see ``MemoryConfig.target_channel`` (zeros where no target is mapped; the
-        field's distance clipped to 1 m)."""
+        field's distance clipped to 1 m); ``targets``: each env's ``target_summary`` where known."""
         out = np.zeros((self.num_envs, self.TARGET_WIDTH), np.float32)
         for e in range(self.num_envs):
-            found = self.target_summary(e, xy[e])
+            found = self.target_summary(e, xy[e]) if targets is None else targets[e]
             if found is not None:
                 out[e] = (*self._place_features(found, xy[e], yaw[e]), min(self.target_field_at(e, rc[e]), 1.0))
         return torch.from_numpy(out)
@@ -511,12 +542,45 @@ class EgoMapMemory:
         d = np.linalg.norm(points - xy, axis=1)
         return float(d.min()), points[d <= d.min() + self.config.inspect_cluster_m].mean(axis=0)
 
-    def _pending_features(self, xy, yaw) -> torch.Tensor:
-        """(N, 7): see ``MemoryConfig.inspect_summary``."""
+    def _pending_features(self, xy, yaw, pendings=None) -> torch.Tensor:
+        """(N, 7): see ``MemoryConfig.inspect_summary``; ``pendings``: each env's
+        ``pending_summary`` where known."""
         out = np.zeros((self.num_envs, self.PENDING_WIDTH), np.float32)
         for e in range(self.num_envs):
-            out[e] = self._place_features(self.pending_summary(e, xy[e]), xy[e], yaw[e])
+            found = self.pending_summary(e, xy[e]) if pendings is None else pendings[e]
+            out[e] = self._place_features(found, xy[e], yaw[e])
         return torch.from_numpy(out)
+
+    #: Values of ``_decision_flags``: spinning, target near, inside, target side, pending near, pending side.
+    DECISION_WIDTH = 6
+
+    def _decision_flags(self, xy, cam_yaw, rc, targets=None, pendings=None) -> torch.Tensor:
+        """(N, 6): see ``MemoryConfig.decision_flags``; ``cam_yaw`` (N,) the camera heading (base
+        yaw plus pan), rad; ``targets``, ``pendings``: each env's summaries where known."""
+        cfg = self.config
+        out = np.zeros((self.num_envs, self.DECISION_WIDTH), np.float32)
+        out[:, 0] = self.steps < cfg.flag_spin_steps
+        for e in range(self.num_envs):
+            found = self.target_summary(e, xy[e]) if targets is None else targets[e]
+            if found is not None:
+                nearest, centre = found
+                near = float(np.linalg.norm(centre - xy[e])) if cfg.flag_stop_to_centre else nearest
+                out[e, 1] = near <= cfg.flag_stop_m
+                out[e, 2] = self.target_field_at(e, rc[e]) <= cfg.flag_goal_field_m
+                out[e, 3] = self._face_side(centre, xy[e], cam_yaw[e])
+            if self.inspect_index is None:
+                continue
+            found = self.pending_summary(e, xy[e]) if pendings is None else pendings[e]
+            if found is not None:
+                out[e, 4] = found[0] <= cfg.inspect_stand_m + cfg.inspect_cluster_m
+                out[e, 5] = self._face_side(found[1], xy[e], cam_yaw[e])
+        return torch.from_numpy(out)
+
+    def _face_side(self, centre, xy, cam_yaw) -> float:
+        """0 where ``centre`` (2,) lies within ``flag_face_rad`` of the camera heading from ``xy``,
+        else +1 (left) or -1 (right)."""
+        b = float(wrap_angle(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]) - cam_yaw))
+        return 0.0 if abs(b) <= self.config.flag_face_rad else float(np.sign(b))
 
     def pending(self, e: int) -> np.ndarray:
         """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""

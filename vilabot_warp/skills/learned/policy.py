@@ -31,11 +31,12 @@ def memory_config(skill: str) -> MemoryConfig:
         # object on one. Where the target is, as the classical skills reckon it (their
         # cluster_m and on_m), is given too (the teacher's stop rules test it), and for FindObj
         # where the receptacle cells still to be looked at are (its inspect rule tests that).
-        # The last action is left out: the teacher does not read it (see last_action).
+        # The last action is left out: the teacher does not read it (see last_action). The
+        # teacher's tests are given decided, with its thresholds (see decision_flags).
         from vilabot_warp.skills.classical.find_object import FindObjectController
         from vilabot_warp.skills.classical.find_person import FindPersonController
         from vilabot_warp.skills.classical.nav import NavConfig
-        from vilabot_warp.skills.learned.field_teacher import TARGETS
+        from vilabot_warp.skills.learned.field_teacher import TARGETS, default_config, flag_settings
 
         find_obj = skill == "find_obj"
         cluster_m = (FindPersonController.default_config if skill == "find_per" else NavConfig()).cluster_m
@@ -46,7 +47,8 @@ def memory_config(skill: str) -> MemoryConfig:
                             last_action=False,
                             goal_on=("goal_object", "start_receptacle") if find_obj else None,
                             goal_on_m=FindObjectController.on_m,
-                            target_channel=TARGETS[skill][0], target_cluster_m=cluster_m)
+                            target_channel=TARGETS[skill][0], target_cluster_m=cluster_m,
+                            decision_flags=True, **flag_settings(skill, default_config(skill)))
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
