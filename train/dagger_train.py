@@ -64,9 +64,10 @@ def build_parser() -> argparse.ArgumentParser:
                              "point is picked by another rule than a fresh plan's: at the same state the "
                              "two can say turn_left and turn_right, which the student cannot tell apart)")
     parser.add_argument("--teacher", default="classical", choices=("classical", "fields"),
-                        help="who labels the states: the classical controller, or (Find skills) the "
-                             "field teacher, which decides from the student's own memory "
-                             "(skills/learned/field_teacher.py), so that its labels can be imitated")
+                        help="who labels the states: the classical controller, or the teacher that "
+                             "decides from the student's own memory (Find skills: the field teacher, "
+                             "skills/learned/field_teacher.py; GazeAtObj: the aim teacher, aim_teacher.py), "
+                             "so that its labels can be imitated")
     parser.add_argument("--no-actor-goal", action="store_true",
                         help="the student does not read the goal embedding (its semantic channels already "
                              "mark the goal categories; see policy.train_dict)")
@@ -89,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def check_args(args) -> None:
     from vilabot_warp.eval.homes import split_scenes, training_homes
+    from vilabot_warp.skills.learned.policy import MEMORY_TEACHER_SKILLS
     from vilabot_warp.paths import check_output_dir
 
     for option, value, low in (("--num-envs", args.num_envs, 1), ("--iterations", args.iterations, 1),
@@ -112,11 +114,11 @@ def check_args(args) -> None:
         raise UserError(f"--scenes: {bad[0]!r} is not a train home (scenes_usd/splits.json); "
                         "DAgger never trains on the test homes")
     check_output_dir(args.out)
-    if args.teacher == "fields" and args.skill not in ("find_per", "find_obj", "find_tar"):
-        raise UserError(f"--teacher fields drives the Find skills only, not {args.skill}")
-    if args.no_actor_egomap and args.skill not in ("find_per", "find_obj", "find_tar"):
-        raise UserError(f"--no-actor-egomap is for the Find skills, whose memory vector holds what their "
-                        f"field teacher reads; {args.skill}'s student needs its egomap and view")
+    if args.teacher == "fields" and args.skill not in MEMORY_TEACHER_SKILLS:
+        raise UserError(f"--teacher fields drives {', '.join(MEMORY_TEACHER_SKILLS)} only, not {args.skill}")
+    if args.no_actor_egomap and args.skill not in MEMORY_TEACHER_SKILLS:
+        raise UserError(f"--no-actor-egomap is for {', '.join(MEMORY_TEACHER_SKILLS)}, whose memory vector "
+                        f"holds what their memory teacher reads; {args.skill}'s student needs its egomap and view")
     if args.rule_weight_power > 0 and args.teacher != "fields":
         raise UserError("--rule-weight-power weighs the field teacher's rules: it needs --teacher fields")
     if args.resume and not list(Path(args.out).glob("model_*.pt")):
@@ -206,7 +208,7 @@ def train(args) -> list[dict]:
     from vilabot_warp.eval.skill_eval import make_eval_env
     from vilabot_warp.skills.classical import make_controller
     from vilabot_warp.skills.classical.nav import NavController
-    from vilabot_warp.skills.learned.field_teacher import FieldTeacher
+    from vilabot_warp.skills.learned.field_teacher import memory_teacher
     from vilabot_warp.skills.learned.policy import LearnedPolicy, build_model, memory_config, train_dict
 
     torch.manual_seed(args.seed)
@@ -229,7 +231,9 @@ def train(args) -> list[dict]:
                            actor_goal=not args.no_actor_goal, actor_egomap=not args.no_actor_egomap)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    teacher_name = (f"skills.learned.field_teacher.FieldTeacher({args.skill!r})" if args.teacher == "fields"
+    memory_teacher_name = ("skills.learned.aim_teacher.AimTeacher" if args.skill == "gaze_at_obj"
+                           else f"skills.learned.field_teacher.FieldTeacher({args.skill!r})")
+    teacher_name = (memory_teacher_name if args.teacher == "fields"
                     else f"skills.classical.make_controller({args.skill!r})")
     run = {k: v for k, v in vars(args).items() if k not in ("verbose",)}
     (out / "config.json").write_text(json.dumps({
@@ -240,7 +244,7 @@ def train(args) -> list[dict]:
     student = LearnedPolicy(train_cfg, memory, n, task.channels, task.action_names, intr)
     if args.teacher == "fields":
         # Reads the student's memory: the labels are a function of what the student sees.
-        teacher = FieldTeacher(args.skill, student.memory, task.action_names)
+        teacher = memory_teacher(args.skill, student.memory, task.action_names)
     else:
         teacher = make_controller(task.name, n, task.channels, task.action_names, intr,
                                   terminal_action=task.terminal_action)

@@ -171,9 +171,9 @@ def test_egomap_is_egocentric():
     (["--scenes", "test_003"], "not a train home"),
     (["--skill", "nope"], "invalid choice"),
     (["--resume"], "no model_"),
-    (["--skill", "pick_obj", "--teacher", "fields"], "Find skills only"),
+    (["--skill", "pick_obj", "--teacher", "fields"], "gaze_at_obj only, not pick_obj"),
     (["--rule-weight-power", "0.5"], "needs --teacher fields"),
-    (["--skill", "pick_obj", "--no-actor-egomap"], "for the Find skills"),
+    (["--skill", "pick_obj", "--no-actor-egomap"], "pick_obj's student needs its egomap"),
     (["--teacher", "fields", "--rule-weight-power", "2"], "--rule-weight-power"),
 ])
 def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, argv, says):

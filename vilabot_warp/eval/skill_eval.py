@@ -45,8 +45,10 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         from vilabot_warp.perception.segmenter import check_checkpoint
 
         check_checkpoint(segmenter)
-    if policy == "field-teacher" and skill not in ("find_per", "find_obj", "find_tar"):
-        raise UserError(f"--policy field-teacher drives the Find skills only, not {skill}")
+    from vilabot_warp.skills.learned.policy import MEMORY_TEACHER_SKILLS
+
+    if policy == "field-teacher" and skill not in MEMORY_TEACHER_SKILLS:
+        raise UserError(f"--policy field-teacher drives {', '.join(MEMORY_TEACHER_SKILLS)} only, not {skill}")
     if policy in NAMED_POLICIES:
         return None
     if "/" not in policy and not policy.endswith(".pt") and not Path(policy).exists():

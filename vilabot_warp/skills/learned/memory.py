@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6] [+ 19], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start; zeros without ``last_action``), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -38,7 +38,8 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   inspect-channel cells not looked at yet are (``pending_summary``: seen, nearest and centre
   distances, the centre's bearing as cos, sin, turns and side). With ``decision_flags`` 6 more:
   the field teacher's tests, decided (spinning; the target near, inside its region, its side;
-  the receptacle cells still to look at near, their side).
+  the receptacle cells still to look at near, their side). With ``aim_summary`` 19 more:
+  GazeAtObj's aim features (``aim.py``).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -61,7 +62,8 @@ from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.frontier import frontier_mask
 from vilabot_warp.skills.classical.path_planning import within
-from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap
+from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
+from vilabot_warp.skills.learned.aim import AimMemory
 
 
 @dataclass(frozen=True)
@@ -150,6 +152,13 @@ class MemoryConfig:
         disagree with it). False: off (the memory of the checkpoints trained before it).
     flag_spin_steps, flag_stop_m, flag_stop_to_centre, flag_face_rad, flag_goal_field_m: see
         ``decision_flags`` (steps, m, -, rad, m).
+    aim_summary: add GazeAtObj's aim features of ``target_channel`` (``skills/learned/aim.py``:
+        the object in view, its remembered centre, the cheapest lattice direction that puts the
+        centre pixel on it, the aim teacher's tests decided). False: off (the memory of the
+        checkpoints trained before it).
+    aim_memory_steps, aim_stop_m, aim_nudge_min_m, aim_turns, aim_tilts, aim_scan_tilts_rad,
+        aim_scan_turns, aim_give_up_steps: see ``aim.py`` (steps, m, m, turns, tilts, rad, turns,
+        steps; the stop distance, the scan and the give-up are the classical GazeAtObj's).
     """
 
     crop_cells: int = 48
@@ -185,6 +194,15 @@ class MemoryConfig:
     flag_stop_to_centre: bool = False
     flag_face_rad: float = float(np.deg2rad(12.0))
     flag_goal_field_m: float = 0.05
+    aim_summary: bool = False
+    aim_memory_steps: int = 30
+    aim_stop_m: float = 0.72
+    aim_nudge_min_m: float = 0.4
+    aim_turns: int = 4
+    aim_tilts: int = 3
+    aim_scan_tilts_rad: tuple[float, ...] = tuple(float(np.deg2rad(a)) for a in (-30.0, -60.0, -45.0, -15.0))
+    aim_scan_turns: int = 36
+    aim_give_up_steps: int = 200
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -192,7 +210,7 @@ class MemoryConfig:
     @classmethod
     def from_dict(cls, d: dict) -> MemoryConfig:
         d = dict(d)
-        for key in ("view_size", "goal_on"):
+        for key in ("view_size", "goal_on", "aim_scan_tilts_rad"):
             if d.get(key) is not None:
                 d[key] = tuple(d[key])
         return cls(**d)
@@ -311,6 +329,9 @@ class EgoMapMemory:
             raise UserError("MemoryConfig.inspect_summary needs an inspect_channel")
         if config.decision_flags and config.target_channel is None:
             raise UserError("MemoryConfig.decision_flags needs a target_channel")
+        if config.aim_summary and config.target_channel is None:
+            raise UserError("MemoryConfig.aim_summary needs a target_channel")
+        self.aim = AimMemory(num_envs, intrinsics, config) if config.aim_summary else None
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -339,6 +360,8 @@ class EgoMapMemory:
         self.stalled[ids] = False
         self.steps[ids] = 0
         self.field_age[ids] = 10 ** 9
+        if self.aim is not None:
+            self.aim.reset(ids)
 
     def commit(self, actions, forward_action: int | None) -> None:
         """Remember the actions (N,) taken after the last ``observe`` (for the stall test and ``memory``)."""
@@ -411,6 +434,10 @@ class EgoMapMemory:
             vec = torch.cat([vec, self._pending_features(xy, yaw, pendings)], 1)
         if cfg.decision_flags:
             vec = torch.cat([vec, self._decision_flags(xy, yaw + pan, rc, targets, pendings)], 1)
+        if self.aim is not None:
+            goal = masks[:, self.channels.index(cfg.target_channel)] & (depth > 0)
+            points = unproject(depth, camera, self.intrinsics)
+            vec = torch.cat([vec, torch.from_numpy(self.aim.observe(goal, points, xy, yaw + pan, tilt, self.steps))], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size

@@ -20,6 +20,9 @@ MLP_MODEL = "rsl_rl.models:MLPModel"
 CATEGORICAL = "vilabot_warp.env.categorical:CategoricalDistribution"
 #: The skills that navigate (a map with geodesic fields); the others also see the pooled image.
 NAV_SKILLS = ("find_per", "find_obj", "find_tar")
+#: The skills with a teacher that decides from the student's own memory (``--teacher fields``,
+#: ``--policy field-teacher``): the Find skills' field teacher, GazeAtObj's aim teacher.
+MEMORY_TEACHER_SKILLS = NAV_SKILLS + ("gaze_at_obj",)
 
 
 def memory_config(skill: str) -> MemoryConfig:
@@ -49,6 +52,13 @@ def memory_config(skill: str) -> MemoryConfig:
                             goal_on_m=FindObjectController.on_m,
                             target_channel=TARGETS[skill][0], target_cluster_m=cluster_m,
                             decision_flags=True, **flag_settings(skill, default_config(skill)))
+    if skill == "gaze_at_obj":
+        # The aim features (aim.py) and a field to the free cells within 0.65 m of the object's
+        # cells, which leads around the furniture to a side it can be reached from (0.65 m gave
+        # the aim teacher 77.1% on the val homes, 0.55 m 75.0%, 0.45 m 70.8%; 48 episodes each).
+        return MemoryConfig(crop_cells=32, goal_radius_m=0.65, waypoint_m=0.75, bearing_turns=True,
+                            walk_band_rad=0.6 * TURN_STEP_RAD, target_channel="goal_object", last_action=False,
+                            decision_flags=True, flag_spin_steps=0, aim_summary=True, view_size=(80, 60))
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 

@@ -1,0 +1,168 @@
+"""GazeAtObj's part of the learned memory: where the goal object is in view and what aiming would hit.
+
+The success test wants the centre pixel on the object with the base within 0.8 m of it, and
+the robot turns and tilts only in 10-degree steps: a small object falls between the lattice
+of directions the centre ray can take more often than not, and from a 80 x 60 pooled image a
+student cannot tell whether the centre pixel (a 160 x 120 image's) is on it. So the memory
+hands over, per env and step (``AimMemory.observe``; ``MemoryConfig.aim_summary``):
+
+- whether the goal object is in view, whether the centre pixel is on it;
+- where it is: the centre of its nearest blob's points (the middle of their extent, as the
+  classical GazeAtObj estimates it), remembered for ``aim_memory_steps`` after it left the view,
+  as distance, bearing from the camera heading (turns) and elevation from the tilt (tilt steps);
+- the cheapest lattice direction (k turns, j tilts, |k| + |j| least, within ``aim_turns`` and
+  ``aim_tilts``) whose centre ray meets the object in this image with that blob's centre within
+  ``aim_stop_m``: for a turn or a tilt the camera only rotates about its own centre, so the
+  pixel the new centre ray passes through now is what the centre pixel will show (``lattice_hit``);
+- the nearest goal pixel's offset from the centre (turns, tilt steps);
+- and, decided, the tests the aim teacher (``aim_teacher.py``) makes of those figures (stop,
+  near, the bearing's and the offsets' sides, the scan tilt's side, room to step closer, give up):
+  a student given only the figures draws its own boundaries near the thresholds
+  (``MemoryConfig.decision_flags``).
+
+The scan (nothing in view or remembered): a full turn at each of ``aim_scan_tilts_rad`` in turn,
+the classical GazeAtObj's; the memory counts the scan states it saw (not remembered, at the scan
+tilt), so the wanted tilt is a function of the observations alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
+from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
+from vilabot_warp.sensors.camera import camera_axes_w, focal_px, project_points
+from vilabot_warp.sensors.types import CameraIntrinsics
+
+#: ``AimMemory.features`` columns.
+(SEEN, ON_CENTRE, REMEMBERED, DISTANCE, BEARING, ELEVATION, HIT, HIT_K, HIT_J, OFFSET_U, OFFSET_V,
+ STOP, NEAR, BEARING_SIDE, OFFSET_U_SIDE, OFFSET_V_SIDE, SCAN_TILT_SIDE, ROOM, GIVE_UP) = range(19)
+AIM_WIDTH = 19
+
+
+def centre_of(points: np.ndarray) -> np.ndarray:
+    """(3,) the middle of the points' (P, 3) extent (2nd to 98th percentile per axis), m: the seen
+    surface of an object looked down at spans its near face and its top, so the middle of its
+    extent lies nearer its centre than their mean (the classical GazeAtObj's estimate)."""
+    lo, hi = np.percentile(points, [2.0, 98.0], axis=0)
+    return 0.5 * (lo + hi)
+
+
+def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: float,
+                intrinsics: CameraIntrinsics, turns: int, tilts: int, stop_m: float):
+    """The cheapest (k, j) (|k| + |j| least, turns first among ties) of the 10-degree lattice
+    within ``turns`` and ``tilts`` whose centre-pixel ray passes, in this image, through a pixel of
+    ``mask`` (H, W) bool whose blob's centre lies within ``stop_m`` of ``xy`` (2,); None if none.
+
+    ``points`` (H, W, 3) are the pixels' points (NaN: no return). A turn or a tilt rotates the
+    camera about its own centre, so the ray is the same one, seen from the same eye, and the
+    pixel it crosses now shows what the centre pixel will. Tilts past the head's range do not count.
+    """
+    h, w = mask.shape
+    f = focal_px(intrinsics)
+    eye = np.array([xy[0], xy[1], CAMERA_HEIGHT_M])
+    ks, js = np.meshgrid(np.arange(-turns, turns + 1), np.arange(-tilts, tilts + 1), indexing="ij")
+    ks, js = ks.ravel(), js.ravel()
+    pitch = tilt + js * TURN_STEP_RAD
+    reachable = (pitch <= HEAD_TILT_MAX + 1e-6) & (pitch >= HEAD_TILT_MIN - 1e-6)
+    fw, left, up = camera_axes_w(cam_yaw + ks * TURN_STEP_RAD, pitch)
+    # The centre pixel's own ray: pixel (h // 2, w // 2) spans [w // 2, w // 2 + 1), so its centre
+    # lies half a pixel right of and below the optical axis (at w / 2, h / 2) for even sizes.
+    ray = fw - ((w // 2 + 0.5 - 0.5 * w) / f) * left - ((h // 2 + 0.5 - 0.5 * h) / f) * up
+    uv = project_points(eye + ray, eye, cam_yaw, tilt, intrinsics)
+    labels = None
+    for i in np.argsort(np.abs(ks) + np.abs(js), kind="stable"):
+        if not reachable[i] or not np.isfinite(uv[i, 0]):
+            continue
+        u, v = int(np.floor(uv[i, 0])), int(np.floor(uv[i, 1]))
+        if not (0 <= u < w and 0 <= v < h and mask[v, u]):
+            continue
+        if labels is None:
+            labels, _ = ndimage.label(mask)
+        pts = points[labels == labels[v, u]]
+        pts = pts[np.isfinite(pts[:, 0])]
+        if len(pts) and np.linalg.norm(centre_of(pts)[:2] - np.asarray(xy)) <= stop_m:
+            return int(ks[i]), int(js[i])
+    return None
+
+
+def _side(value: float, band: float) -> float:
+    return 0.0 if abs(value) <= band else float(np.sign(value))
+
+
+class AimMemory:
+    """Per env: the goal object's remembered centre and the scan count; ``observe`` fills
+    ``features`` (N, AIM_WIDTH) float32 (see the module docstring and the column names)."""
+
+    def __init__(self, num_envs: int, intrinsics: CameraIntrinsics, config):
+        self.num_envs, self.intrinsics, self.config = num_envs, intrinsics, config
+        self.f = focal_px(intrinsics)
+        self.centre = np.zeros((num_envs, 3))
+        self.seen_at = np.full(num_envs, -10 ** 6, np.int64)
+        self.scan_steps = np.zeros(num_envs, np.int64)
+        self.features = np.zeros((num_envs, AIM_WIDTH), np.float32)
+
+    def reset(self, ids: np.ndarray) -> None:
+        self.seen_at[ids] = -10 ** 6
+        self.scan_steps[ids] = 0
+        self.features[ids] = 0.0
+
+    def observe(self, mask: np.ndarray, points: np.ndarray, xy, cam_yaw, tilt, steps) -> np.ndarray:
+        """``mask`` (N, H, W) bool the goal channel's pixels with a depth return, ``points``
+        (N, H, W, 3) their points, ``xy`` (N, 2), ``cam_yaw`` and ``tilt`` (N,) rad, ``steps`` (N,)
+        steps so far: the features of this step (also kept in ``features``)."""
+        cfg = self.config
+        step = TURN_STEP_RAD
+        h, w = mask.shape[1:]
+        out = np.zeros((self.num_envs, AIM_WIDTH), np.float32)
+        for e in range(self.num_envs):
+            sel = mask[e]
+            row = out[e]
+            if sel.any():
+                rows, cols = np.nonzero(sel)
+                du = (cols + 0.5) - (w // 2 + 0.5)
+                dv = (rows + 0.5) - (h // 2 + 0.5)
+                k = int(np.argmin(du ** 2 + dv ** 2))
+                labels, _ = ndimage.label(sel)
+                pts = points[e][labels == labels[rows[k], cols[k]]]
+                pts = pts[np.isfinite(pts[:, 0])]
+                if len(pts):
+                    self.centre[e] = centre_of(pts)
+                    self.seen_at[e] = steps[e]
+                row[SEEN] = 1.0
+                row[ON_CENTRE] = float(sel[h // 2, w // 2])
+                row[OFFSET_U] = -np.arctan(du[k] / self.f) / step  # + : left of the centre pixel
+                row[OFFSET_V] = -np.arctan(dv[k] / self.f) / step  # + : above it
+                hit = lattice_hit(sel, points[e], xy[e], cam_yaw[e], tilt[e], self.intrinsics,
+                                  cfg.aim_turns, cfg.aim_tilts, cfg.aim_stop_m)
+                if hit is not None:
+                    row[HIT], row[HIT_K], row[HIT_J] = 1.0, hit[0], hit[1]
+            remembered = steps[e] - self.seen_at[e] <= cfg.aim_memory_steps
+            row[GIVE_UP] = float(steps[e] >= cfg.aim_give_up_steps)
+            if not remembered:
+                tilts = cfg.aim_scan_tilts_rad
+                want = tilts[min(self.scan_steps[e] // cfg.aim_scan_turns, len(tilts) - 1)]
+                row[SCAN_TILT_SIDE] = _side((want - tilt[e]) / step, 0.5)
+                if row[SCAN_TILT_SIDE] == 0.0:
+                    self.scan_steps[e] += 1  # a scan state at the scan tilt: the rule turns here
+                continue
+            c = self.centre[e]
+            d = float(np.linalg.norm(c[:2] - xy[e]))
+            bearing = float(wrap_angle(np.arctan2(c[1] - xy[e, 1], c[0] - xy[e, 0]) - cam_yaw[e])) / step
+            elevation = (float(np.arctan2(c[2] - CAMERA_HEIGHT_M, d)) - tilt[e]) / step
+            row[REMEMBERED] = 1.0
+            row[DISTANCE] = min(d, 3.0)
+            row[BEARING] = np.clip(bearing, -3.0, 3.0)
+            row[ELEVATION] = np.clip(elevation, -3.0, 3.0)
+            row[STOP] = float(row[ON_CENTRE] > 0 and d <= cfg.aim_stop_m)
+            row[NEAR] = float(d <= cfg.aim_stop_m)
+            row[BEARING_SIDE] = _side(bearing, cfg.walk_band_rad / step)
+            row[ROOM] = float(d > cfg.aim_nudge_min_m)
+            if row[SEEN]:
+                row[OFFSET_U_SIDE] = _side(row[OFFSET_U], 0.5)
+                up = row[OFFSET_V] > 0
+                room_to_tilt = (tilt[e] + step <= HEAD_TILT_MAX + 1e-6) if up else (tilt[e] - step >= HEAD_TILT_MIN - 1e-6)
+                row[OFFSET_V_SIDE] = _side(row[OFFSET_V], 0.5) if room_to_tilt else 0.0
+        self.features = out
+        return out
