@@ -48,10 +48,13 @@ def ship(run: Path, iteration: int | None, command: str, note: str, dest_root: P
     loop_s = sum(t for s, t in zip(steps, times) if s <= it)
     steps_sr, sr = scalars.get("episodes/student_success", ([], []))
     fields = conf.get("run", {}).get("teacher") == "fields"
-    teacher = "the field teacher" if fields else "the classical controller"
+    aims = skill == "gaze_at_obj"  # its memory teacher is the aim teacher
+    teacher = ("the aim teacher" if aims else "the field teacher") if fields else "the classical controller"
     plot_training_curve(run, dest / "curve.png", title=f"{skill}: DAgger from {teacher}")
-    why = ("\n- Teacher: `skills/learned/field_teacher.py` (`--teacher fields`), which decides from the\n"
-           "  student's own memory (its fields, their bearings, its map), so its labels can be imitated;\n"
+    source, reads = (("aim_teacher.py", "its aim features: the object in view, the lattice direction that hits it")
+                     if aims else ("field_teacher.py", "its fields, their bearings, its map"))
+    why = (f"\n- Teacher: `skills/learned/{source}` (`--teacher fields`), which decides from the\n"
+           f"  student's own memory ({reads}), so its labels can be imitated;\n"
            "  its own score: `vilabot skill-eval --skill " + skill + " --policy field-teacher`.") if fields else ""
     (dest / "README.md").write_text(f"""# {skill}: learned policy (DAgger warm start from {teacher})
 
