@@ -34,19 +34,12 @@ from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
 from vilabot_warp.sensors.camera import camera_axes_w, focal_px, project_points
 from vilabot_warp.sensors.types import CameraIntrinsics
+from vilabot_warp.skills.classical.gaze import centre_estimate as centre_of  # the classical GazeAtObj's estimate
 
 #: ``AimMemory.features`` columns.
 (SEEN, ON_CENTRE, REMEMBERED, DISTANCE, BEARING, ELEVATION, HIT, HIT_K, HIT_J, OFFSET_U, OFFSET_V,
  STOP, NEAR, BEARING_SIDE, OFFSET_U_SIDE, OFFSET_V_SIDE, SCAN_TILT_SIDE, ROOM, GIVE_UP) = range(19)
 AIM_WIDTH = 19
-
-
-def centre_of(points: np.ndarray) -> np.ndarray:
-    """(3,) the middle of the points' (P, 3) extent (2nd to 98th percentile per axis), m: the seen
-    surface of an object looked down at spans its near face and its top, so the middle of its
-    extent lies nearer its centre than their mean (the classical GazeAtObj's estimate)."""
-    lo, hi = np.percentile(points, [2.0, 98.0], axis=0)
-    return 0.5 * (lo + hi)
 
 
 def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: float,
