@@ -90,7 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def check_args(args) -> None:
     from vilabot_warp.eval.homes import split_scenes, training_homes
-    from vilabot_warp.skills.learned.policy import MEMORY_TEACHER_SKILLS
+    from vilabot_warp.skills.learned.teachers import MEMORY_TEACHER_SKILLS
     from vilabot_warp.paths import check_output_dir
 
     for option, value, low in (("--num-envs", args.num_envs, 1), ("--iterations", args.iterations, 1),

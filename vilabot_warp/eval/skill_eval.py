@@ -45,7 +45,7 @@ def check_request(skill: str, policy: str, segmentation: str, caster_backend: st
         from vilabot_warp.perception.segmenter import check_checkpoint
 
         check_checkpoint(segmenter)
-    from vilabot_warp.skills.learned.policy import MEMORY_TEACHER_SKILLS
+    from vilabot_warp.skills.learned.teachers import MEMORY_TEACHER_SKILLS
 
     if policy == "field-teacher" and skill not in MEMORY_TEACHER_SKILLS:
         raise UserError(f"--policy field-teacher drives {', '.join(MEMORY_TEACHER_SKILLS)} only, not {skill}")

@@ -20,9 +20,6 @@ MLP_MODEL = "rsl_rl.models:MLPModel"
 CATEGORICAL = "vilabot_warp.env.categorical:CategoricalDistribution"
 #: The skills that navigate (a map with geodesic fields); the others also see the pooled image.
 NAV_SKILLS = ("find_per", "find_obj", "find_tar")
-#: The skills with a teacher that decides from the student's own memory (``--teacher fields``,
-#: ``--policy field-teacher``): the Find skills' field teacher, GazeAtObj's aim teacher.
-MEMORY_TEACHER_SKILLS = NAV_SKILLS + ("gaze_at_obj",)
 
 
 def memory_config(skill: str) -> MemoryConfig:
