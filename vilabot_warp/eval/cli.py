@@ -20,8 +20,8 @@ def register(subparsers) -> None:
     p.add_argument("--skill", required=True, help="find_per, find_obj, gaze_at_obj, pick_obj, find_tar, place_obj")
     p.add_argument("--policy", default="heuristic",
                    help="'heuristic' (the classical controller), 'do-nothing' (the terminal action at step 0: "
-                        "the baseline), 'field-teacher' (Find skills: the DAgger teacher that reads the learned "
-                        "policy's own memory) or an rsl-rl checkpoint (.pt or its folder)")
+                        "the baseline), 'field-teacher' (Find skills and GazeAtObj: the DAgger teacher that reads the "
+                        "learned policy's own memory) or an rsl-rl checkpoint (.pt or its folder)")
     p.add_argument("--split", default="test",
                    help="which homes (default: test, the 11 unseen homes; val: the 6 train homes the training "
                         "scripts leave out by default, to choose a checkpoint on)")

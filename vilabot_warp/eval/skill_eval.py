@@ -3,9 +3,9 @@
 Episodes are spread evenly over the homes (11 test homes: episode k runs in home k mod 11, seeded
 from (home, episode) by the env). ``policy="heuristic"`` runs the classical controller
 (``vilabot_warp.skills.classical``); ``policy="do-nothing"`` takes the skill's terminal action at
-step 0 (the baseline a skill's starts must defeat); ``policy="field-teacher"`` runs the Find
-skills' DAgger teacher that decides from the learned policy's own memory
-(``skills.learned.field_teacher``); a path runs an rsl-rl checkpoint
+step 0 (the baseline a skill's starts must defeat); ``policy="field-teacher"`` runs the DAgger
+teacher that decides from the learned policy's own memory (the Find skills' field teacher,
+``skills.learned.field_teacher``; GazeAtObj's aim teacher, ``skills.learned.aim_teacher``); a path runs an rsl-rl checkpoint
 (``eval.checkpoints``).
 Everything a user can get wrong is checked before the homes are built (``check_request``).
 """
