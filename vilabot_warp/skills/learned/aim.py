@@ -43,7 +43,7 @@ AIM_WIDTH = 19
 
 
 def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: float,
-                intrinsics: CameraIntrinsics, turns: int, tilts: int, stop_m: float):
+                intrinsics: CameraIntrinsics, turns: int, tilts: int, stop_m: float, labels=None):
     """The cheapest (k, j) (|k| + |j| least, turns first among ties) of the 10-degree lattice
     within ``turns`` and ``tilts`` whose centre-pixel ray passes, in this image, through a pixel of
     ``mask`` (H, W) bool whose blob's centre lies within ``stop_m`` of ``xy`` (2,); None if none.
@@ -51,6 +51,7 @@ def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: 
     ``points`` (H, W, 3) are the pixels' points (NaN: no return). A turn or a tilt rotates the
     camera about its own centre, so the ray is the same one, seen from the same eye, and the
     pixel it crosses now shows what the centre pixel will. Tilts past the head's range do not count.
+    ``labels``: ``ndimage.label(mask)[0]`` where the caller has it (computed here otherwise).
     """
     h, w = mask.shape
     f = focal_px(intrinsics)
@@ -64,7 +65,6 @@ def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: 
     # lies half a pixel right of and below the optical axis (at w / 2, h / 2) for even sizes.
     ray = fw - ((w // 2 + 0.5 - 0.5 * w) / f) * left - ((h // 2 + 0.5 - 0.5 * h) / f) * up
     uv = project_points(eye + ray, eye, cam_yaw, tilt, intrinsics)
-    labels = None
     for i in np.argsort(np.abs(ks) + np.abs(js), kind="stable"):
         if not reachable[i] or not np.isfinite(uv[i, 0]):
             continue
@@ -128,7 +128,7 @@ class AimMemory:
                 row[OFFSET_U] = -np.arctan(du[k] / self.f) / step  # + : left of the centre pixel
                 row[OFFSET_V] = -np.arctan(dv[k] / self.f) / step  # + : above it
                 hit = lattice_hit(sel, points[e], xy[e], cam_yaw[e], tilt[e], self.intrinsics,
-                                  cfg.aim_turns, cfg.aim_tilts, cfg.aim_stop_m)
+                                  cfg.aim_turns, cfg.aim_tilts, cfg.aim_stop_m, labels)
                 if hit is not None:
                     row[HIT], row[HIT_K], row[HIT_J] = 1.0, hit[0], hit[1]
             remembered = steps[e] - self.seen_at[e] <= cfg.aim_memory_steps
