@@ -231,23 +231,22 @@ def train(args) -> list[dict]:
                            actor_goal=not args.no_actor_goal, actor_egomap=not args.no_actor_egomap)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    memory_teacher_name = ("skills.learned.aim_teacher.AimTeacher" if args.skill == "gaze_at_obj"
-                           else f"skills.learned.field_teacher.FieldTeacher({args.skill!r})")
-    teacher_name = (memory_teacher_name if args.teacher == "fields"
-                    else f"skills.classical.make_controller({args.skill!r})")
+    student = LearnedPolicy(train_cfg, memory, n, task.channels, task.action_names, intr)
+    if args.teacher == "fields":
+        # Reads the student's memory: the labels are a function of what the student sees.
+        teacher = memory_teacher(args.skill, student.memory, task.action_names)
+        kind = type(teacher)
+        teacher_name = f"{kind.__module__.removeprefix('vilabot_warp.')}.{kind.__name__}({args.skill!r})"
+    else:
+        teacher = make_controller(task.name, n, task.channels, task.action_names, intr,
+                                  terminal_action=task.terminal_action)
+        teacher_name = f"skills.classical.make_controller({args.skill!r})"
     run = {k: v for k, v in vars(args).items() if k not in ("verbose",)}
     (out / "config.json").write_text(json.dumps({
         "env": dataclasses.asdict(env.cfg), "train": train_cfg, "memory": memory.to_dict(),
         "action_names": list(task.action_names), "channels": list(task.channels), "run": run,
         "algorithm": "dagger", "teacher": teacher_name}, indent=2, default=str))
 
-    student = LearnedPolicy(train_cfg, memory, n, task.channels, task.action_names, intr)
-    if args.teacher == "fields":
-        # Reads the student's memory: the labels are a function of what the student sees.
-        teacher = memory_teacher(args.skill, student.memory, task.action_names)
-    else:
-        teacher = make_controller(task.name, n, task.channels, task.action_names, intr,
-                                  terminal_action=task.terminal_action)
     if isinstance(teacher, NavController):
         teacher.config = dataclasses.replace(teacher.config, replan_every=args.teacher_replan_every)
     all_ids = torch.arange(n)

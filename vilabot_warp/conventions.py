@@ -77,3 +77,10 @@ def wrap_angle(a):
         return (a + math.pi).remainder(2.0 * math.pi) - math.pi
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
+
+def band_side(value: float, band: float) -> float:
+    """0.0 where ``value`` lies within ``band`` of 0, else its sign (+1.0 or -1.0): the
+    walk-or-turn (face-or-turn, tilt-or-not) test the learned skills' memory and teachers make
+    of an angle, in whatever unit both are given."""
+    return 0.0 if abs(value) <= band else float(np.sign(value))
+

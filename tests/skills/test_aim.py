@@ -168,3 +168,25 @@ def test_aim_teacher_bad_input():
     cfg = memory_config("gaze_at_obj")
     assert cfg.aim_summary and not MemoryConfig().aim_summary  # off for the checkpoints before it
     assert MemoryConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def test_the_memory_teacher_skills_are_the_field_teachers_and_gaze():
+    """The light list `--policy field-teacher` and `--teacher fields` check against is the skills
+    ``memory_teacher`` builds a teacher for: the field teacher's Find skills, then GazeAtObj's aim teacher."""
+    from vilabot_warp.skills.learned.field_teacher import TARGETS, FieldTeacher, memory_teacher
+    from vilabot_warp.skills.learned.teachers import MEMORY_TEACHER_SKILLS
+
+    assert sorted(MEMORY_TEACHER_SKILLS) == sorted([*TARGETS, "gaze_at_obj"])
+    mem, _ = _teacher()
+    assert isinstance(memory_teacher("gaze_at_obj", mem, ACTIONS), AimTeacher)
+    find = EgoMapMemory(1, ("person",), 4, INTR, memory_config("find_per"))
+    assert isinstance(memory_teacher("find_per", find, ("stop", "move_forward", "turn_left", "turn_right")),
+                      FieldTeacher)
+
+
+@pytest.mark.parametrize("value, band, side", [(0.05, 0.1, 0.0), (-0.1, 0.1, 0.0), (0.11, 0.1, 1.0),
+                                               (-2.0, 0.1, -1.0), (0.0, 0.0, 0.0)])
+def test_band_side_is_zero_inside_the_band_else_the_sign(value, band, side):
+    from vilabot_warp.conventions import band_side
+
+    assert band_side(value, band) == side

@@ -61,7 +61,7 @@ def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, 
         names, seed = split_scenes("train")
         return names[-VALIDATION_HOMES:], seed
     if split not in splits or not isinstance(splits[split], list):
-        names = [k for k, v in splits.items() if isinstance(v, list)]
+        names = [k for k, v in splits.items() if isinstance(v, list)] + ["val"]
         raise UserError(f"unknown split {split!r}; choose one of {', '.join(names)}")
     return tuple(splits[split]), int(splits.get("seed", DEFAULT_SEED))
 

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, band_side, wrap_angle
 from vilabot_warp.robot.arm import HEAD_TILT_MAX, HEAD_TILT_MIN
 from vilabot_warp.sensors.camera import camera_axes_w, focal_px, project_points
 from vilabot_warp.sensors.types import CameraIntrinsics
@@ -78,10 +78,6 @@ def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: 
         if len(pts) and np.linalg.norm(centre_of(pts)[:2] - np.asarray(xy)) <= stop_m:
             return int(ks[i]), int(js[i])
     return None
-
-
-def _side(value: float, band: float) -> float:
-    return 0.0 if abs(value) <= band else float(np.sign(value))
 
 
 class AimMemory:
@@ -136,7 +132,7 @@ class AimMemory:
             if not remembered:
                 tilts = cfg.aim_scan_tilts_rad
                 want = tilts[min(self.scan_steps[e] // cfg.aim_scan_turns, len(tilts) - 1)]
-                row[SCAN_TILT_SIDE] = _side((want - tilt[e]) / step, 0.5)
+                row[SCAN_TILT_SIDE] = band_side((want - tilt[e]) / step, 0.5)
                 if row[SCAN_TILT_SIDE] == 0.0:
                     self.scan_steps[e] += 1  # a scan state at the scan tilt: the rule turns here
                 continue
@@ -150,12 +146,12 @@ class AimMemory:
             row[ELEVATION] = np.clip(elevation, -3.0, 3.0)
             row[STOP] = float(row[ON_CENTRE] > 0 and d <= cfg.aim_stop_m)
             row[NEAR] = float(d <= cfg.aim_stop_m)
-            row[BEARING_SIDE] = _side(bearing, cfg.walk_band_rad / step)
+            row[BEARING_SIDE] = band_side(bearing, cfg.walk_band_rad / step)
             row[ROOM] = float(d > cfg.aim_nudge_min_m)
             if row[SEEN]:
-                row[OFFSET_U_SIDE] = _side(row[OFFSET_U], 0.5)
+                row[OFFSET_U_SIDE] = band_side(row[OFFSET_U], 0.5)
                 up = row[OFFSET_V] > 0
                 room_to_tilt = (tilt[e] + step <= HEAD_TILT_MAX + 1e-6) if up else (tilt[e] - step >= HEAD_TILT_MIN - 1e-6)
-                row[OFFSET_V_SIDE] = _side(row[OFFSET_V], 0.5) if room_to_tilt else 0.0
+                row[OFFSET_V_SIDE] = band_side(row[OFFSET_V], 0.5) if room_to_tilt else 0.0
         self.features = out
         return out

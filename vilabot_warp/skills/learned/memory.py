@@ -57,7 +57,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from tensordict import TensorDict
 
-from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, wrap_angle
+from vilabot_warp.conventions import CAMERA_HEIGHT_M, TURN_STEP_RAD, band_side, wrap_angle
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.frontier import frontier_mask
@@ -482,7 +482,7 @@ class EgoMapMemory:
                     out[e, f, 3] = np.clip(wrap_angle(bearing) / TURN_STEP_RAD, -3.0, 3.0)
                 if cfg.walk_band_rad > 0:
                     b = float(wrap_angle(bearing))
-                    out[e, f, -1] = 0.0 if abs(b) <= cfg.walk_band_rad else np.sign(b)
+                    out[e, f, -1] = band_side(b, cfg.walk_band_rad)
         return torch.from_numpy(out.reshape(n, nf * self.bearing_width))
 
     @property
@@ -541,7 +541,7 @@ class EgoMapMemory:
             return (0.0,) * 7
         near, centre = found
         b = float(wrap_angle(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]) - yaw))
-        side = 0.0 if abs(b) <= self.config.walk_band_rad else float(np.sign(b))
+        side = band_side(b, self.config.walk_band_rad)
         return (1.0, min(near, 3.0), min(float(np.linalg.norm(centre - xy)), 3.0), np.cos(b), np.sin(b),
                 float(np.clip(b / TURN_STEP_RAD, -3.0, 3.0)), side)
 
@@ -606,8 +606,8 @@ class EgoMapMemory:
     def _face_side(self, centre, xy, cam_yaw) -> float:
         """0 where ``centre`` (2,) lies within ``flag_face_rad`` of the camera heading from ``xy``,
         else +1 (left) or -1 (right)."""
-        b = float(wrap_angle(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]) - cam_yaw))
-        return 0.0 if abs(b) <= self.config.flag_face_rad else float(np.sign(b))
+        return band_side(float(wrap_angle(np.arctan2(centre[1] - xy[1], centre[0] - xy[0]) - cam_yaw)),
+                         self.config.flag_face_rad)
 
     def pending(self, e: int) -> np.ndarray:
         """(G, G) bool: env ``e``'s inspect-channel cells not looked at yet (none without one)."""
