@@ -66,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--teacher", default="classical", choices=("classical", "fields"),
                         help="who labels the states: the classical controller, or the teacher that "
                              "decides from the student's own memory (Find skills: the field teacher, "
-                             "skills/learned/field_teacher.py; GazeAtObj: the aim teacher, aim_teacher.py), "
+                             "skills/learned/field_teacher.py; GazeAtObj: the aim teacher, aim_teacher.py; "
+                             "PlaceObj: the classical tests, place.py), "
                              "so that its labels can be imitated")
     parser.add_argument("--no-actor-goal", action="store_true",
                         help="the student does not read the goal embedding (its semantic channels already "

@@ -170,13 +170,14 @@ def test_aim_teacher_bad_input():
     assert MemoryConfig.from_dict(cfg.to_dict()) == cfg
 
 
-def test_the_memory_teacher_skills_are_the_field_teachers_and_gaze():
+def test_the_memory_teacher_skills_are_the_field_teachers_gaze_and_place():
     """The light list `--policy field-teacher` and `--teacher fields` check against is the skills
-    ``memory_teacher`` builds a teacher for: the field teacher's Find skills, then GazeAtObj's aim teacher."""
+    ``memory_teacher`` builds a teacher for: the field teacher's Find skills, GazeAtObj's aim teacher
+    and PlaceObj's (``test_place_memory.py``)."""
     from vilabot_warp.skills.learned.field_teacher import TARGETS, FieldTeacher, memory_teacher
     from vilabot_warp.skills.learned.teachers import MEMORY_TEACHER_SKILLS
 
-    assert sorted(MEMORY_TEACHER_SKILLS) == sorted([*TARGETS, "gaze_at_obj"])
+    assert sorted(MEMORY_TEACHER_SKILLS) == sorted([*TARGETS, "gaze_at_obj", "place_obj"])
     mem, _ = _teacher()
     assert isinstance(memory_teacher("gaze_at_obj", mem, ACTIONS), AimTeacher)
     find = EgoMapMemory(1, ("person",), 4, INTR, memory_config("find_per"))

@@ -138,10 +138,11 @@ def test_bad_input_is_one_clear_error():
 def test_skill_eval_refuses_the_field_teacher_for_other_skills():
     from vilabot_warp.eval.skill_eval import check_request
 
-    with pytest.raises(UserError, match="gaze_at_obj only, not pick_obj"):
+    with pytest.raises(UserError, match="place_obj only, not pick_obj"):
         check_request("pick_obj", "field-teacher", "gt", "auto")
     assert check_request("find_tar", "field-teacher", "gt", "auto") is None
     assert check_request("gaze_at_obj", "field-teacher", "gt", "auto") is None  # the aim teacher
+    assert check_request("place_obj", "field-teacher", "gt", "auto") is None  # the classical tests
 
 
 @pytest.mark.parametrize("skill", ["find_per", "find_obj", "find_tar"])

@@ -171,7 +171,7 @@ def test_egomap_is_egocentric():
     (["--scenes", "test_003"], "not a train home"),
     (["--skill", "nope"], "invalid choice"),
     (["--resume"], "no model_"),
-    (["--skill", "pick_obj", "--teacher", "fields"], "gaze_at_obj only, not pick_obj"),
+    (["--skill", "pick_obj", "--teacher", "fields"], "place_obj only, not pick_obj"),
     (["--rule-weight-power", "0.5"], "needs --teacher fields"),
     (["--skill", "pick_obj", "--no-actor-egomap"], "pick_obj's student needs its egomap"),
     (["--teacher", "fields", "--rule-weight-power", "2"], "--rule-weight-power"),

@@ -12,7 +12,6 @@ from vilabot_warp.conventions import FORWARD_STEP_M, TURN_STEP_RAD, wrap_angle
 from vilabot_warp.robot import arm
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
-from vilabot_warp.skills.classical.nav import NAV_NAMES
 from vilabot_warp.skills.classical.observation import Observation, blobs, nearest_blob
 from vilabot_warp.skills.classical.protocol import (
     action_array,
@@ -22,6 +21,57 @@ from vilabot_warp.skills.classical.protocol import (
 )
 
 _NO_TURN, _LEFT, _RIGHT = 0, 1, 2  # the turn memory's codes
+
+#: ``PlaceController.tests`` columns, each a test of the controller decided: 1 / 0, or a side
+#: (+1 left or up, -1 right or down, 0 neither). In ``place_rule``'s order:
+#: REFUSED the last motion was refused; SEEN the target in view; (not seen:) LOOK_BACK tilting
+#: down lost it; RESUME the view unmoved since the last arm goal (the arm tests then read that
+#: goal); SEARCH_DOWN the search may tilt lower; (seen:) TURN_SIDE the target's centroid off the
+#: face tolerance; FLIPPED the last two turns were left and right; ARM_IN; TOP_LOOK its blob
+#: reaches the top row, not yet looked above; EDGE_LOOK its near edge may lie below the view;
+#: STEP too far for the arm and room to step; LIFT_SIDE the lift away from its goal; EXTEND one
+#: more extend stays within the reach wanted; TO_PERSON a hand-over (no receptacle in view).
+(REFUSED, SEEN, LOOK_BACK, RESUME, SEARCH_DOWN, TURN_SIDE, FLIPPED, ARM_IN, TOP_LOOK, EDGE_LOOK, STEP,
+ LIFT_SIDE, EXTEND, TO_PERSON) = range(14)
+TESTS_WIDTH = 14
+#: ``place_rule``'s rule codes (which rule chose the action).
+(RULE_REFUSED, RULE_LOOK_BACK, RULE_RESUME, RULE_SEARCH, RULE_FACE, RULE_TOP, RULE_EDGE, RULE_STEP, RULE_LIFT,
+ RULE_EXTEND, RULE_RELEASE) = range(1, 12)
+
+
+def place_rule(t, actions: dict[str, int]) -> tuple[int, int]:
+    """(action, rule code) the controller takes for its tests ``t`` (TESTS_WIDTH,), ``actions``
+    the skill's action ids by name. A function of the tests alone, so a learned policy handed the
+    tests (``skills/learned/place.py``) can be taught it."""
+    A = actions
+    if t[REFUSED]:
+        # The refused motion has failed the place already: release rather than repeat it.
+        return A["release"], RULE_REFUSED
+    if not t[SEEN]:
+        if t[LOOK_BACK]:
+            return A["tilt_up"], RULE_LOOK_BACK
+        if t[RESUME]:
+            return _arm_rule(t, A, RULE_RESUME)
+        return (A["tilt_down"] if t[SEARCH_DOWN] else A["turn_left"]), RULE_SEARCH
+    if t[TURN_SIDE] != 0 and t[ARM_IN] and not t[FLIPPED]:
+        return A["turn_left" if t[TURN_SIDE] > 0 else "turn_right"], RULE_FACE
+    if t[TOP_LOOK]:
+        return A["tilt_up"], RULE_TOP
+    if t[EDGE_LOOK]:
+        return A["tilt_down"], RULE_EDGE
+    if t[STEP]:
+        return A["move_forward"], RULE_STEP
+    return _arm_rule(t, A, None)
+
+
+def _arm_rule(t, A: dict[str, int], rule: int | None) -> tuple[int, int]:
+    """Lift (arm in) to the goal, extend to its reach, release (``rule``: the code to report, None:
+    the arm rule's own)."""
+    if t[LIFT_SIDE] != 0:
+        return A["lift_up" if t[LIFT_SIDE] > 0 else "lift_down"], rule or RULE_LIFT
+    if t[EXTEND]:
+        return A["extend"], rule or RULE_EXTEND
+    return A["release"], rule or RULE_RELEASE
 
 
 @dataclass(frozen=True)
@@ -168,16 +218,24 @@ class PlaceController:
         reset when their place stage starts)."""
         ob = Observation.from_obs(obs, self.channels, self.intrinsics)
         active = np.ones(ob.num_envs, bool) if active is None else np.asarray(active, bool)
-        left, right = self.actions["turn_left"], self.actions["turn_right"]
-        out = np.full(ob.num_envs, left, np.int64)
+        out = np.full(ob.num_envs, self.actions["turn_left"], np.int64)
         for e in np.flatnonzero(active):
             e = int(e)
-            out[e] = a = self.actions["release"] if self._refused(e, ob) else self._decide(e, ob)
-            turn = _LEFT if a == left else _RIGHT if a == right else _NO_TURN
-            self.last_turns[e] = (self.last_turns[e, 1], turn)
-            self.last_action[e] = a
-            self.last_pose[e] = (ob.xy[e, 0], ob.xy[e, 1], ob.lift[e], ob.extension[e])
+            out[e] = a = place_rule(self.tests(e, ob), self.actions)[0]
+            self.remember_pose(e, ob)
+            self.remember_action(e, a)
         return torch.as_tensor(out, dtype=torch.long)
+
+    def remember_pose(self, e: int, ob: Observation) -> None:
+        """The base and joints env ``e`` acts from (the refusal test compares the next ones)."""
+        self.last_pose[e] = (ob.xy[e, 0], ob.xy[e, 1], ob.lift[e], ob.extension[e])
+
+    def remember_action(self, e: int, a: int) -> None:
+        """The action env ``e`` takes (the turn memory and the refusal test read it)."""
+        left, right = self.actions["turn_left"], self.actions["turn_right"]
+        turn = _LEFT if a == left else _RIGHT if a == right else _NO_TURN
+        self.last_turns[e] = (self.last_turns[e, 1], turn)
+        self.last_action[e] = a
 
     def taken(self, actions) -> None:
         """The actions (N,) the env executed after the last ``act`` (see ``Controller``): the refusal
@@ -203,26 +261,40 @@ class PlaceController:
             return abs(ob.lift[e] - lift) < tol and lift > arm.LIFT_MIN_M + tol
         return False
 
-    def _decide(self, e: int, ob: Observation) -> int:
+    def tests(self, e: int, ob: Observation) -> np.ndarray:
+        """(TESTS_WIDTH,) float32: env ``e``'s tests for this observation (see ``place_rule``), and
+        the controller's memory moved on as the branch the rule takes moves it.
+
+        Every test is decided whichever rule fires (a later one is not left at 0 because an
+        earlier one fires), so that a learned policy given them must still learn their order."""
         A, cfg = self.actions, self.config
+        t = np.zeros(TESTS_WIDTH, np.float32)
+        if self._refused(e, ob):
+            t[REFUSED] = 1.0
+            return t  # release: the episode ends, nothing more to remember
         valid = ob.valid[e]
         rec = ob.masks["target_receptacle"][e] & valid
         to_person = not rec.any()
+        t[TO_PERSON] = to_person
         xy, yaw = ob.xy[e], ob.yaw[e]
         blob_mask, blob = nearest_blob(ob.masks["person"][e] & valid if to_person else rec, ob.points[e], xy)
         tilt = float(ob.tilt[e])
+        arm_in = ob.extension[e] < cfg.arm_in_m
+        t[ARM_IN] = arm_in
         if len(blob) == 0:
-            if "tilt_up" in A and np.isfinite(self.seen_tilt[e]) and tilt < self.seen_tilt[e] - 1e-3:
-                self.tilt_floor[e] = self.seen_tilt[e]  # tilting down lost it: look back, go no lower
-                return A["tilt_up"]
-            if np.isfinite(self.goal[e, 0]) and self._still(e, ob) and abs(tilt - self.seen_tilt[e]) < 1e-3:
-                # Seen from here a step ago and gone, the view unmoved: the held object, raised
-                # with the lift, hides it. Carry on with the goal measured then.
-                return self._arm_step(e, ob, float(self.goal[e, 0]), float(self.goal[e, 1]))
+            t[LOOK_BACK] = "tilt_up" in A and np.isfinite(self.seen_tilt[e]) and tilt < self.seen_tilt[e] - 1e-3
+            # Seen from here a step ago and gone, the view unmoved: the held object, raised with
+            # the lift, hides it. Carry on with the goal measured then.
+            t[RESUME] = np.isfinite(self.goal[e, 0]) and self._still(e, ob) and abs(tilt - self.seen_tilt[e]) < 1e-3
             floor = cfg.search_tilt_min_rad if np.isnan(self.tilt_floor[e]) else \
                 max(cfg.search_tilt_min_rad, self.tilt_floor[e])
-            look_down = "tilt_down" in A and tilt > floor + 1e-3
-            return A["tilt_down"] if look_down else A["turn_left"]
+            t[SEARCH_DOWN] = "tilt_down" in A and tilt > floor + 1e-3
+            if t[RESUME]:
+                self._arm_tests(t, ob, e, float(self.goal[e, 0]), float(self.goal[e, 1]))
+            if t[LOOK_BACK]:
+                self.tilt_floor[e] = self.seen_tilt[e]  # tilting down lost it: look back, go no lower
+            return t
+        t[SEEN] = 1.0
         self.seen_tilt[e] = tilt
         if not to_person:
             self.top_seen[e] = max(self.top_seen[e], self._top_of(blob, rec, ob.points[e]))
@@ -230,51 +302,48 @@ class PlaceController:
         left = np.array([-fwd[1], fwd[0]])
         centre = blob[:, :2].mean(axis=0)
         act = pp.turn_toward(yaw, float(np.arctan2(centre[1] - xy[1], centre[0] - xy[0])), cfg.face_tol_rad)
+        t[TURN_SIDE] = 1.0 if act == pp.TURN_LEFT else -1.0 if act == pp.TURN_RIGHT else 0.0
         # The centroid of a big receptacle's visible part moves as the view turns: a left-right
         # flip means it is straight enough ahead.
-        flipped = set(self.last_turns[e]) == {_LEFT, _RIGHT}
-        if act != pp.STOP and ob.extension[e] < cfg.arm_in_m and not flipped:
-            return A[NAV_NAMES[act]]  # turn only with the arm in: a turn sweeps it sideways
+        t[FLIPPED] = set(self.last_turns[e]) == {_LEFT, _RIGHT}
+        facing = not (t[TURN_SIDE] != 0 and arm_in and not t[FLIPPED])  # turn only with the arm in: a turn sweeps it sideways
         level = np.abs(blob[:, 2] - cfg.handover_lift_m) <= cfg.handover_band_m
         near, far = self._arm_line_span(blob[level] if to_person and level.any() else blob, xy, fwd, left)
         if not to_person:
             if np.isfinite(self.far_seen[e, 0]):
                 far = max(far, float((self.far_seen[e] - xy) @ fwd))
-            self.far_seen[e] = xy + far * fwd
-        arm_in = ob.extension[e] < cfg.arm_in_m
-        if not to_person and not self.top_checked[e] and arm_in:
-            if blob_mask[0].any() and "tilt_up" in A and tilt < cfg.top_tilt_max_rad - 1e-3:
-                return A["tilt_up"]  # a headboard or backrest may rise above the view: see its top
+            if facing:
+                self.far_seen[e] = xy + far * fwd
+        # A headboard or backrest may rise above the view: see its top.
+        t[TOP_LOOK] = (not to_person and not self.top_checked[e] and arm_in and blob_mask[0].any()
+                       and "tilt_up" in A and tilt < cfg.top_tilt_max_rad - 1e-3)
+        if facing and not to_person and not self.top_checked[e] and arm_in and not t[TOP_LOOK]:
             self.top_checked[e] = True
         edge_floor = cfg.edge_tilt_min_rad if np.isnan(self.tilt_floor[e]) else \
             max(cfg.edge_tilt_min_rad, self.tilt_floor[e])
-        if not to_person and self._edge_below_view(blob_mask, ob.points[e]) and "tilt_down" in A \
-                and tilt > edge_floor + 1e-3 and arm_in:
-            return A["tilt_down"]  # its near edge may be below the view: see it before measuring
-        lift = float(ob.lift[e])
+        # Its near edge may be below the view: see it before measuring.
+        t[EDGE_LOOK] = (not to_person and arm_in and "tilt_down" in A and tilt > edge_floor + 1e-3
+                        and self._edge_below_view(blob_mask, ob.points[e]))
         want_lift, want_reach = self._arm_goal(blob, centre, xy, near, far, to_person, self.top_seen[e])
-        self.goal[e] = (want_lift, want_reach, xy[0], xy[1], yaw)
+        if facing and not t[TOP_LOOK] and not t[EDGE_LOOK]:
+            self.goal[e] = (want_lift, want_reach, xy[0], xy[1], yaw)
         # Too far for the arm: step closer, but only with a step and a margin free ahead.
         step_room = cfg.base_front_m + FORWARD_STEP_M + cfg.step_margin_m
-        if (want_reach > arm.ARM_REACH_M and arm_in and "move_forward" in A
-                and self._clear_ahead(ob.points[e], valid, xy, fwd, left, ob.holding[e], lift) > step_room):
-            return A["move_forward"]
-        return self._arm_step(e, ob, want_lift, want_reach)
+        t[STEP] = (want_reach > arm.ARM_REACH_M and arm_in and "move_forward" in A
+                   and self._clear_ahead(ob.points[e], valid, xy, fwd, left, ob.holding[e], float(ob.lift[e])) > step_room)
+        self._arm_tests(t, ob, e, want_lift, want_reach)
+        return t
 
-    def _arm_step(self, e: int, ob: Observation, want_lift: float, want_reach: float) -> int:
-        """Lift (arm in) to ``want_lift`` m, extend to ``want_reach`` m from the base centre, release."""
+    def _arm_tests(self, t: np.ndarray, ob: Observation, e: int, want_lift: float, want_reach: float) -> None:
+        """Fill ``t``'s arm tests for lifting (arm in) to ``want_lift`` m and reaching ``want_reach``
+        m from the base centre."""
         A, cfg = self.actions, self.config
         lift, ext = float(ob.lift[e]), float(ob.extension[e])
         if abs(lift - want_lift) > cfg.lift_tol_m and ext < cfg.arm_in_m:
-            if lift < want_lift:
-                return A["lift_up"]
-            if "lift_down" in A:
-                return A["lift_down"]
+            t[LIFT_SIDE] = 1.0 if lift < want_lift else -1.0 if "lift_down" in A else 0.0
         reach_now = arm.ARM_ROOT_FORWARD_M + ext + arm.GRIPPER_LENGTH_M
-        if (reach_now + arm.EXTEND_STEP_M <= want_reach + cfg.reach_tol_m
-                and ext < arm.ARM_EXTENSION_MAX_M - cfg.full_extension_tol_m):
-            return A["extend"]
-        return A["release"]
+        t[EXTEND] = (reach_now + arm.EXTEND_STEP_M <= want_reach + cfg.reach_tol_m
+                     and ext < arm.ARM_EXTENSION_MAX_M - cfg.full_extension_tol_m)
 
     def _top_of(self, blob, mask, points) -> float:
         """The highest point of the target's blob ``blob`` (P, 3) and of the other blobs of its

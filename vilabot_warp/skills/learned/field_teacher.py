@@ -215,24 +215,28 @@ class FieldTeacher:
 
 
 def memory_teacher(skill: str, memory: EgoMapMemory, action_names):
-    """The teacher of ``skill`` that reads ``memory``: the field teacher (Find skills) or the aim
-    teacher (GazeAtObj, ``aim_teacher.py``)."""
+    """The teacher of ``skill`` that reads ``memory``: the field teacher (Find skills), the aim
+    teacher (GazeAtObj, ``aim_teacher.py``) or the place teacher (PlaceObj, ``place.py``)."""
     if skill == "gaze_at_obj":
         from vilabot_warp.skills.learned.aim_teacher import AimTeacher
 
         return AimTeacher(memory, action_names)
+    if skill == "place_obj":
+        from vilabot_warp.skills.learned.place import PlaceTeacher
+
+        return PlaceTeacher(memory, action_names)
     return FieldTeacher(skill, memory, action_names)
 
 
 class FieldTeacherPolicy:
-    """The field teacher (or GazeAtObj's aim teacher) driving on its own (``vilabot skill-eval
+    """The field teacher (or GazeAtObj's aim teacher, PlaceObj's place teacher) driving on its own (``vilabot skill-eval
     --policy field-teacher``): its memory, observed, asked and told the action each step; the level
     a student of it aims at."""
 
     def __init__(self, skill: str, num_envs: int, channels, action_names, intrinsics):
         from vilabot_warp.skills.learned.policy import memory_config
 
-        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory_config(skill))
+        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory_config(skill), action_names)
         self.teacher = memory_teacher(skill, self.memory, action_names)
         self.forward_action = tuple(action_names).index("move_forward")
 

@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6] [+ 19], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6] [+ 19] [+ 14], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start; zeros without ``last_action``), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
@@ -39,7 +39,8 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   distances, the centre's bearing as cos, sin, turns and side). With ``decision_flags`` 6 more:
   the field teacher's tests, decided (spinning; the target near, inside its region, its side;
   the receptacle cells still to look at near, their side). With ``aim_summary`` 19 more:
-  GazeAtObj's aim features (``aim.py``).
+  GazeAtObj's aim features (``aim.py``). With ``place_summary`` 14 more: the classical PlaceObj's
+  tests, decided (``place.py``).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
 
 ``commit(actions)`` tells it the action taken; ``reset(env_ids)`` starts episodes afresh.
@@ -64,6 +65,7 @@ from vilabot_warp.skills.classical.frontier import frontier_mask
 from vilabot_warp.skills.classical.path_planning import within
 from vilabot_warp.skills.classical.semantic_map import MapConfig, SemanticMap, unproject
 from vilabot_warp.skills.learned.aim import AimMemory
+from vilabot_warp.skills.learned.place import PlaceMemory
 
 
 @dataclass(frozen=True)
@@ -159,6 +161,9 @@ class MemoryConfig:
     aim_memory_steps, aim_stop_m, aim_nudge_min_m, aim_turns, aim_tilts, aim_scan_tilts_rad,
         aim_scan_turns, aim_give_up_steps: see ``aim.py`` (steps, m, m, turns, tilts, rad, turns,
         steps; the stop distance, the scan and the give-up are the classical GazeAtObj's).
+    place_summary: add the classical PlaceObj's tests of the robot's own depth, segmentation, pose
+        and joints, each decided (``skills/learned/place.py``; needs the skill's action names).
+        False: off (the memory of the checkpoints trained before it).
     """
 
     crop_cells: int = 48
@@ -203,6 +208,7 @@ class MemoryConfig:
     aim_scan_tilts_rad: tuple[float, ...] = tuple(float(np.deg2rad(a)) for a in (-30.0, -60.0, -45.0, -15.0))
     aim_scan_turns: int = 36
     aim_give_up_steps: int = 200
+    place_summary: bool = False
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -300,10 +306,11 @@ class EgoMapMemory:
         num_actions: A, the skill's action count.
         intrinsics: the head camera's.
         config: what to build.
+        action_names: the skill's actions by name (``place_summary`` needs them).
     """
 
     def __init__(self, num_envs: int, channels, num_actions: int, intrinsics: CameraIntrinsics,
-                 config: MemoryConfig = MemoryConfig()):
+                 config: MemoryConfig = MemoryConfig(), action_names=None):
         if num_envs < 1 or num_actions < 1:
             raise UserError(f"EgoMapMemory needs num_envs >= 1 and num_actions >= 1, got {num_envs}, {num_actions}")
         self.num_envs, self.channels, self.num_actions = num_envs, tuple(channels), num_actions
@@ -332,6 +339,9 @@ class EgoMapMemory:
         if config.aim_summary and config.target_channel is None:
             raise UserError("MemoryConfig.aim_summary needs a target_channel")
         self.aim = AimMemory(num_envs, intrinsics, config) if config.aim_summary else None
+        if config.place_summary and (action_names is None or len(action_names) != num_actions):
+            raise UserError("MemoryConfig.place_summary needs the skill's action names, one per action")
+        self.place = PlaceMemory(num_envs, self.channels, action_names, intrinsics) if config.place_summary else None
         self.last_action = np.full(num_envs, -1, np.int64)
         self.last_xy = np.zeros((num_envs, 2))
         self.stalled = np.zeros(num_envs, bool)
@@ -362,11 +372,15 @@ class EgoMapMemory:
         self.field_age[ids] = 10 ** 9
         if self.aim is not None:
             self.aim.reset(ids)
+        if self.place is not None:
+            self.place.reset(ids)
 
     def commit(self, actions, forward_action: int | None) -> None:
         """Remember the actions (N,) taken after the last ``observe`` (for the stall test and ``memory``)."""
         a = np.asarray(actions.cpu() if isinstance(actions, torch.Tensor) else actions, np.int64).reshape(-1)
         self.last_action[:] = a
+        if self.place is not None:
+            self.place.commit(a)
         self.forward_action = forward_action
         self.steps += 1
         self.field_age += 1
@@ -438,6 +452,8 @@ class EgoMapMemory:
             goal = masks[:, self.channels.index(cfg.target_channel)] & (depth > 0)
             points = unproject(depth, camera, self.intrinsics)
             vec = torch.cat([vec, torch.from_numpy(self.aim.observe(goal, points, xy, yaw + pan, tilt, self.steps))], 1)
+        if self.place is not None:
+            vec = torch.cat([vec, torch.from_numpy(self.place.observe(obs))], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}
         if cfg.view_size is not None:
             w, h = cfg.view_size

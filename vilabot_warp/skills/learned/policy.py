@@ -56,6 +56,9 @@ def memory_config(skill: str) -> MemoryConfig:
         return MemoryConfig(crop_cells=32, goal_radius_m=0.65, waypoint_m=0.75, bearing_turns=True,
                             walk_band_rad=0.6 * TURN_STEP_RAD, target_channel="goal_object", last_action=False,
                             decision_flags=True, flag_spin_steps=0, aim_summary=True, view_size=(80, 60))
+    if skill == "place_obj":
+        # The classical controller's tests (place.py); the pooled image stays for the critic.
+        return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60), last_action=False, place_summary=True)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
 
 
@@ -128,7 +131,7 @@ class LearnedPolicy:
 
     def __init__(self, train: dict, memory: MemoryConfig, num_envs: int, channels, action_names, intrinsics):
         self.train = train
-        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory)
+        self.memory = EgoMapMemory(num_envs, channels, len(action_names), intrinsics, memory, action_names)
         names = tuple(action_names)
         self.forward_action = names.index("move_forward") if "move_forward" in names else None
         self.actor = None

@@ -4,6 +4,6 @@ A module of its own, importing nothing heavy, so that a bad ``--policy field-tea
 ``--teacher fields`` is answered before Warp loads.
 """
 
-#: The Find skills' field teacher (``field_teacher.py``) and GazeAtObj's aim teacher
-#: (``aim_teacher.py``): ``--teacher fields``, ``--policy field-teacher``.
-MEMORY_TEACHER_SKILLS = ("find_per", "find_obj", "find_tar", "gaze_at_obj")
+#: The Find skills' field teacher (``field_teacher.py``), GazeAtObj's aim teacher
+#: (``aim_teacher.py``) and PlaceObj's (``place.py``): ``--teacher fields``, ``--policy field-teacher``.
+MEMORY_TEACHER_SKILLS = ("find_per", "find_obj", "find_tar", "gaze_at_obj", "place_obj")
