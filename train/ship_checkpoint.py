@@ -48,11 +48,15 @@ def ship(run: Path, iteration: int | None, command: str, note: str, dest_root: P
     loop_s = sum(t for s, t in zip(steps, times) if s <= it)
     steps_sr, sr = scalars.get("episodes/student_success", ([], []))
     fields = conf.get("run", {}).get("teacher") == "fields"
-    aims = skill == "gaze_at_obj"  # its memory teacher is the aim teacher
-    teacher = ("the aim teacher" if aims else "the field teacher") if fields else "the classical controller"
+    # Each skill's memory teacher (field_teacher.memory_teacher), the file it lives in and what it reads.
+    name, source, reads = {
+        "gaze_at_obj": ("the aim teacher", "aim_teacher.py",
+                        "its aim features: the object in view, the lattice direction that hits it"),
+        "place_obj": ("the place teacher", "place.py",
+                      "the classical PlaceObj's tests of its depth, segmentation, pose and joints, decided"),
+    }.get(skill, ("the field teacher", "field_teacher.py", "its fields, their bearings, its map"))
+    teacher = name if fields else "the classical controller"
     plot_training_curve(run, dest / "curve.png", title=f"{skill}: DAgger from {teacher}")
-    source, reads = (("aim_teacher.py", "its aim features: the object in view, the lattice direction that hits it")
-                     if aims else ("field_teacher.py", "its fields, their bearings, its map"))
     why = (f"\n- Teacher: `skills/learned/{source}` (`--teacher fields`), which decides from the\n"
            f"  student's own memory ({reads}), so its labels can be imitated;\n"
            "  its own score: `vilabot skill-eval --skill " + skill + " --policy field-teacher`.") if fields else ""
