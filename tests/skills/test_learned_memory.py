@@ -66,6 +66,48 @@ def test_a_reached_frontier_is_struck_off():
     assert struck[15, 2] == pytest.approx(2.6, abs=0.05)  # to the frontier cells next to (15, 29)
 
 
+def test_a_field_closed_at_full_clearance_is_planned_through_the_tight_gap():
+    """A wall across a 30 x 30 map of 0.1 m cells with a 3-cell doorway (0.3 m), the person's cells
+    beyond it: grown by 2 cells the doorway closes and the field does not reach the robot; with
+    tight_inflate_cells 1 it opens to one cell, and the field at the robot is the path through it
+    (checked against a breadth-first search on the tight free cells). The frontier field, which
+    reaches the robot on its side, is planned at the full clearance and does not change."""
+    obstacle = np.zeros((30, 30), bool)
+    obstacle[15, :] = True
+    obstacle[15, 14:17] = False  # the doorway, cells 14-16
+    explored = np.ones((30, 30), bool)
+    explored[2, 2] = False  # a frontier on the robot's side
+    semantic = np.zeros((1, 30, 30), bool)
+    semantic[0, 27, 25] = True  # the person, beyond the wall
+    robot = (5, 5)
+    full = distance_fields(obstacle, explored, semantic, robot, MemoryConfig(goal_radius_m=0.25), 0.1)
+    tight = distance_fields(obstacle, explored, semantic, robot,
+                            MemoryConfig(goal_radius_m=0.25, tight_inflate_cells=1), 0.1)
+    assert not np.isfinite(full[1][robot]) and np.isfinite(tight[1][robot])
+    np.testing.assert_array_equal(full[0], tight[0])
+    # Brute force: 8-connected Dijkstra by hand on the cells outside the wall grown by one cell.
+    from scipy import ndimage
+
+    blocked = ndimage.binary_dilation(obstacle, ndimage.generate_binary_structure(2, 1), iterations=1)
+    near = ndimage.distance_transform_edt(~semantic[0]) * 0.1 <= 0.25
+    dist = np.full((30, 30), np.inf)
+    frontier = [(0.0, tuple(rc)) for rc in np.argwhere(near & ~blocked)]
+    import heapq
+
+    heapq.heapify(frontier)
+    while frontier:
+        d, (r, c) = heapq.heappop(frontier)
+        if d >= dist[r, c]:
+            continue
+        dist[r, c] = d
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                rr, cc = r + dr, c + dc
+                if (dr or dc) and 0 <= rr < 30 and 0 <= cc < 30 and not blocked[rr, cc]:
+                    heapq.heappush(frontier, (d + np.hypot(dr, dc), (rr, cc)))
+    assert tight[1][robot] == pytest.approx(dist[robot] * 0.1, abs=1e-4)
+
+
 def test_memory_strikes_off_where_it_stands_at_a_frontier():
     mem = EgoMapMemory(1, ("person",), 4, INTR, MemoryConfig(visit_radius_m=0.8))
     rc = mem.map.world_to_cell(np.zeros((1, 2)))

@@ -81,6 +81,13 @@ class MemoryConfig:
     field_scale_m: distances are divided by this and clipped to 1.
     goal_radius_m: a semantic channel's field counts free cells within this of its cells as goal.
     inflate_cells: obstacles grow by this many 0.1 m cells for the fields (the robot's radius).
+    tight_inflate_cells: a field that does not reach the robot with ``inflate_cells`` is planned
+        again with obstacles grown by only this many cells (0: never, the memory of the checkpoints
+        trained before it). The classical explorer does the same (``NavConfig.tight_inflate_m``):
+        a doorway or a gap between furniture the base fits through can close at the full
+        clearance on the memory's 0.1 m cells, and a field teacher on a val home then walked an
+        11.8 m detour to a person 1.9 m away, lost every route and gave up (the classical
+        FindPer found them in 38 steps).
     view_size: (w, h) of the pooled image group, or None for none.
     max_steps: the step count is given as a fraction of this.
     bump_move_m: a forward step that moved less than this stalled: the cells ahead are marked.
@@ -174,6 +181,7 @@ class MemoryConfig:
     field_scale_m: float = 8.0
     goal_radius_m: float = 0.8
     inflate_cells: int = 2
+    tight_inflate_cells: int = 0
     view_size: tuple[int, int] | None = None
     max_steps: int = 500
     bump_move_m: float = 0.05
@@ -273,28 +281,44 @@ def distance_fields(obstacle: np.ndarray, explored: np.ndarray, semantic: np.nda
     """(1 + C, h, w) float32 geodesic distances, m (inf: unreachable), over one window's maps:
     to the nearest frontier cell, or free cell within ``inspect_stand_m`` of a ``pending`` (h, w)
     bool cell where given (either not ``visited`` (h, w) bool, where given), then to the free
-    cells within ``goal_radius_m`` of each channel of ``semantic`` (C, h, w). Obstacles are grown by ``inflate_cells``; the robot's own cell and
-    its free neighbours stay enterable (it must be able to leave where it stands)."""
-    disk = ndimage.generate_binary_structure(2, 1)
-    blocked = ndimage.binary_dilation(obstacle, structure=disk, iterations=config.inflate_cells)
-    r, c = robot_rc
-    k = config.inflate_cells
-    blocked[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1] &= obstacle[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1]
-    free = ~blocked
-    graph = _grid_graph(free)
-    frontier = frontier_mask(explored, obstacle) & free
+    cells within ``goal_radius_m`` of each channel of ``semantic`` (C, h, w). Obstacles are grown by
+    ``inflate_cells`` (a field that does not reach the robot then: by ``tight_inflate_cells``, where
+    set); the robot's own cell and its free neighbours stay enterable (it must be able to leave
+    where it stands)."""
+    # Where each field's goals lie, before the clearance: the free cells among them are its goals.
+    frontier = frontier_mask(explored, obstacle)
     if pending is not None and pending.any():
-        frontier |= free & (ndimage.distance_transform_edt(~pending) * cell_m <= config.inspect_stand_m)
-    goals = [frontier if visited is None else frontier & ~visited]
+        frontier |= ndimage.distance_transform_edt(~pending) * cell_m <= config.inspect_stand_m
+    wanted = [frontier if visited is None else frontier & ~visited]
     for ch in semantic:
-        near = ch.any() and (ndimage.distance_transform_edt(~ch) * cell_m <= config.goal_radius_m)
-        goals.append(free & near if ch.any() else np.zeros_like(free))
-    out = np.full((len(goals),) + free.shape, np.inf, np.float32)
-    for g, goal in enumerate(goals):
-        src = np.flatnonzero(goal)
-        if src.size:
-            out[g] = dijkstra(graph, directed=False, indices=src, min_only=True).reshape(free.shape) * cell_m
+        wanted.append(ndimage.distance_transform_edt(~ch) * cell_m <= config.goal_radius_m if ch.any()
+                      else np.zeros(obstacle.shape, bool))
+    out = np.full((len(wanted),) + obstacle.shape, np.inf, np.float32)
+    passes = [config.inflate_cells] + ([config.tight_inflate_cells] if config.tight_inflate_cells > 0 else [])
+    for inflate in passes:
+        # A field that does not reach the robot at the full clearance is planned again with
+        # obstacles grown less, through the gaps the base still fits (tight_inflate_cells).
+        todo = [g for g in range(len(wanted)) if not np.isfinite(out[g][robot_rc]) and wanted[g].any()]
+        if not todo:
+            break
+        free = _free_cells(obstacle, robot_rc, inflate)
+        graph = _grid_graph(free)
+        for g in todo:
+            src = np.flatnonzero(wanted[g] & free)
+            if src.size:
+                out[g] = dijkstra(graph, directed=False, indices=src, min_only=True).reshape(free.shape) * cell_m
     return out
+
+
+def _free_cells(obstacle: np.ndarray, robot_rc, inflate_cells: int) -> np.ndarray:
+    """(h, w) bool: the cells outside ``obstacle`` grown by ``inflate_cells`` (4-connected steps),
+    with the robot's own cell and its free neighbours kept enterable (it must be able to leave)."""
+    disk = ndimage.generate_binary_structure(2, 1)
+    blocked = ndimage.binary_dilation(obstacle, structure=disk, iterations=inflate_cells)
+    r, c = robot_rc
+    k = inflate_cells
+    blocked[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1] &= obstacle[max(0, r - k):r + k + 1, max(0, c - k):c + k + 1]
+    return ~blocked
 
 
 class EgoMapMemory:

@@ -32,7 +32,9 @@ def memory_config(skill: str) -> MemoryConfig:
         # cluster_m and on_m), is given too (the teacher's stop rules test it), and for FindObj
         # where the receptacle cells still to be looked at are (its inspect rule tests that).
         # The last action is left out: the teacher does not read it (see last_action). The
-        # teacher's tests are given decided, with its thresholds (see decision_flags).
+        # teacher's tests are given decided, with its thresholds (see decision_flags). A field
+        # that does not reach the robot is planned again through the narrower gaps, as the
+        # classical explorer plans (tight_inflate_cells).
         from vilabot_warp.skills.classical.find_object import FindObjectController
         from vilabot_warp.skills.classical.find_person import FindPersonController
         from vilabot_warp.skills.classical.nav import NavConfig
@@ -40,7 +42,7 @@ def memory_config(skill: str) -> MemoryConfig:
 
         find_obj = skill == "find_obj"
         cluster_m = (FindPersonController.default_config if skill == "find_per" else NavConfig()).cluster_m
-        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True,
+        return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True, tight_inflate_cells=1,
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
                             inspect_summary=find_obj,
