@@ -337,6 +337,42 @@ def test_pending_features_say_where_the_receptacle_still_to_look_at_is():
         EgoMapMemory(1, ("goal_object",), 4, INTR, MemoryConfig(inspect_summary=True))
 
 
+def test_facing_the_nearest_pending_cell_marks_it():
+    """The val-home loop: receptacle cells 1.0-1.2 m ahead whose nearest lies 19 degrees left and
+    the others ahead. Their centre lies within the 12-degree face tolerance, yet the nearest cell
+    is outside the 16.8-degree view that marks a cell looked at, so facing the centre never marks
+    it. With inspect_face_nearest the point to face is that cell: not faced from here, and once
+    the camera turns 10 degrees left it is within the tolerance and looking marks it."""
+    base = dict(waypoint_m=0.75, walk_band_rad=np.deg2rad(6.0), inspect_channel="start_receptacle",
+                inspect_summary=True)
+    xy = np.zeros((1, 2))
+    for nearest in (False, True):
+        mem = EgoMapMemory(1, ("goal_object", "start_receptacle"), 4, INTR,
+                           MemoryConfig(**base, inspect_face_nearest=nearest))
+        cells = mem.map.world_to_cell(np.array([[0.95, 0.33], [1.1, 0.05], [1.15, -0.05], [1.2, -0.1]]))
+        sem = mem.map.semantic.numpy()
+        sem[0, 1, cells[:, 0], cells[:, 1]] = 1
+        mem.map.semantic.assign(sem)
+        pts = mem.map.cell_to_world(cells)
+        first = np.degrees(np.arctan2(pts[0, 1], pts[0, 0]))
+        assert 16.8 < first < 12.0 + 10.0  # outside the marking view, inside it after one turn
+        _, point = mem.pending_summary(0, xy[0])
+        bearing = np.degrees(np.arctan2(point[1], point[0]))
+        if not nearest:
+            assert abs(bearing) <= 12.0  # "faced" ...
+            mem._mark_inspected(mem.map.semantic.numpy()[:, 1] > 0, xy, np.array([0.0]))
+            assert not mem.inspected[0][tuple(cells[0])]  # ... and the nearest stays pending
+        else:
+            assert point == pytest.approx(pts[0], abs=1e-9) and bearing > 12.0  # turn toward it
+            cam = np.deg2rad(10.0)
+            assert abs(bearing - 10.0) <= 12.0
+            mem._mark_inspected(mem.map.semantic.numpy()[:, 1] > 0, xy, np.array([cam]))
+            assert mem.inspected[0][tuple(cells[0])]
+    from vilabot_warp.skills.learned.policy import memory_config
+
+    assert memory_config("find_obj").inspect_face_nearest and not MemoryConfig().inspect_face_nearest
+
+
 def test_find_obj_memory_has_the_pending_features():
     from vilabot_warp.skills.learned.policy import memory_config
 

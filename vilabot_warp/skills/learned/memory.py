@@ -139,6 +139,16 @@ class MemoryConfig:
         turn on 3 of 16 states (60 DAgger iterations, 8 train homes it had not trained on).
         False: off (the memory of the checkpoints trained before it).
     inspect_cluster_m: see ``inspect_summary``, m.
+    inspect_face_nearest: the point ``pending_summary`` gives to face is the nearest cell still to
+        be looked at, not the centre of the cells within ``inspect_cluster_m`` of it. Why: a cell
+        counts as looked at only within ``inspect_fov_frac`` of the half field of view (16.8
+        degrees), and the centre of a cluster 1.1 m off can lie within the 12-degree face
+        tolerance while its nearest cells lie at 17-21 degrees: the field teacher took that as
+        faced, the frontier's bearing turned it away, the cells to its left were still pending, and
+        it turned left and right in turn for 300 steps at a val home's counter (the classical
+        FindObj strikes off the frontier where it stands once faced and moves on). Faced within 12
+        degrees, the nearest cell is marked at the next step. False: the centre (the memory of the
+        checkpoints trained before it).
     last_action: give the last action's one-hot in ``memory`` (False: those values stay 0, the
         vector keeps its width). A student that reads its own last action can learn to answer it
         rather than the state, the "copycat" problem of imitation with a history (Wen et al.,
@@ -200,6 +210,7 @@ class MemoryConfig:
     target_cluster_m: float = 0.9
     inspect_summary: bool = False
     inspect_cluster_m: float = 0.3
+    inspect_face_nearest: bool = False
     last_action: bool = True
     decision_flags: bool = False
     flag_spin_steps: int = 36
@@ -600,13 +611,16 @@ class EgoMapMemory:
 
     def pending_summary(self, e: int, xy):
         """Where env ``e``'s inspect-channel cells not looked at yet lie, from base position ``xy``
-        (2,): (nearest cell's distance m, the centre (2,) of those within ``inspect_cluster_m`` of
-        it), or None when there are none."""
+        (2,): (nearest cell's distance m, the point (2,) to face: the centre of those within
+        ``inspect_cluster_m`` of it, or with ``inspect_face_nearest`` that cell), or None when
+        there are none."""
         rc = np.argwhere(self.pending(e))
         if not len(rc):
             return None
         points = self.map.cell_to_world(rc)
         d = np.linalg.norm(points - xy, axis=1)
+        if self.config.inspect_face_nearest:
+            return float(d.min()), points[int(np.argmin(d))]
         return float(d.min()), points[d <= d.min() + self.config.inspect_cluster_m].mean(axis=0)
 
     def _pending_features(self, xy, yaw, pendings=None) -> torch.Tensor:

@@ -45,7 +45,7 @@ def memory_config(skill: str) -> MemoryConfig:
         return MemoryConfig(visit_radius_m=0.8, waypoint_m=0.75, bearing_turns=True, tight_inflate_cells=1,
                             walk_band_rad=0.6 * TURN_STEP_RAD,
                             inspect_channel="start_receptacle" if find_obj else None,
-                            inspect_summary=find_obj,
+                            inspect_summary=find_obj, inspect_face_nearest=find_obj,
                             last_action=False,
                             goal_on=("goal_object", "start_receptacle") if find_obj else None,
                             goal_on_m=FindObjectController.on_m,
