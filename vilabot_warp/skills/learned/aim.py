@@ -15,6 +15,16 @@ hands over, per env and step (``AimMemory.observe``; ``MemoryConfig.aim_summary`
   ``aim_stop_m``: for a turn or a tilt the camera only rotates about its own centre, so the
   pixel the new centre ray passes through now is what the centre pixel will show (``lattice_hit``);
 - the nearest goal pixel's offset from the centre (turns, tilt steps);
+- with ``aim_sidestep_m`` > 0, a side step under way: a forward step that stalled with the
+  object's remembered centre within ``aim_sidestep_m`` (the furniture under it in the way, the
+  lattice missing it from here) starts one, on the side the object is on; the robot turns until
+  the object is abeam (``SIDESTEP_TURNS``) and steps forward, which moves the eye sideways to
+  where the lattice of directions falls differently on the object (the classical GazeAtObj plans
+  such legs, ``plan_view``); its forward step, once it moves, ends it. Back in the aim
+  teacher's nudge state (the nearest pixel within half a step, still missed, no lattice
+  direction hitting), another side step the same way round, so the robot circles the object,
+  up to ``aim_sidestep_max``; a side step that stalls at every angle, or that many, are given up
+  until another forward step moves;
 - and, decided, the tests the aim teacher (``aim_teacher.py``) makes of those figures (stop,
   near, the bearing's and the offsets' sides, the scan tilt's side, room to step closer, give up):
   a student given only the figures draws its own boundaries near the thresholds
@@ -36,10 +46,15 @@ from vilabot_warp.sensors.camera import camera_axes_w, focal_px, project_points
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.gaze import centre_estimate as centre_of  # the classical GazeAtObj's estimate
 
-#: ``AimMemory.features`` columns.
+#: ``AimMemory.features`` columns; SIDESTEP and SIDESTEP_TURN only with ``aim_sidestep_m`` > 0.
 (SEEN, ON_CENTRE, REMEMBERED, DISTANCE, BEARING, ELEVATION, HIT, HIT_K, HIT_J, OFFSET_U, OFFSET_V,
- STOP, NEAR, BEARING_SIDE, OFFSET_U_SIDE, OFFSET_V_SIDE, SCAN_TILT_SIDE, ROOM, GIVE_UP) = range(19)
+ STOP, NEAR, BEARING_SIDE, OFFSET_U_SIDE, OFFSET_V_SIDE, SCAN_TILT_SIDE, ROOM, GIVE_UP,
+ SIDESTEP, SIDESTEP_TURN) = range(21)
 AIM_WIDTH = 19
+SIDESTEP_WIDTH = 21
+#: A side step turns until the object is this many turns off the camera heading (90 degrees),
+#: then this much farther after each further stalled step, and is given up past the last.
+SIDESTEP_TURNS = (9, 12, 15)
 
 
 def lattice_hit(mask: np.ndarray, points: np.ndarray, xy, cam_yaw: float, tilt: float,
@@ -87,24 +102,42 @@ class AimMemory:
     def __init__(self, num_envs: int, intrinsics: CameraIntrinsics, config):
         self.num_envs, self.intrinsics, self.config = num_envs, intrinsics, config
         self.f = focal_px(intrinsics)
+        self.width = SIDESTEP_WIDTH if config.aim_sidestep_m > 0 else AIM_WIDTH
         self.centre = np.zeros((num_envs, 3))
         self.seen_at = np.full(num_envs, -10 ** 6, np.int64)
         self.scan_steps = np.zeros(num_envs, np.int64)
-        self.features = np.zeros((num_envs, AIM_WIDTH), np.float32)
+        #: Per env: the side step under way (+1: the object on the left, -1: right, 0: none), how
+        #: many of its forward steps stalled, and whether side steps are off until a step moves.
+        self.side = np.zeros(num_envs, np.int64)
+        self.side_stalls = np.zeros(num_envs, np.int64)
+        self.side_off = np.zeros(num_envs, bool)
+        #: Per env: the side of the last side step done (0: none since a forward step moved) and
+        #: how many were done since.
+        self.aside = np.zeros(num_envs, np.int64)
+        self.side_count = np.zeros(num_envs, np.int64)
+        self.features = np.zeros((num_envs, self.width), np.float32)
 
     def reset(self, ids: np.ndarray) -> None:
         self.seen_at[ids] = -10 ** 6
         self.scan_steps[ids] = 0
+        self.side[ids] = 0
+        self.side_stalls[ids] = 0
+        self.side_off[ids] = False
+        self.aside[ids] = 0
+        self.side_count[ids] = 0
         self.features[ids] = 0.0
 
-    def observe(self, mask: np.ndarray, points: np.ndarray, xy, cam_yaw, tilt, steps) -> np.ndarray:
+    def observe(self, mask: np.ndarray, points: np.ndarray, xy, cam_yaw, tilt, steps,
+                stalled=None, moved=None) -> np.ndarray:
         """``mask`` (N, H, W) bool the goal channel's pixels with a depth return, ``points``
         (N, H, W, 3) their points, ``xy`` (N, 2), ``cam_yaw`` and ``tilt`` (N,) rad, ``steps`` (N,)
-        steps so far: the features of this step (also kept in ``features``)."""
+        steps so far; ``stalled`` and ``moved`` (N,) bool: the last action was a forward step that
+        stalled, or one that moved (needed with ``aim_sidestep_m`` > 0): the features of this step
+        (also kept in ``features``)."""
         cfg = self.config
         step = TURN_STEP_RAD
         h, w = mask.shape[1:]
-        out = np.zeros((self.num_envs, AIM_WIDTH), np.float32)
+        out = np.zeros((self.num_envs, self.width), np.float32)
         for e in range(self.num_envs):
             sel = mask[e]
             row = out[e]
@@ -153,5 +186,38 @@ class AimMemory:
                 up = row[OFFSET_V] > 0
                 room_to_tilt = (tilt[e] + step <= HEAD_TILT_MAX + 1e-6) if up else (tilt[e] - step >= HEAD_TILT_MIN - 1e-6)
                 row[OFFSET_V_SIDE] = band_side(row[OFFSET_V], 0.5) if room_to_tilt else 0.0
+            if self.width == SIDESTEP_WIDTH:
+                raw = float(wrap_angle(np.arctan2(c[1] - xy[e, 1], c[0] - xy[e, 0]) - cam_yaw[e])) / step
+                self._side_step(e, row, raw, d, bool(stalled[e]), bool(moved[e]))
         self.features = out
         return out
+
+    def _side_step(self, e: int, row: np.ndarray, bearing: float, d: float, stalled: bool, moved: bool) -> None:
+        """Move env ``e``'s side step on (see the module docstring; ``bearing``: the object's
+        centre off the camera heading, turns, unclipped) and fill its two columns."""
+        cfg = self.config
+        if moved and self.side[e] != 0:  # a side step done: the next one, if needed, the same way round
+            self.aside[e], self.side[e] = self.side[e], 0
+            self.side_count[e] += 1
+            if self.side_count[e] >= cfg.aim_sidestep_max:
+                self.side_off[e], self.aside[e] = True, 0
+        elif moved:  # any other forward step that moved
+            self.aside[e], self.side_off[e], self.side_count[e] = 0, False, 0
+        elif stalled and self.side[e] != 0:
+            self.side_stalls[e] += 1
+            if self.side_stalls[e] >= len(SIDESTEP_TURNS):
+                self.side[e], self.aside[e], self.side_off[e] = 0, 0, True
+        if self.side[e] == 0 and not self.side_off[e] and d <= cfg.aim_sidestep_m:
+            # In the teacher's nudge state (the nearest pixel within half a lattice step, the
+            # centre pixel off it, no lattice direction hits): after a side step, another.
+            nudge = (row[SEEN] and not row[ON_CENTRE] and not row[HIT] and row[OFFSET_U_SIDE] == 0
+                     and row[OFFSET_V_SIDE] == 0)
+            if stalled or (nudge and self.aside[e] != 0):
+                self.side[e] = self.aside[e] if self.aside[e] != 0 else (1 if bearing >= 0 else -1)
+                self.side_stalls[e] = 0
+        if self.side[e] == 0:
+            return
+        want = self.side[e] * SIDESTEP_TURNS[self.side_stalls[e]]
+        row[SIDESTEP] = float(self.side[e])
+        # A left turn moves the object's bearing right (smaller): turn left while it is beyond the wanted one.
+        row[SIDESTEP_TURN] = band_side(bearing - want, 0.5)

@@ -17,6 +17,8 @@ The rule, per env and step:
 3. the centre pixel on the object and its centre within ``aim_stop_m``: ``stop``;
 4. in view, and a lattice direction puts the centre pixel on it within reach: turn (then tilt)
    toward the cheapest;
+4b. a side step under way (the memory's ``aim_sidestep_m``: a forward step stalled near the
+   object): turn until the object is abeam, then step forward;
 5. farther than ``aim_stop_m`` and outside the goal field's region: walk the goal field's
    look-ahead bearing when it reaches the robot, else straight at the object (a stalled step:
    turn left);
@@ -37,7 +39,8 @@ from vilabot_warp.skills.learned import aim
 from vilabot_warp.skills.learned.memory import EgoMapMemory
 
 #: ``AimTeacher.rule`` codes: which rule of the module docstring chose the last action.
-RULE_GIVE_UP, RULE_SCAN, RULE_STOP, RULE_HIT, RULE_APPROACH, RULE_LOOK_BACK, RULE_OFFSET, RULE_NUDGE = range(1, 9)
+(RULE_GIVE_UP, RULE_SCAN, RULE_STOP, RULE_HIT, RULE_APPROACH, RULE_LOOK_BACK, RULE_OFFSET, RULE_NUDGE,
+ RULE_SIDESTEP) = range(1, 10)
 ACTIONS = ("stop", "move_forward", "turn_left", "turn_right", "tilt_up", "tilt_down")
 
 
@@ -88,6 +91,9 @@ class AimTeacher:
         if f[aim.SEEN] and f[aim.HIT] and (f[aim.HIT_K] != 0 or f[aim.HIT_J] != 0):
             act = self._turn(f[aim.HIT_K]) if f[aim.HIT_K] != 0 else self._tilt(f[aim.HIT_J])
             return self._by(e, RULE_HIT, act)
+        if len(f) > aim.SIDESTEP and f[aim.SIDESTEP] != 0:
+            side = f[aim.SIDESTEP_TURN]
+            return self._by(e, RULE_SIDESTEP, self._turn(side) if side != 0 else ids["move_forward"])
         if not f[aim.NEAR] and not inside:
             if stalled:
                 return self._by(e, RULE_APPROACH, ids["turn_left"])

@@ -178,6 +178,9 @@ class MemoryConfig:
     aim_memory_steps, aim_stop_m, aim_nudge_min_m, aim_turns, aim_tilts, aim_scan_tilts_rad,
         aim_scan_turns, aim_give_up_steps: see ``aim.py`` (steps, m, m, turns, tilts, rad, turns,
         steps; the stop distance, the scan and the give-up are the classical GazeAtObj's).
+    aim_sidestep_m: a forward step that stalls with the object's centre this near starts a side
+        step (``aim.py``), m; 0: off (no side-step columns; the memory of the checkpoints before it).
+    aim_sidestep_max: side steps in a row (circling the object) before they are given up.
     place_summary: add the classical PlaceObj's tests of the robot's own depth, segmentation, pose
         and joints, each decided (``skills/learned/place.py``; needs the skill's action names).
         False: off (the memory of the checkpoints trained before it).
@@ -227,6 +230,8 @@ class MemoryConfig:
     aim_scan_tilts_rad: tuple[float, ...] = tuple(float(np.deg2rad(a)) for a in (-30.0, -60.0, -45.0, -15.0))
     aim_scan_turns: int = 36
     aim_give_up_steps: int = 200
+    aim_sidestep_m: float = 0.0
+    aim_sidestep_max: int = 8
     place_summary: bool = False
 
     def to_dict(self) -> dict:
@@ -486,7 +491,9 @@ class EgoMapMemory:
         if self.aim is not None:
             goal = masks[:, self.channels.index(cfg.target_channel)] & (depth > 0)
             points = unproject(depth, camera, self.intrinsics)
-            vec = torch.cat([vec, torch.from_numpy(self.aim.observe(goal, points, xy, yaw + pan, tilt, self.steps))], 1)
+            moved = (self.last_action == fwd) & ~self.stalled if fwd is not None else np.zeros(n, bool)
+            aim_vec = self.aim.observe(goal, points, xy, yaw + pan, tilt, self.steps, self.stalled, moved)
+            vec = torch.cat([vec, torch.from_numpy(aim_vec)], 1)
         if self.place is not None:
             vec = torch.cat([vec, torch.from_numpy(self.place.observe(obs))], 1)
         groups = {"egomap": torch.cat(out, 1), "memory": vec}

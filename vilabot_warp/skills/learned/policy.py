@@ -57,11 +57,16 @@ def memory_config(skill: str) -> MemoryConfig:
         # the aim teacher 77.1% on the val homes, 0.55 m 75.0%, 0.45 m 70.8%; 48 episodes each).
         return MemoryConfig(crop_cells=32, goal_radius_m=0.65, waypoint_m=0.75, bearing_turns=True,
                             walk_band_rad=0.6 * TURN_STEP_RAD, target_channel="goal_object", last_action=False,
-                            decision_flags=True, flag_spin_steps=0, aim_summary=True, view_size=(80, 60))
+                            decision_flags=True, flag_spin_steps=0, aim_summary=True, view_size=(80, 60),
+                            aim_sidestep_m=AIM_SIDESTEP_M)
     if skill == "place_obj":
         # The classical controller's tests (place.py); the pooled image stays for the critic.
         return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60), last_action=False, place_summary=True)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
+
+
+#: GazeAtObj's memory: a forward step that stalls with the object this near starts a side step.
+AIM_SIDESTEP_M = 1.1
 
 
 def obs_groups(memory: MemoryConfig, has_goal: bool) -> list[str]:
