@@ -77,10 +77,10 @@ def test_lattice_hit_respects_reach_and_nothing_in_view():
     assert lattice_hit(empty, points, (0.0, 0.0), 0.0, np.deg2rad(-30.0), INTR, 4, 3, 0.9) is None
 
 
-def _features(mem: AimMemory, centre, radius, yaw, pitch, steps=5, xy=(0.0, 0.0)):
+def _features(mem: AimMemory, centre, radius, yaw, pitch, steps=5, xy=(0.0, 0.0), stalled=False, moved=False):
     mask, points = _sphere_view(centre, radius, yaw, pitch, xy)
     return mem.observe(mask[None], points[None], np.array([xy], np.float64), np.array([yaw]), np.array([pitch]),
-                       np.array([steps]))[0]
+                       np.array([steps]), np.array([stalled]), np.array([moved]))[0]
 
 
 def test_aim_features_say_where_the_object_is_and_what_was_decided():
@@ -111,6 +111,55 @@ def test_aim_features_say_where_the_object_is_and_what_was_decided():
     assert _features(mem, c, 0.04, np.pi, pitch, steps=cfg.aim_give_up_steps)[aim.GIVE_UP] == 1.0
 
 
+def _ball(distance, bearing_deg, pitch):
+    """A ball's centre ``distance`` m from the camera along (bearing, pitch) from the origin."""
+    b = np.deg2rad(bearing_deg)
+    return np.array([distance * np.cos(pitch) * np.cos(b), distance * np.cos(pitch) * np.sin(b),
+                     CAMERA_HEIGHT_M + distance * np.sin(pitch)])
+
+
+def test_a_stalled_step_near_the_object_starts_a_side_step_and_circles_it():
+    cfg = memory_config("gaze_at_obj")
+    assert cfg.aim_sidestep_m > 0
+    mem = AimMemory(1, INTR, cfg)
+    assert mem.width == aim.SIDESTEP_WIDTH
+    pitch = np.deg2rad(-30.0)
+    # 3 degrees left of the centre ray, 1.4 degrees in radius: the centre pixel misses it, its
+    # nearest pixel is within half a lattice step, and no 10-degree turn or tilt meets it.
+    c = _ball(0.6, 3.0, pitch)
+    f = _features(mem, c, 0.015, 0.0, pitch)
+    assert f[aim.SEEN] == 1 and f[aim.ON_CENTRE] == 0 and f[aim.HIT] == 0
+    assert f[aim.OFFSET_U_SIDE] == 0 and f[aim.OFFSET_V_SIDE] == 0
+    assert f[aim.SIDESTEP] == 0  # nothing stalled yet: the teacher nudges forward
+    # The nudge stalled: a side step with the object on the left: turn right until it is abeam.
+    f = _features(mem, c, 0.015, 0.0, pitch, steps=6, stalled=True)
+    assert f[aim.SIDESTEP] == 1 and f[aim.SIDESTEP_TURN] == -1
+    abeam = np.deg2rad(3.0 - 10.0 * aim.SIDESTEP_TURNS[0])
+    f = _features(mem, c, 0.015, abeam, pitch, steps=7)
+    assert f[aim.SIDESTEP] == 1 and f[aim.SIDESTEP_TURN] == 0  # the teacher steps forward
+    # That step stalled: turn farther, to the next angle.
+    f = _features(mem, c, 0.015, abeam, pitch, steps=8, stalled=True)
+    assert f[aim.SIDESTEP] == 1 and f[aim.SIDESTEP_TURN] == -1
+    # It moved: done; back in the nudge state, the next side step the same way round.
+    f = _features(mem, c, 0.015, np.deg2rad(-40.0), pitch, steps=9, moved=True)
+    assert f[aim.SIDESTEP] == 0
+    f = _features(mem, c, 0.015, 0.0, pitch, steps=10)
+    assert f[aim.SIDESTEP] == 1 and mem.side_count[0] == 1
+    # Stalled at every angle: given up, and a stall does not start another until a step moves.
+    for k in range(len(aim.SIDESTEP_TURNS)):
+        f = _features(mem, c, 0.015, 0.0, pitch, steps=11 + k, stalled=True)
+    assert f[aim.SIDESTEP] == 0 and mem.side_off[0]
+    assert _features(mem, c, 0.015, 0.0, pitch, steps=20, stalled=True)[aim.SIDESTEP] == 0
+    assert _features(mem, c, 0.015, 0.0, pitch, steps=21, moved=True)[aim.SIDESTEP] == 0 and not mem.side_off[0]
+    # Far from the object a stall is the approach's (turn left), not a side step.
+    mem.reset(np.array([0]))
+    f = _features(mem, _ball(1.5, 3.0, pitch), 0.015, 0.0, pitch, stalled=True)
+    assert f[aim.SIDESTEP] == 0
+    # Without aim_sidestep_m (the checkpoints before it): no side-step columns.
+    old = MemoryConfig(aim_summary=True, target_channel="goal_object")
+    assert AimMemory(1, INTR, old).width == aim.AIM_WIDTH
+
+
 def _teacher():
     mem = EgoMapMemory(1, ("goal_object",), len(ACTIONS), INTR, memory_config("gaze_at_obj"))
     return mem, AimTeacher(mem, ACTIONS)
@@ -128,7 +177,7 @@ def _act(mem, teacher, features, stalled=False, bearing=None):
 
 
 def _f(**values):
-    f = np.zeros(aim.AIM_WIDTH, np.float32)
+    f = np.zeros(aim.SIDESTEP_WIDTH, np.float32)
     for k, v in values.items():
         f[getattr(aim, k.upper())] = v
     return f
@@ -145,6 +194,11 @@ def test_aim_teacher_rules_in_order():
     hit = dict(remembered=1, seen=1, near=1, hit=1)
     assert _act(mem, teacher, _f(**hit, hit_k=-2, hit_j=1)) == (RIGHT, at.RULE_HIT)  # turns first
     assert _act(mem, teacher, _f(**hit, hit_j=1)) == (UP, at.RULE_HIT)
+    # A side step under way: turn until the object is abeam, then step; a hit comes first.
+    side = dict(remembered=1, seen=1, near=1, sidestep=1)
+    assert _act(mem, teacher, _f(**side, sidestep_turn=-1)) == (RIGHT, at.RULE_SIDESTEP)
+    assert _act(mem, teacher, _f(**side)) == (FORWARD, at.RULE_SIDESTEP)
+    assert _act(mem, teacher, _f(**side, hit=1, hit_k=1)) == (LEFT, at.RULE_HIT)
     # Far: the goal field's side when it reaches the robot, else the bearing's; a stall turns.
     far = dict(remembered=1, seen=1, bearing_side=1)
     assert _act(mem, teacher, _f(**far), bearing=(1, 0, 1, 0, -1)) == (RIGHT, at.RULE_APPROACH)

@@ -138,6 +138,8 @@ class AimMemory:
         step = TURN_STEP_RAD
         h, w = mask.shape[1:]
         out = np.zeros((self.num_envs, self.width), np.float32)
+        stalled = np.zeros(self.num_envs, bool) if stalled is None else np.asarray(stalled, bool)
+        moved = np.zeros(self.num_envs, bool) if moved is None else np.asarray(moved, bool)
         for e in range(self.num_envs):
             sel = mask[e]
             row = out[e]
