@@ -38,7 +38,8 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   inspect-channel cells not looked at yet are (``pending_summary``: seen, nearest and centre
   distances, the centre's bearing as cos, sin, turns and side). With ``decision_flags`` 6 more:
   the field teacher's tests, decided (spinning; the target near, inside its region, its side;
-  the receptacle cells still to look at near, their side). With ``aim_summary`` 19 more:
+  the receptacle cells still to look at near, their side). With ``aim_summary`` 19 more (21 with
+  ``aim_sidestep_m``: the side step under way, its turn):
   GazeAtObj's aim features (``aim.py``). With ``place_summary`` 14 more: the classical PlaceObj's
   tests, decided (``place.py``).
 - ``view`` (N, 1 + C, h, w) float32 (``view_size`` set): the image, average-pooled, depth / 5 m.
