@@ -22,6 +22,10 @@ CATEGORICAL = "vilabot_warp.env.categorical:CategoricalDistribution"
 NAV_SKILLS = ("find_per", "find_obj", "find_tar")
 
 
+#: GazeAtObj's memory: a forward step that stalls with the object this near starts a side step.
+AIM_SIDESTEP_M = 1.1
+
+
 def memory_config(skill: str) -> MemoryConfig:
     """The memory a skill's policy builds: fields for navigation, the pooled image for the rest."""
     if skill in NAV_SKILLS:
@@ -63,10 +67,6 @@ def memory_config(skill: str) -> MemoryConfig:
         # The classical controller's tests (place.py); the pooled image stays for the critic.
         return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60), last_action=False, place_summary=True)
     return MemoryConfig(crop_cells=32, fields=False, view_size=(80, 60))
-
-
-#: GazeAtObj's memory: a forward step that stalls with the object this near starts a side step.
-AIM_SIDESTEP_M = 1.1
 
 
 def obs_groups(memory: MemoryConfig, has_goal: bool) -> list[str]:
