@@ -189,6 +189,8 @@ class AimMemory:
                 room_to_tilt = (tilt[e] + step <= HEAD_TILT_MAX + 1e-6) if up else (tilt[e] - step >= HEAD_TILT_MIN - 1e-6)
                 row[OFFSET_V_SIDE] = band_side(row[OFFSET_V], 0.5) if room_to_tilt else 0.0
             if self.width == SIDESTEP_WIDTH:
+                # Moved on only while the object is remembered: a side step under way when it is
+                # forgotten (the scan takes over) resumes if it is seen again.
                 raw = float(wrap_angle(np.arctan2(c[1] - xy[e, 1], c[0] - xy[e, 0]) - cam_yaw[e])) / step
                 self._side_step(e, row, raw, d, bool(stalled[e]), bool(moved[e]))
         self.features = out

@@ -17,7 +17,7 @@ pose (``SemanticMap``, the same Warp kernels, batched), nothing privileged. Per 
   robot comes (a pocket no ray reaches), and a field that still points at one sends the robot
   back to where it stands. The fields are computed from the map alone,
   as the classical skills compute their plans from theirs, every ``field_every`` steps.
-- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6] [+ 19] [+ 14], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
+- ``memory`` (N, A + 3 [+ B (1 + C)] [+ 8] [+ 7] [+ 6] [+ 19 or 21] [+ 14], B = 3, +1 with ``bearing_turns``, +1 with ``walk_band_rad``) float32: the last action one-hot (A actions, plus "none" at
   an episode start; zeros without ``last_action``), steps so far / ``max_steps``, whether the last forward step stalled, and with
   ``waypoint_m`` for each field the bearing of the point ``waypoint_m`` down its steepest descent
   from the robot, relative to the base heading, as (cos, sin, 1) (0, 0, 0 where the field does not
