@@ -111,7 +111,23 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
 
     env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="pred"), world=world,
                   segmenter=all_person)
-    assert (env.get_observations()["image"][:, 1] == 1).all()
+    turn = torch.full((2,), env.action_names.index("turn_left"), dtype=torch.long)
+    for _ in range(36):  # turn until the home's person is in view
+        if (env.images.class_id == world.caster.class_names.index("person")).any():
+            break
+        env.step(turn)
+    person = env.get_observations()["image"][:, 1].numpy()
+    # Every pixel the segmenter calls a person counts, but those on another person than the
+    # episode's: which person asked is not the segmenter's to say (as with gt).
+    truth = env.images.class_id == world.caster.class_names.index("person")
+    other = truth & (env.instance_image.numpy() != env.state.human_id.numpy()[:, None, None])
+    np.testing.assert_array_equal(person, (~other).astype(person.dtype))
+    assert person.mean() > 0.9
+    # Make the home's one person someone else's: their pixels, and only theirs, drop out.
+    env.state.human_id[:] = -7
+    dropped = env.get_observations()["image"][:, 1].numpy() == 0
+    assert truth.any()
+    np.testing.assert_array_equal(dropped, truth)
 
 
 def test_rsl_train_smoke_run_and_its_checkpoint_acts(world, tmp_path):

@@ -218,9 +218,54 @@ def test_the_shipped_segmenter_beats_the_colour_baseline_on_an_unseen_home():
 
     home = load_stage(str(Path(__file__).resolve().parents[2] / "scenes_usd" / "homes" / "test_000.usda"))
     data = render_set([home], 12, seed=1, progress=False)
-    seg = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES)
+    seg = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES, min_confidence=0.0)
     base = ColorBaseline(table=np.load(DEFAULT_CHECKPOINT / "color_baseline.npy").astype(np.int64))
     ours = evaluate(seg, data, CLASS_NAMES, GOAL)
     colour = evaluate(base, data, CLASS_NAMES, GOAL)
     assert ours["pixel_accuracy"] > colour["pixel_accuracy"] + 0.1
     assert ours["miou"] > 2 * colour["miou"], (ours["miou"], colour["miou"])
+
+
+def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monotone(box_sets, tmp_path):
+    """Above the threshold a pixel keeps the argmax; below it, it is "unlabeled"; 0 is the plain
+    argmax. The sweep's recall and false detections can only fall as the threshold rises, and
+    its recall at 0 is the brute-force one of the plain argmax. A threshold of 1 or more in a
+    config is a UserError."""
+    import torch
+
+    from vilabot_warp.perception.confidence import choose, sweep
+    from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+    from vilabot_warp.perception.unet import to_input
+
+    train, test = box_sets
+    out = tmp_path / "ckpt"
+    train_segmenter(train, CLASS_NAMES, out, TrainSettings(steps=3, batch=4, width=4, val_fraction=0.0),
+                    progress=False)
+    rgb, depth, pitch = test.rgb[:4], test.depth[:4].astype(np.float32), test.pitch[:4]
+    plain = load_segmenter(out, CLASS_NAMES)(rgb, depth, pitch=pitch)
+    seg = load_segmenter(out, CLASS_NAMES, min_confidence=0.0)
+    with torch.inference_mode():
+        probs = seg.net(to_input(torch.from_numpy(rgb), torch.from_numpy(depth), torch.from_numpy(pitch))).softmax(1)
+    conf = probs.max(1).values.numpy()
+    tau = float(np.median(conf[depth > 0]))
+    sure = load_segmenter(out, CLASS_NAMES, min_confidence=tau)(rgb, depth, pitch=pitch)
+    keep = (conf >= tau) & (depth > 0)
+    np.testing.assert_array_equal(sure[keep], plain[keep])
+    assert (sure[(conf < tau) & (depth > 0)] == CLASS_NAMES.index("unlabeled")).all()
+    assert 0 < keep.sum() < (depth > 0).sum()
+
+    rows = sweep(seg.net, test, CLASS_NAMES, GOAL, thresholds=(0.0, 0.2, 0.5, 0.9))
+    for key in ("person_recall", "false_person_views", "object_recall", "false_object_classes_per_view"):
+        values = [r[key] for r in rows]
+        assert values == sorted(values, reverse=True), (key, values)
+    pred = seg(test.rgb, test.depth.astype(np.float32), pitch=test.pitch)
+    person = test.label == CLASS_NAMES.index("person")
+    if person.any():
+        assert rows[0]["person_recall"] == round(float((pred[person] == test.label[person]).mean()), 3)
+    assert choose(rows) in (0.0, 0.2, 0.5, 0.9)
+
+    config = json.loads((out / "config.json").read_text())
+    (out / "config.json").write_text(json.dumps({**config, "min_confidence": 1.0}))
+    with pytest.raises(UserError, match="min_confidence"):
+        check_checkpoint(out)

@@ -91,11 +91,21 @@ def observations(env) -> TensorDict:
             table = env.tables.receptacle_class
             any_rec = table[env.class_image.long().clamp(0, len(table) - 1)]
             image[:, 1 + k] = torch.where((code == ANY_RECEPTACLE_ID)[:, None, None], any_rec, image[:, 1 + k].bool())
-    if "person" in env.channel_names and env.cfg.segmentation == "gt":
+    if "person" in env.channel_names:
         # "The person" is the episode's person (the one who asks), not anyone in view: a home
         # has up to three people and nothing else in the observation says which one to find.
         k = env.channel_names.index("person")
-        image[:, 1 + k] *= env.instance_image == s.human_id[:, None, None]
+        if env.cfg.segmentation == "gt":
+            image[:, 1 + k] *= env.instance_image == s.human_id[:, None, None]
+        else:
+            # Who asked is no part of segmentation, so pred is told it as gt is: predicted person
+            # pixels that lie on another person are dropped. Every segmentation error stays (a
+            # lamp the segmenter calls a person is one); without this, FindPer with pred walked
+            # to whichever person it saw first (README, "Perception").
+            true_class = torch.from_numpy(np.asarray(env.images.class_id, np.int32)).to(env.device)
+            other_person = (true_class == ep.channel_class[:, k, None, None]) & \
+                (env.instance_image != s.human_id[:, None, None])
+            image[:, 1 + k] *= ~other_person
     d = s.base_xy - s.start_xy
     c, sn = torch.cos(s.start_yaw), torch.sin(s.start_yaw)
     dyaw = wrap_angle(s.base_yaw - s.start_yaw)

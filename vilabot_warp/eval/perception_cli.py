@@ -123,7 +123,7 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
     folder = check_checkpoint(checkpoint)
-    segmenter = load_segmenter(folder, CLASS_NAMES)
+    segmenter = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0)  # the network's own argmax
     base_path = folder / "color_baseline.npy"
     if not base_path.is_file():
         raise UserError(f"{folder} has no color_baseline.npy; train the segmenter again")

@@ -41,11 +41,17 @@ def segment(segmenter, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray) ->
 class NetSegmenter:
     """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
 
-    def __init__(self, net, config: dict, device: str = "cpu"):
+    def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
         self.class_names = tuple(config["class_names"])
+        # A pixel whose most likely class has a softmax probability below this is returned as
+        # "unlabeled" (DETIC's score threshold, per pixel): the skills remember every labelled
+        # pixel in their maps, so one frame's false person or goal object is a wrong stop, and
+        # low-confidence pixels are most of those (``perception.confidence`` has the sweep).
+        self.min_confidence = float(min_confidence)
+        self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
         self.hfov_deg = float(config.get("hfov_deg", 42.0))
@@ -60,7 +66,12 @@ class NetSegmenter:
                          torch.from_numpy(np.ascontiguousarray(depth, np.float32)).to(self.device),
                          None if pitch is None else torch.as_tensor(np.asarray(pitch, np.float32)).to(self.device),
                          self.use_depth, self.hfov_deg)
-            pred = self.net(x).argmax(1).to(torch.int32)
+            logits = self.net(x)
+            if self.min_confidence > 0.0:
+                confidence, pred = logits.softmax(1).max(1)
+                pred = torch.where(confidence >= self.min_confidence, pred, self.unlabeled_id).to(torch.int32)
+            else:
+                pred = logits.argmax(1).to(torch.int32)
         pred = pred.cpu().numpy()
         return np.where(np.asarray(depth) > 0, pred, 0)  # no return is class 0, as the caster says
 
@@ -77,15 +88,19 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
     try:
         config = json.loads((folder / CONFIG).read_text())
         tuple(config["class_names"]), int(config["width"])
+        if not 0.0 <= float(config.get("min_confidence", 0.0)) < 1.0:
+            raise ValueError(f"min_confidence must be in [0, 1), got {config['min_confidence']}")
     except (ValueError, KeyError, TypeError) as error:
         raise UserError(f"--seg pred: {folder / CONFIG} is not a segmenter config ({error})") from error
     return folder
 
 
 def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] | None = None,
-                   device: str = "cpu") -> NetSegmenter:
+                   device: str = "cpu", min_confidence: float | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
-    model was trained on (a mismatch is a UserError, not a silent relabelling)."""
+    model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
+    None takes the config's ``min_confidence`` (what the env's ``--seg pred`` uses; 0 when the
+    config has none); 0 is the network's plain argmax (what ``perception eval`` scores)."""
     import torch
 
     from vilabot_warp.perception.unet import CompactUNet
@@ -104,4 +119,6 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
         raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
                         f"({str(error).splitlines()[0][:120]})") from error
-    return NetSegmenter(net, config, device)
+    if min_confidence is None:
+        min_confidence = float(config.get("min_confidence", 0.0))
+    return NetSegmenter(net, config, device, min_confidence)

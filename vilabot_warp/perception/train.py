@@ -87,6 +87,23 @@ def _focus_origin(label: np.ndarray, crop: tuple[int, int], rng: np.random.Gener
     return int(np.clip(r, 0, h - ch)), int(np.clip(c, 0, w - cw))
 
 
+def held_out_split(num_views: int, settings: TrainSettings) -> tuple[np.ndarray, np.ndarray]:
+    """(held-out, training) view indices, each sorted: ``settings.val_fraction`` of the views,
+    drawn with ``settings.seed`` (what the curve's mIoU and ``perception.confidence`` read)."""
+    order = np.random.default_rng(settings.seed).permutation(num_views)
+    n_val = round(settings.val_fraction * num_views)
+    return np.sort(order[:n_val]), np.sort(order[n_val:])
+
+
+def held_out_views(data, settings: TrainSettings):
+    """The views of ``data`` (a ``SegmentationSet``) that training with ``settings`` holds out."""
+    from vilabot_warp.perception.dataset import SegmentationSet
+
+    idx = held_out_split(len(data), settings)[0]
+    return SegmentationSet(rgb=data.rgb[idx], depth=data.depth[idx], label=data.label[idx], pitch=data.pitch[idx],
+                           scene=data.scene[idx], homes=data.homes)
+
+
 def predict(segmenter, data, batch: int = 32) -> np.ndarray:
     """(N, H, W) class ids of every view of ``data`` (a ``SegmentationSet``)."""
     out = np.zeros(data.label.shape, np.int64)
@@ -148,10 +165,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     torch.set_num_threads(settings.threads)
     torch.manual_seed(settings.seed)
     c = len(class_names)
-    rng = np.random.default_rng(settings.seed)
-    order = rng.permutation(len(data))
-    n_val = round(settings.val_fraction * len(data))
-    val_idx, train_idx = np.sort(order[:n_val]), np.sort(order[n_val:])
+    val_idx, train_idx = held_out_split(len(data), settings)
+    n_val = len(val_idx)
     rgb = torch.from_numpy(data.rgb)
     depth = torch.from_numpy(data.depth)
     pitch = torch.from_numpy(np.asarray(data.pitch, np.float32))
@@ -190,17 +205,11 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             torch.set_rng_state(state["torch_rng"])
             log, step, wall = state["log"], state["step"], state["wall"]
 
+    held_out = held_out_views(data, settings)
+
     def held_out_miou() -> float:
         net.eval()
-        seg = NetSegmenter(net, config)
-
-        class Sub:  # the held-out views as a SegmentationSet-like view
-            rgb, depth, label, pitch = data.rgb[val_idx], data.depth[val_idx], data.label[val_idx], data.pitch[val_idx]
-
-            def __len__(self):
-                return len(val_idx)
-
-        miou = evaluate(seg, Sub(), class_names, goal_classes)["miou"]
+        miou = evaluate(NetSegmenter(net, config), held_out, class_names, goal_classes)["miou"]
         net.train()
         return miou
 

@@ -1,0 +1,113 @@
+"""How the segmenter's ``min_confidence`` was chosen: false detections and recall against it.
+
+    python -m vilabot_warp.perception.confidence [--checkpoint DIR] [--json]
+
+On the views the segmenter's training held out (training homes; the test homes play no part),
+for each threshold of ``THRESHOLDS`` (a pixel below it is "unlabeled"): the person's pixel
+recall, the share of person-free views that still show a person blob of at least
+``PERSON_BLOB_PX`` pixels (FindPer would walk to it and stop), the pickable objects' pixel
+recall, and the object classes absent from a view that it shows with at least
+``OBJECT_BLOB_PX`` pixels, per view (FindObj's wrong goals). The skills keep every labelled
+pixel in their maps for the whole episode, so the false detections per view, not the IoU, set
+how often a skill stops at the wrong thing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+THRESHOLDS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.8, 0.9)
+PERSON_BLOB_PX = 20
+OBJECT_BLOB_PX = 10
+#: The rule that picked the shipped ``min_confidence``: the lowest threshold at which fewer than
+#: this share of person-free held-out views show a person blob.
+FALSE_PERSON_VIEWS_MAX = 0.02
+
+
+def sweep(net, data, class_names: tuple[str, ...], object_classes: tuple[str, ...],
+          thresholds=THRESHOLDS, batch: int = 32) -> list[dict]:
+    """One row per threshold (see the module docstring) for ``net`` (a ``CompactUNet`` in eval
+    mode) on ``data`` (a ``SegmentationSet``)."""
+    import torch
+
+    from vilabot_warp.perception.unet import to_input
+
+    probs_max, arg = [], []
+    with torch.inference_mode():
+        for a in range(0, len(data), batch):
+            x = to_input(torch.from_numpy(data.rgb[a:a + batch]),
+                         torch.from_numpy(data.depth[a:a + batch].astype(np.float32)),
+                         torch.from_numpy(np.asarray(data.pitch[a:a + batch], np.float32)))
+            conf, best = net(x).softmax(1).max(1)
+            probs_max.append(conf.numpy())
+            arg.append(best.numpy())
+    conf, arg = np.concatenate(probs_max), np.concatenate(arg)
+    label = np.asarray(data.label)
+    arg = np.where(np.asarray(data.depth) > 0, arg, 0)
+    person = class_names.index("person")
+    unlabeled = class_names.index("unlabeled")
+    objects = np.array([class_names.index(o) for o in object_classes])
+    is_object = np.isin(label, objects)
+    no_person = ~(label == person).reshape(len(label), -1).any(1)
+    rows = []
+    for tau in thresholds:
+        pred = np.where(conf >= tau, arg, unlabeled)
+        person_px = (pred == person).reshape(len(pred), -1).sum(1)
+        false_objects = 0
+        for k in range(len(pred)):
+            present = set(np.unique(label[k]).tolist())
+            values, counts = np.unique(pred[k], return_counts=True)
+            false_objects += sum(1 for v, c in zip(values, counts)
+                                 if v in objects and v not in present and c >= OBJECT_BLOB_PX)
+        rows.append({
+            "min_confidence": tau,
+            "person_recall": round(float(((pred == person) & (label == person)).sum() / max((label == person).sum(), 1)), 3),
+            "false_person_views": round(float((person_px[no_person] >= PERSON_BLOB_PX).mean()) if no_person.any() else 0.0, 3),
+            "object_recall": round(float(((pred == label) & is_object).sum() / max(is_object.sum(), 1)), 3),
+            "false_object_classes_per_view": round(false_objects / max(len(pred), 1), 3),
+        })
+    return rows
+
+
+def choose(rows: list[dict]) -> float:
+    """The lowest threshold meeting ``FALSE_PERSON_VIEWS_MAX`` (the highest swept if none does)."""
+    ok = [r["min_confidence"] for r in rows if r["false_person_views"] < FALSE_PERSON_VIEWS_MAX]
+    return min(ok) if ok else max(r["min_confidence"] for r in rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from vilabot_warp.runtime import configure_process
+
+    parser = argparse.ArgumentParser(prog="python -m vilabot_warp.perception.confidence", description=__doc__.split("\n")[0])
+    parser.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
+    parser.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+    args = parser.parse_args(argv)
+    configure_process()
+    from vilabot_warp.eval.perception_cli import TRAIN_SEED, TRAIN_VIEWS_PER_HOME, _homes
+    from vilabot_warp.perception.dataset import cached_set
+    from vilabot_warp.perception.segmenter import load_segmenter
+    from vilabot_warp.perception.train import TrainSettings, held_out_views
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+
+    seg = load_segmenter(args.checkpoint, CLASS_NAMES, min_confidence=0.0)
+    config = seg.config
+    data = cached_set(_homes("train"), int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
+                      int(config.get("view_seed", TRAIN_SEED)), args.cache)
+    settings = config["settings"]
+    held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
+    rows = sweep(seg.net, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
+    if args.json:
+        print(json.dumps({"held_out_views": len(held_out), "rows": rows, "chosen": choose(rows)}))
+        return 0
+    print(f"{len(held_out)} held-out training views; chosen by the rule: {choose(rows)}")
+    for r in rows:
+        print("  ".join(f"{k} {v}" for k, v in r.items()))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
