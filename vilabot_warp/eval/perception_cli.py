@@ -2,6 +2,7 @@
 
     vilabot perception train [--out checkpoints/perception]
     vilabot perception eval --split test --json
+    vilabot perception confidence [--checkpoint DIR] [--json]
 
 Both render their views once (``perception.dataset``, cached under ``--cache``, default
 ``out/perception``) from the split's generated homes. ``eval`` prints ``miou`` (over the classes
@@ -28,7 +29,7 @@ TRAIN_SEED, EVAL_SEED = 0, 1
 def register(subparsers) -> None:
     p = subparsers.add_parser("perception", help="train or score the learned segmenter (--seg pred)",
                               description="The segmenter behind --seg pred: RGB + depth -> class ids.")
-    sub = p.add_subparsers(dest="perception_command", required=True, metavar="{train,eval}")
+    sub = p.add_subparsers(dest="perception_command", required=True, metavar="{train,eval,confidence}")
     t = sub.add_parser("train", help="render the training homes and train the segmenter",
                        description="Render views of the 38 training homes (cached) and train the compact U-Net.")
     t.add_argument("--out", default=None, metavar="DIR",
@@ -60,6 +61,13 @@ def register(subparsers) -> None:
     e.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
     e.add_argument("--json", action="store_true", help="print the result as one JSON object")
     e.set_defaults(func=run_eval)
+    c = sub.add_parser("confidence", help="false detections and recall against min_confidence (held-out views)",
+                       description="Sweep the per-pixel confidence threshold --seg pred applies, on the training "
+                                   "views the segmenter's training held out (perception/confidence.py).")
+    c.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
+    c.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    c.add_argument("--json", action="store_true", help="print the rows as one JSON object")
+    c.set_defaults(func=run_confidence)
 
 
 def _homes(split: str, progress: bool = True):
@@ -157,4 +165,30 @@ def run_eval(args) -> int:
                 print(f"{k:>34}: {v}")
         worst = sorted(result["per_class_iou"].items(), key=lambda kv: kv[1])[:10]
         print(f"{'lowest per-class IoU':>34}: " + ", ".join(f"{k} {v:.2f}" for k, v in worst))
+    return 0
+
+
+def run_confidence(args) -> int:
+    from vilabot_warp.perception.confidence import choose, sweep
+    from vilabot_warp.perception.dataset import cached_set
+    from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
+    from vilabot_warp.perception.train import TrainSettings, held_out_views
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+
+    folder = check_checkpoint(args.checkpoint)
+    seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0)
+    config = seg.config
+    if "settings" not in config:
+        raise UserError(f"{folder}: its config does not say which views its training held out")
+    data = cached_set(_homes("train"), int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
+                      int(config.get("view_seed", TRAIN_SEED)), args.cache)
+    settings = config["settings"]
+    held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
+    rows = sweep(seg.net, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
+    if args.json:
+        print(json.dumps({"held_out_views": len(held_out), "rows": rows, "chosen": choose(rows)}))
+        return 0
+    print(f"{len(held_out)} held-out training views; the rule chooses min_confidence {choose(rows)}")
+    for r in rows:
+        print("  ".join(f"{k} {v}" for k, v in r.items()))
     return 0

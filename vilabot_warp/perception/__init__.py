@@ -3,7 +3,8 @@
 ``segmenter`` holds the protocol the env calls with ``segmentation="pred"`` and the learned
 segmenter's loader; ``unet`` the network; ``views`` and ``dataset`` the rendered training and
 test images; ``train`` the training loop and scoring; ``color_baseline`` the colour-only
-classifier it is measured against; ``metrics`` the scores. ``vilabot perception train|eval``
+classifier it is measured against; ``metrics`` the scores; ``confidence`` the sweep that chose
+the per-pixel confidence threshold ``--seg pred`` applies. ``vilabot perception train|eval``
 (``eval/perception_cli.py``) drives them.
 """
 

@@ -1,6 +1,6 @@
 """How the segmenter's ``min_confidence`` was chosen: false detections and recall against it.
 
-    python -m vilabot_warp.perception.confidence [--checkpoint DIR] [--json]
+    vilabot perception confidence [--checkpoint DIR] [--json]     (eval/perception_cli.py)
 
 On the views the segmenter's training held out (training homes; the test homes play no part),
 for each threshold of ``THRESHOLDS`` (a pixel below it is "unlabeled"): the person's pixel
@@ -13,9 +13,6 @@ how often a skill stops at the wrong thing.
 """
 
 from __future__ import annotations
-
-import argparse
-import json
 
 import numpy as np
 
@@ -76,38 +73,3 @@ def choose(rows: list[dict]) -> float:
     """The lowest threshold meeting ``FALSE_PERSON_VIEWS_MAX`` (the highest swept if none does)."""
     ok = [r["min_confidence"] for r in rows if r["false_person_views"] < FALSE_PERSON_VIEWS_MAX]
     return min(ok) if ok else max(r["min_confidence"] for r in rows)
-
-
-def main(argv: list[str] | None = None) -> int:
-    from vilabot_warp.runtime import configure_process
-
-    parser = argparse.ArgumentParser(prog="python -m vilabot_warp.perception.confidence", description=__doc__.split("\n")[0])
-    parser.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
-    parser.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
-    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
-    args = parser.parse_args(argv)
-    configure_process()
-    from vilabot_warp.eval.perception_cli import TRAIN_SEED, TRAIN_VIEWS_PER_HOME, _homes
-    from vilabot_warp.perception.dataset import cached_set
-    from vilabot_warp.perception.segmenter import load_segmenter
-    from vilabot_warp.perception.train import TrainSettings, held_out_views
-    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
-
-    seg = load_segmenter(args.checkpoint, CLASS_NAMES, min_confidence=0.0)
-    config = seg.config
-    data = cached_set(_homes("train"), int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
-                      int(config.get("view_seed", TRAIN_SEED)), args.cache)
-    settings = config["settings"]
-    held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
-    rows = sweep(seg.net, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
-    if args.json:
-        print(json.dumps({"held_out_views": len(held_out), "rows": rows, "chosen": choose(rows)}))
-        return 0
-    print(f"{len(held_out)} held-out training views; chosen by the rule: {choose(rows)}")
-    for r in rows:
-        print("  ".join(f"{k} {v}" for k, v in r.items()))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
