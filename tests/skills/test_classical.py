@@ -524,3 +524,35 @@ def test_map_kernels_rays_from_the_per_frame_axes_equal_the_per_pixel_ones_bit_f
     per_frame = wp.zeros((n, h, w), dtype=wp.vec3, device="cpu")
     wp.launch(_both_rays, dim=(n, h, w), inputs=[cam, basis, 17.3], outputs=[per_pixel, per_frame], device="cpu")
     assert np.array_equal(per_pixel.numpy().view(np.uint32), per_frame.numpy().view(np.uint32))
+
+
+def test_a_stop_the_frame_does_not_bear_out_strikes_the_target_off():
+    """A target cell 0.4 m ahead, faced: the controller stops there. With ``verify_stop_px`` (what
+    ``--seg pred`` sets) it stops only while the frame shows that many target pixels; a target
+    the frame does not show (one frame's false detection, remembered) is struck off instead, and
+    the search goes on."""
+    from vilabot_warp.skills.classical.find_target import FindTargetController
+    from vilabot_warp.skills.classical.nav import STOP_AT_TARGET, NavConfig
+
+    channels, names = ("target_receptacle",), ("stop", "move_forward", "turn_left", "turn_right")
+
+    def first_action(verify_px: int, frame_px: int):
+        cfg = NavConfig(map=MapConfig(size_cells=96), initial_spin_steps=0, verify_stop_px=verify_px)
+        ctrl = FindTargetController(1, channels, names, INTR, cfg)
+        ctrl.reset([0])
+        g, half = 96, 48
+        semantic = np.zeros((1, 1, g, g), np.uint8)
+        semantic[0, 0, half - 1:half + 2, half + 8:half + 10] = 1  # 0.4-0.5 m straight ahead
+        ctrl.map.semantic.assign(semantic)
+        ctrl.map.explored.assign(np.ones((1, g, g), np.uint8))
+        obs = _still_obs(1, INTR)
+        obs["image"][0, 1].view(-1)[:frame_px] = 1.0
+        return names[int(ctrl.act(obs)[0])], ctrl
+
+    act, ctrl = first_action(0, 0)
+    assert act == "stop" and ctrl.stop_reason[0] == STOP_AT_TARGET
+    act, ctrl = first_action(10, 12)
+    assert act == "stop" and ctrl.stop_reason[0] == STOP_AT_TARGET
+    act, ctrl = first_action(10, 3)
+    assert act != "stop" and ctrl.stop_reason[0] == 0
+    assert ctrl.rejected[0].sum() == 6 and ctrl.rejected[0][47:50, 56:58].all()

@@ -80,6 +80,11 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
     return make_env(cfg, world=world, skills=skills)
 
 
+#: ``NavConfig.verify_stop_px`` of the classical Find skills with ``--seg pred``: the pixels of
+#: the target a stop's frame must show (``perception.confidence``'s blob size for objects).
+PRED_VERIFY_STOP_PX = 10
+
+
 def make_policy(policy, env, skill: str | None = None):
     """(act(obs[, active]) -> actions, reset(env_ids)) for a named policy or a (checked) checkpoint."""
     task = env.tasks[env.task_index(skill)] if skill else env.task
@@ -89,8 +94,10 @@ def make_policy(policy, env, skill: str | None = None):
         from vilabot_warp.env.world import intrinsics_of
         from vilabot_warp.skills.classical import make_controller
 
+        # With a segmenter a stop is looked at again (``NavConfig.verify_stop_px``); gt labels do not err.
+        nav = {"verify_stop_px": PRED_VERIFY_STOP_PX} if env.cfg.segmentation == "pred" else None
         ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
-                               intrinsics_of(env.cfg), terminal_action=task.terminal_action)
+                               intrinsics_of(env.cfg), terminal_action=task.terminal_action, nav_overrides=nav)
         return ctrl.act, ctrl.reset
     if policy == "field-teacher":
         from vilabot_warp.env.world import intrinsics_of

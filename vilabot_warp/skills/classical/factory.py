@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical.find_object import FindObjectController
@@ -30,17 +32,20 @@ OTHER_CONTROLLERS = {
 
 
 def make_controller(skill: str, num_envs: int, channels, action_names, intrinsics: CameraIntrinsics,
-                    terminal_action: str | None = None) -> Controller:
+                    terminal_action: str | None = None, nav_overrides: dict | None = None) -> Controller:
     """The heuristic controller of ``skill`` for a batch of ``num_envs``: ``act(obs[, active])``
     -> (N,) long action indices into ``action_names``, ``reset(env_ids)``.
 
     ``channels``: the names of the observation image's channels after depth; ``terminal_action``:
     the skill's end action, where it has a choice (GazeAtObj's ``stop``, PickObj's ``grasp``
-    by default).
+    by default); ``nav_overrides``: ``NavConfig`` fields a navigation skill's controller takes
+    instead of its defaults (``skill_eval.make_policy``'s ``verify_stop_px`` with ``--seg pred``).
     """
     channels, action_names = tuple(channels), tuple(action_names)
     if skill in NAV_CONTROLLERS:
-        return NAV_CONTROLLERS[skill](num_envs, channels, action_names, intrinsics)
+        cls = NAV_CONTROLLERS[skill]
+        config = dataclasses.replace(cls.default_config, **nav_overrides) if nav_overrides else None
+        return cls(num_envs, channels, action_names, intrinsics, config)
     if skill in TERMINAL_CONTROLLERS:
         cls, default_terminal = TERMINAL_CONTROLLERS[skill]
         return cls(num_envs, channels, action_names, intrinsics, terminal=terminal_action or default_terminal)

@@ -76,6 +76,13 @@ class NavConfig:
         view) box the robot in: in the composed V2.1 run (110 episodes) 26 of the 34 FindObj
         failures were such traps (22 bump marks, 4 a person's trail), most ended by
         STOP_EXHAUSTED within 150 steps of the stage start.
+    verify_stop_px: 0, or a stop at the target needs at least this many pixels of the first mapped
+        channel (the person, the goal object, the target receptacle) in the frame it is made in;
+        with fewer, the target cells within ``verify_reject_m`` (m) of the robot are struck off
+        for the episode and the search goes on. The map keeps every frame's labels, so with a
+        segmenter one frame's false detection is a target; looked at again from the stop, most
+        are gone. ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
+        not err).
     """
 
     map: MapConfig = field(default_factory=MapConfig)
@@ -102,6 +109,8 @@ class NavConfig:
     bump_side_m: tuple[float, float] = (-0.15, 0.151)
     max_recoveries: int = 3
     recover_radius_m: float = 1.5
+    verify_stop_px: int = 0
+    verify_reject_m: float = 1.5
 
 
 class NavController:
@@ -138,6 +147,8 @@ class NavController:
         self.bumps = np.zeros((num_envs, g, g), bool)
         self.visited = np.zeros((num_envs, g, g), bool)
         self.inspected = np.zeros((num_envs, g, g), bool)
+        self.rejected = np.zeros((num_envs, g, g), bool)  # target cells a stop's frame did not bear out
+        self.frame_px = np.zeros(num_envs, np.int64)  # the first mapped channel's pixels in this frame
         self.steps = np.zeros(num_envs, np.int64)
         self.memory = ForwardMemory(num_envs, pp.MOVE_FORWARD)  # in path_planning's action codes
         self.bumped = np.zeros(num_envs, bool)
@@ -163,6 +174,7 @@ class NavController:
         self.bumps[ids] = False
         self.visited[ids] = False
         self.inspected[ids] = False
+        self.rejected[ids] = False
         self.steps[ids] = 0
         self.no_frontier[ids] = 0
         self.recoveries[ids] = 0
@@ -189,7 +201,9 @@ class NavController:
         active = np.ones(n, bool) if active is None else np.asarray(active, bool)
         self._note_bumps(ob)
         self._clear_footprint_bumps(ob, active)
-        self.map.update(ob.depth, ob.stack(self.mapped_channels), ob.camera, active)
+        masks = ob.stack(self.mapped_channels)
+        self.map.update(ob.depth, masks, ob.camera, active)
+        self.frame_px[:] = masks[:, 0].reshape(n, -1).sum(1)
         # The layers hold only 0 and 1, so a bool view reads them without copying every env's
         # 480^2 cells each step (the copies were 4% of a composed run); nothing below writes them.
         obstacle = self.map.obstacle.numpy().view(np.bool_)
@@ -263,6 +277,8 @@ class NavController:
         """One action (a ``path_planning`` code) for env ``e``; the maps are the window ``win``'s crops."""
         robot_rc = win.cell_of(xy)
         target = self.target_cells(e, semantic)
+        if self.config.verify_stop_px:
+            target = target & ~self.rejected[e][win.rows, win.cols]
         mode = _APPROACH if target.any() else _EXPLORE
         if mode == _EXPLORE or self._target_far(win, target, xy):
             act = self._follow_cached(e, mode, xy, base_yaw)
@@ -360,7 +376,7 @@ class NavController:
         else:
             goal_dist = ndimage.distance_transform_edt(~target) * cfg.map.cell_m
         if near <= cfg.stop_m:
-            return self._face_or_stop(e, cam_yaw, bearing)
+            return self._face_or_stop(e, cam_yaw, bearing, win, target, xy)
         # Stand-off spots: reachable cells within approach_m of the target, else the reachable
         # cells nearest to it (a deep counter keeps the base farther away).
         reach = np.isfinite(dist)
@@ -370,12 +386,19 @@ class NavController:
         spots = reach & (goal_dist <= max(cfg.approach_m, best + 0.1))
         goal = np.unravel_index(np.argmin(np.where(spots, dist, np.inf)), dist.shape)
         if dist[goal] * cfg.map.cell_m <= cfg.arrive_m:
-            return self._face_or_stop(e, cam_yaw, bearing)
+            return self._face_or_stop(e, cam_yaw, bearing, win, target, xy)
         return self._step_to(goal, plan, win, xy, base_yaw, e, _APPROACH)
 
-    def _face_or_stop(self, e, cam_yaw, bearing) -> int:
-        """Turn toward ``bearing``; once faced, stop (and note why)."""
+    def _face_or_stop(self, e, cam_yaw, bearing, win, target, xy) -> int:
+        """Turn toward ``bearing``; once faced, stop (and note why), or, where the frame does not
+        bear the target out (``verify_stop_px``), strike off its cells near the robot and turn on."""
         act = pp.turn_toward(cam_yaw, bearing, self.config.face_tol_rad)
+        if act == pp.STOP and self.config.verify_stop_px and self.frame_px[e] < self.config.verify_stop_px:
+            rc = np.argwhere(target)
+            near = np.linalg.norm(win.xy_of(rc) - xy, axis=1) <= self.config.verify_reject_m
+            self.rejected[e][win.rows, win.cols][rc[near, 0], rc[near, 1]] = True
+            self.path[e] = None
+            return pp.TURN_LEFT
         if act == pp.STOP:
             self.stop_reason[e] = STOP_AT_TARGET
         return act
