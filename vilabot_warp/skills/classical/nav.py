@@ -80,8 +80,8 @@ class NavConfig:
         channel (the person, the goal object, the target receptacle) in the frame it is made in;
         with fewer, the target cells within ``verify_reject_m`` (m) of the robot are struck off
         for the episode and the search goes on. The map keeps every frame's labels, so with a
-        segmenter one frame's false detection is a target; looked at again from the stop, most
-        are gone. ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
+        segmenter one frame's false detection is a target; looked at again from the stop, it is
+        often gone (FindPer with pred: 27.3% -> 54.5%, README "Perception"). ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
         not err).
     """
 
