@@ -255,7 +255,7 @@ def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monoton
     assert (sure[(conf < tau) & (depth > 0)] == CLASS_NAMES.index("unlabeled")).all()
     assert 0 < keep.sum() < (depth > 0).sum()
 
-    rows = sweep(seg.net, test, CLASS_NAMES, GOAL, thresholds=(0.0, 0.2, 0.5, 0.9))
+    rows = sweep(seg, test, CLASS_NAMES, GOAL, thresholds=(0.0, 0.2, 0.5, 0.9))
     for key in ("person_recall", "false_person_views", "object_recall", "false_object_classes_per_view"):
         values = [r[key] for r in rows]
         assert values == sorted(values, reverse=True), (key, values)

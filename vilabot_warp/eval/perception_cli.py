@@ -184,7 +184,7 @@ def run_confidence(args) -> int:
                       int(config.get("view_seed", TRAIN_SEED)), args.cache)
     settings = config["settings"]
     held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
-    rows = sweep(seg.net, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
+    rows = sweep(seg, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
     if args.json:
         print(json.dumps({"held_out_views": len(held_out), "rows": rows, "chosen": choose(rows)}))
         return 0

@@ -24,10 +24,10 @@ OBJECT_BLOB_PX = 10
 FALSE_PERSON_VIEWS_MAX = 0.02
 
 
-def sweep(net, data, class_names: tuple[str, ...], object_classes: tuple[str, ...],
+def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[str, ...],
           thresholds=THRESHOLDS, batch: int = 32) -> list[dict]:
-    """One row per threshold (see the module docstring) for ``net`` (a ``CompactUNet`` in eval
-    mode) on ``data`` (a ``SegmentationSet``)."""
+    """One row per threshold (see the module docstring) for ``segmenter`` (a ``NetSegmenter``;
+    its own threshold is not used) on ``data`` (a ``SegmentationSet``)."""
     import torch
 
     from vilabot_warp.perception.unet import to_input
@@ -37,8 +37,9 @@ def sweep(net, data, class_names: tuple[str, ...], object_classes: tuple[str, ..
         for a in range(0, len(data), batch):
             x = to_input(torch.from_numpy(data.rgb[a:a + batch]),
                          torch.from_numpy(data.depth[a:a + batch].astype(np.float32)),
-                         torch.from_numpy(np.asarray(data.pitch[a:a + batch], np.float32)))
-            conf, best = net(x).softmax(1).max(1)
+                         torch.from_numpy(np.asarray(data.pitch[a:a + batch], np.float32)),
+                         segmenter.use_depth, segmenter.hfov_deg)
+            conf, best = segmenter.net(x).softmax(1).max(1)
             probs_max.append(conf.numpy())
             arg.append(best.numpy())
     conf, arg = np.concatenate(probs_max), np.concatenate(arg)
