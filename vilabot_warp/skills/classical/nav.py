@@ -203,7 +203,8 @@ class NavController:
         self._clear_footprint_bumps(ob, active)
         masks = ob.stack(self.mapped_channels)
         self.map.update(ob.depth, masks, ob.camera, active)
-        self.frame_px[:] = masks[:, 0].reshape(n, -1).sum(1)
+        if self.config.verify_stop_px:  # only a stop that is looked at again reads it
+            self.frame_px[:] = masks[:, 0].reshape(n, -1).sum(1)
         # The layers hold only 0 and 1, so a bool view reads them without copying every env's
         # 480^2 cells each step (the copies were 4% of a composed run); nothing below writes them.
         obstacle = self.map.obstacle.numpy().view(np.bool_)
