@@ -81,8 +81,10 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
 
 
 #: ``NavConfig.verify_stop_px`` of the classical Find skills with ``--seg pred``: the pixels of
-#: the target a stop's frame must show (``perception.confidence``'s blob size for objects).
-PRED_VERIFY_STOP_PX = 10
+#: the target a stop's frame must show, a tenth of the fewest a right stop's frame shows with gt
+#: labels on the validation homes (``python -m vilabot_warp.eval.stop_frames --skill S``, 44
+#: episodes each, 2026-12-22: the person 3,180, the goal object 76, the target receptacle 2,713).
+PRED_VERIFY_STOP_PX = {"find_per": 318, "find_obj": 7, "find_tar": 271}
 
 
 def make_policy(policy, env, skill: str | None = None):
@@ -95,7 +97,8 @@ def make_policy(policy, env, skill: str | None = None):
         from vilabot_warp.skills.classical import make_controller
 
         # With a segmenter a stop is looked at again (``NavConfig.verify_stop_px``); gt labels do not err.
-        nav = {"verify_stop_px": PRED_VERIFY_STOP_PX} if env.cfg.segmentation == "pred" else None
+        nav = {"verify_stop_px": PRED_VERIFY_STOP_PX[task.name]} \
+            if env.cfg.segmentation == "pred" and task.name in PRED_VERIFY_STOP_PX else None
         ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
                                intrinsics_of(env.cfg), terminal_action=task.terminal_action, nav_overrides=nav)
         return ctrl.act, ctrl.reset
