@@ -171,6 +171,11 @@ class OfflineConfig:
             for the thing that has it ("something cold"), no temperature, nor has a solid food
             but by its kind (a lemon is not cold; a dish is hot); a cup, bowl or bottle may be
             as hot or cold as what it holds (``categories.HOLDER_KINDS``).
+        kind_answers: a request naming a thing the home does not list ("a good book to get lost
+            in") is answered by a listed name that is a kind of it by the dictionary (thriller
+            novel: novel, book, ...), the nearest in meaning where several are, before it is
+            refused (round 8, from the fresh DEV probes' set D: a hyponym is what its
+            hypernym asks for).
         acted_kind: a kind of what a purpose acts on does not serve it ("to slice the loaf":
             not the muffins, bread as the loaf is; ``categories.acted_kinds``).
         kind_agreement: where every catalogue thing a request calls for is a thing to eat or
@@ -235,6 +240,7 @@ class OfflineConfig:
     anchor_colour_weight: float = 0.5
     anchor_colour_likeness: float = 0.7
     acted_kind: bool = True
+    kind_answers: bool = True
     purpose_min_standing: float | None = 1.5
     stated_need_margin: float = 0.05
     stated_need_least: float = 0.5
@@ -707,6 +713,11 @@ class OfflinePlanner:
         vector = self.catalogue_objects.vector_of(text)
         vector = self._vectors_for([text])[0] if vector is None else vector
         name = best_match(vector, home.objects, home.object_vectors, self.config.same_similarity)
+        if name is None and self.config.kind_answers:
+            named = name_words(mention.name)
+            kinds = [j for j, n in enumerate(home.objects) if named in kind_chain(n)[1:]]
+            if kinds:
+                name = home.objects[max(kinds, key=lambda j: float(home.object_vectors[j] @ vector))]
         if name is None:
             raise PlanRefusal("absent", f"this home has no {mention.name.replace('_', ' ')} "
                               f"(objects here: {_listing(home.objects)})")
