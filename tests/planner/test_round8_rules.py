@@ -42,3 +42,24 @@ def test_a_name_that_only_shares_a_word_is_no_kind_of_it(planner):
     with pytest.raises(PlanRefusal):
         _plan(planner, "Bring me a book.", ("bookmark", "pecans", "shoelaces"))
     assert _plan(planner, "Bring me a book.", ("bookmark", "thriller novel", "pecans")).object == "thriller_novel"
+
+
+def test_a_food_in_a_form_or_portion_is_that_food():
+    # The last word alone is a stick, a ring, a cube of anything; with a food's word before it
+    # the name is that food. A name the dictionary knows whole keeps its own sense.
+    from vilabot_warp.planner.glosses import lookup
+
+    assert lookup("pretzel sticks")[0] == "pretzel" and lookup("pretzel sticks")[3] == "food"
+    assert lookup("onion rings")[0] == "onion"
+    assert lookup("sugar cubes")[0] == "sugar"
+    assert lookup("fish sticks")[0] == "fish stick"
+    assert lookup("ice cubes")[0] == "ice cube"
+    assert lookup("soap bar")[3] != "food"  # no food before the form word
+
+
+def test_a_sweetener_is_sweet_and_so_never_spicy(planner):
+    home = ("sugar cubes", "cranberries", "ice cubes", "tote bag", "notepad", "pullover")
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "Pass me something spicy.", home)
+    assert _plan(planner, "Bring me something salty.",
+                 ("pretzel sticks", "fudge", "shoelaces", "birthday card", "chalk")).object == "pretzel_sticks"

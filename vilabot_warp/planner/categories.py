@@ -45,6 +45,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "edible nut": ("food", "snack"),           # peanuts, walnuts, cashews: nibbled, not a meal
     "snack food": ("food", "snack"),
     "cracker": ("food", "salty", "snack"),
+    "sweetening": ("food", "sweet"),          # sugar, honey, syrup: sweet, and never spicy
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
     "bread": ("food", "breakfast"),
     "cereal": ("food", "breakfast"),

@@ -145,13 +145,21 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     "book" is first the written work; "portable radio" -> the receiver, first the medium),
     while a kept food sense is not taken ("hole punch" is no drink), unless the word before it
     says how a food is prepared (``PREPARED``: "salted peanuts"), nor a made thing of no
-    known kind ("pizza cutter" is no boat). None when the dictionary has none of them."""
+    known kind ("pizza cutter" is no boat); and a food in a form or portion (``PORTIONS``:
+    "pretzel sticks") is that food. None when the dictionary has none of them."""
     table = _table()
     whole = name_words(name).lower()
     for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
         if words in table:
             return (words, *table[words][:3])
     tokens = whole.split()
+    if len(tokens) > 1 and PORTIONS & set(_singulars(tokens[-1])):
+        # A food in a form or portion ("pretzel sticks", "onion rings", "sugar cubes") is that
+        # food: the last word alone is a stick, a ring, a cube of anything.
+        for k in range(len(tokens) - 1):
+            for words in _singulars(" ".join(tokens[k:-1])):
+                if words in table and table[words][2] == "food":
+                    return (words, *table[words][:3])
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
             if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)
@@ -159,6 +167,14 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
                 return (words, *table[words][:3])
     return None
 
+
+#: Words for the form or portion a food comes in: a longer name ending in one, with a food's
+#: word before it, names that food (``lookup``: "pretzel sticks" is a pretzel, not an implement;
+#: "onion rings" no gymnastic apparatus; "cheese balls" no game equipment). A name the
+#: dictionary knows whole keeps its own sense ("fish sticks", "potato chips", "ice cubes").
+PORTIONS = frozenset({"stick", "ring", "ball", "nugget", "bar", "cake", "cube", "slice", "roll", "chip", "drop",
+                      "strip", "bite", "flake", "wedge", "piece", "chunk", "square", "finger", "bit", "twist",
+                      "patty", "lump", "crisp"})
 
 #: Words for how a food is prepared: a longer name with one before its last word names that
 #: word's food sense, whatever its first sense ("salted peanuts": the nut, not the vine; "roasted
