@@ -81,8 +81,9 @@ class NavConfig:
         with fewer, the target cells within ``verify_reject_m`` (m) of the robot are struck off
         for the episode and the search goes on. The map keeps every frame's labels, so with a
         segmenter one frame's false detection is a target; looked at again from the stop, it is
-        often gone (FindPer with pred: 27.3% -> 54.5%, README "Perception"). ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
-        not err).
+        often gone (FindPer with pred: 27.3% -> 54.5% at 10 px, 63.6% at 318 px, README
+        "Perception"). ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
+        not err), per skill (``skill_eval.PRED_VERIFY_STOP_PX``, ``eval.stop_frames``).
     """
 
     map: MapConfig = field(default_factory=MapConfig)
