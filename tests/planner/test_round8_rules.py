@@ -1,24 +1,13 @@
 """Issue 14, eighth round: a listed kind of a named thing answers for it (``kind_answers``)."""
 
-import dataclasses
-
 import pytest
+
+# The round-7 helper (plan in a home of the probes' receptacles with some settings changed);
+# pytest puts this folder on the path (no __init__.py here).
+from test_round7_rules import _plan
 
 from vilabot_warp.planner.categories import kind_chain
 from vilabot_warp.planner.plan import PlanRefusal
-
-RECEPTACLES = ("sideboard", "hall_table")
-
-
-def _plan(planner, query, objects, **config):
-    start = planner.config
-    planner.config = dataclasses.replace(start, **config)
-    planner._homes.clear()
-    try:
-        return planner.plan(query, list(objects), list(RECEPTACLES))
-    finally:
-        planner.config = start
-        planner._homes.clear()
 
 
 def test_a_kind_of_the_named_thing_answers_for_it(planner):
