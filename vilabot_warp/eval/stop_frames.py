@@ -7,8 +7,8 @@ their target only while the frame shows at least that many pixels of it. How man
 a right stop looks like with ground-truth labels, on the validation homes (training homes the
 skills' training leaves out; the test homes play no part): the classical controller runs with gt,
 and for every successful stop the frame's pixels of the target channel (the person, the goal
-object, the target receptacle) are counted. The threshold is ``SHARE`` of the smallest of them: a
-true target seen through the segmenter (person recall 0.73 at its confidence threshold) shows far
+object, the target receptacle) are counted. The threshold is ``SHARE`` of the smallest of them
+(``verify_threshold``: of those that show the target at all): a true target seen through the segmenter (person recall 0.73 at its confidence threshold) shows far
 more, and a false detection left in the map by an earlier frame is mostly a small blob (with pred,
 FindPer's wrong stops on the validation homes showed 3 to 2,000 person pixels, its right ones 736
 and more).
@@ -83,7 +83,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=44, help="episodes (default 44, 4 a validation home)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error(f"--episodes must be >= 1, got {args.episodes}")
     rows = stop_frame_pixels(args.skill, args.split, args.episodes)
+    if not any(r["success"] and r["target_px"] > 0 for r in rows):
+        print(f"stop_frames: no successful {args.skill} stop in {len(rows)} episodes shows its target; "
+              "nothing to size the threshold by", file=sys.stderr)
+        return 2
     right = sorted(r["target_px"] for r in rows if r["success"])
     shown = [px for px in right if px > 0]
     result = {"skill": args.skill, "split": args.split, "episodes": len(rows), "successes": len(right),

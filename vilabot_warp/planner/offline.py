@@ -715,7 +715,7 @@ class OfflinePlanner:
         name = best_match(vector, home.objects, home.object_vectors, self.config.same_similarity)
         if name is None and self.config.kind_answers:
             named = name_words(mention.name)
-            kinds = [j for j, n in enumerate(home.objects) if named in kind_chain(n)[1:]]
+            kinds = [j for j, n in enumerate(home.objects) if named in kind_chain(n)]
             if kinds:
                 name = home.objects[max(kinds, key=lambda j: float(home.object_vectors[j] @ vector))]
         if name is None:
