@@ -52,3 +52,16 @@ def test_a_sweetener_is_sweet_and_so_never_spicy(planner):
         _plan(planner, "Pass me something spicy.", home)
     assert _plan(planner, "Bring me something salty.",
                  ("pretzel sticks", "fudge", "shoelaces", "birthday card", "chalk")).object == "pretzel_sticks"
+
+
+def test_the_fifth_fresh_set_names_no_catalogue_or_dev_thing():
+    from vilabot_warp.planner.fresh_probes import FRESH_PROBES_E
+    from vilabot_warp.planner.open_vocab_vocabulary import DEV_THINGS
+    from vilabot_warp.planner.vocabulary import canonical_name
+    from vilabot_warp.scene.catalog import OBJECTS
+
+    taken = {canonical_name(t.name) for t in DEV_THINGS} | {o.name for o in OBJECTS}
+    for kind, _query, objects, good in FRESH_PROBES_E:
+        assert kind in ("need", "attribute", "purpose", "nothing_fits")
+        assert (kind == "nothing_fits") == (not good) and set(good) <= set(objects)
+        assert not {canonical_name(n) for n in objects} & taken, objects
