@@ -33,6 +33,13 @@ def test_scores_on_a_hand_made_confusion():
     assert s["per_class_iou"] == {"a": round(1 / 3, 4), "b": round(2 / 3, 4), "c": 0.5}
     assert s["miou"] == round((1 / 3 + 2 / 3 + 1 / 2) / 3, 4)
     assert s["goal_object_recall"] == 0.5 and s["pixel_accuracy"] == round(4 / 6, 4)
+    # c's two pixels: one c, one a (not a goal class).
+    assert s["goal_pixels_to"] == {"own_class": 0.5, "another_goal_class": 0.0, "other_classes": 0.5}
+    assert s["goal_confusions"] == {"c": [["a", 0.5]]}
+    two = scores(confusion(label, pred, 6), ("none", "a", "b", "c", "d", "e"), goal_classes=("a", "b"))
+    # a: 1 a, 1 b; b: 2 b -> own 3 of 4, another goal class 1 of 4.
+    assert two["goal_pixels_to"] == {"own_class": 0.75, "another_goal_class": 0.25, "other_classes": 0.0}
+    assert two["goal_confusions"] == {"a": [["b", 0.5]], "b": []}
 
 
 def test_scores_match_a_brute_force_reference():

@@ -148,7 +148,8 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
             "color_baseline_goal_object_recall": base["goal_object_recall"],
             "color_baseline_pixel_accuracy": base["pixel_accuracy"],
             "segmenter_ms_per_image": round(1000 * seg_s / max(len(data), 1), 2),
-            "per_class_iou": ours["per_class_iou"]}
+            "goal_pixels_to": ours["goal_pixels_to"],
+            "per_class_iou": ours["per_class_iou"], "goal_confusions": ours["goal_confusions"]}
 
 
 def run_eval(args) -> int:
@@ -161,7 +162,7 @@ def run_eval(args) -> int:
         print(json.dumps(result))
     else:
         for k, v in result.items():
-            if k != "per_class_iou":
+            if k not in ("per_class_iou", "goal_confusions"):
                 print(f"{k:>34}: {v}")
         worst = sorted(result["per_class_iou"].items(), key=lambda kv: kv[1])[:10]
         print(f"{'lowest per-class IoU':>34}: " + ", ".join(f"{k} {v:.2f}" for k, v in worst))
