@@ -9,7 +9,7 @@ Both render their views once (``perception.dataset``, cached under ``--cache``, 
 with a true pixel), ``per_class_iou``, ``goal_object_recall`` (the pixels of the pickable objects,
 every one of which is some episode's goal, labelled as their own class) and
 ``color_baseline_miou`` (the per-pixel colour classifier fitted on the training renders, shipped
-beside the model).
+beside the model), and where the goal objects' pixels go (``goal_pixels_to``, ``goal_confusions``).
 """
 
 from __future__ import annotations
