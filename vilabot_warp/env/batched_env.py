@@ -101,6 +101,13 @@ class HomeEnv:
             from vilabot_warp.perception.segmenter import load_segmenter
             segmenter = load_segmenter(cfg.segmenter_path, tuple(world.caster.class_names), cfg.device)
         self.segmenter = segmenter
+        # The classes each home may be segmented into (its object and receptacle lists, as the
+        # planner is given them); the segmenter reads them only where its config says so.
+        self.segmenter_vocabulary = None
+        if cfg.segmentation == "pred":
+            from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+            names = tuple(getattr(world.caster, "class_names", CLASS_NAMES))
+            self.segmenter_vocabulary = scene_vocabulary_masks(world.scenes, names)
         self.device = cfg.device
         self.num_envs = n = int(cfg.num_envs)
         self.action_names = self.skill.action_names

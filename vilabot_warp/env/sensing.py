@@ -66,7 +66,8 @@ def render_batch(env, env_ids=None):
     images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)
     if predicted:
-        cls = np.asarray(segment(env.segmenter, images.rgb, images.depth, poses.pitch))
+        cls = np.asarray(segment(env.segmenter, images.rgb, images.depth, poses.pitch,
+                                 env.segmenter_vocabulary[poses.scene_index]))
         if cls.shape != images.depth.shape:
             raise UserError(f"segmenter returned shape {cls.shape}, expected {images.depth.shape}")
     else:

@@ -9,7 +9,10 @@ Both render their views once (``perception.dataset``, cached under ``--cache``, 
 with a true pixel), ``per_class_iou``, ``goal_object_recall`` (the pixels of the pickable objects,
 every one of which is some episode's goal, labelled as their own class) and
 ``color_baseline_miou`` (the per-pixel colour classifier fitted on the training renders, shipped
-beside the model), and where the goal objects' pixels go (``goal_pixels_to``, ``goal_confusions``).
+beside the model), and where the goal objects' pixels go (``goal_pixels_to``, ``goal_confusions``);
+``home_vocabulary`` holds the same scores where each home's pixels may only be answered with the
+classes its object and receptacle lists allow (``perception.vocabulary``; what ``--seg pred``
+does when the checkpoint's config says ``"vocabulary": "home"``).
 """
 
 from __future__ import annotations
@@ -66,6 +69,8 @@ def register(subparsers) -> None:
                                    "views the segmenter's training held out (perception/confidence.py).")
     c.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
     c.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    c.add_argument("--vocabulary", choices=("all", "home"), default=None,
+                   help="the classes a view may be answered with: all, or its home's (default: the checkpoint's)")
     c.add_argument("--json", action="store_true", help="print the rows as one JSON object")
     c.set_defaults(func=run_confidence)
 
@@ -128,6 +133,7 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     from vilabot_warp.perception.dataset import cached_set
     from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
     from vilabot_warp.perception.train import evaluate
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
     folder = check_checkpoint(checkpoint)
@@ -136,12 +142,15 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     if not base_path.is_file():
         raise UserError(f"{folder} has no color_baseline.npy; train the segmenter again")
     baseline = ColorBaseline(table=np.load(base_path).astype(np.int64))
-    data = cached_set(_homes(split, progress), views_per_home, EVAL_SEED, cache, progress=progress)
+    homes = _homes(split, progress)
+    data = cached_set(homes, views_per_home, EVAL_SEED, cache, progress=progress)
     goal = tuple(OBJECT_BY_NAME)
     t0 = time.time()
     ours = evaluate(segmenter, data, CLASS_NAMES, goal)
     seg_s = time.time() - t0
     base = evaluate(baseline, data, CLASS_NAMES, goal)
+    in_home = evaluate(load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, vocabulary="home"), data,
+                       CLASS_NAMES, goal, vocabulary=scene_vocabulary_masks(homes, CLASS_NAMES))
     return {"split": split, "homes": len(data.homes), "views": len(data), "checkpoint": str(folder),
             "miou": ours["miou"], "goal_object_recall": ours["goal_object_recall"],
             "pixel_accuracy": ours["pixel_accuracy"], "color_baseline_miou": base["miou"],
@@ -149,7 +158,9 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
             "color_baseline_pixel_accuracy": base["pixel_accuracy"],
             "segmenter_ms_per_image": round(1000 * seg_s / max(len(data), 1), 2),
             "goal_pixels_to": ours["goal_pixels_to"],
-            "per_class_iou": ours["per_class_iou"], "goal_confusions": ours["goal_confusions"]}
+            "per_class_iou": ours["per_class_iou"], "goal_confusions": ours["goal_confusions"],
+            "home_vocabulary": {k: in_home[k] for k in ("miou", "goal_object_recall", "pixel_accuracy",
+                                                        "goal_pixels_to", "per_class_iou")}}
 
 
 def run_eval(args) -> int:
@@ -162,10 +173,13 @@ def run_eval(args) -> int:
         print(json.dumps(result))
     else:
         for k, v in result.items():
-            if k not in ("per_class_iou", "goal_confusions"):
+            if k not in ("per_class_iou", "goal_confusions", "home_vocabulary"):
                 print(f"{k:>34}: {v}")
         worst = sorted(result["per_class_iou"].items(), key=lambda kv: kv[1])[:10]
         print(f"{'lowest per-class IoU':>34}: " + ", ".join(f"{k} {v:.2f}" for k, v in worst))
+        home = result["home_vocabulary"]
+        print(f"{'with the home vocabulary':>34}: miou {home['miou']}, goal_object_recall "
+              f"{home['goal_object_recall']}, pixel_accuracy {home['pixel_accuracy']}")
     return 0
 
 
@@ -176,20 +190,26 @@ def run_confidence(args) -> int:
     from vilabot_warp.perception.train import TrainSettings, held_out_views
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+
     folder = check_checkpoint(args.checkpoint)
-    seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0)
+    seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, vocabulary=args.vocabulary)
     config = seg.config
     if "settings" not in config:
         raise UserError(f"{folder}: its config does not say which views its training held out")
-    data = cached_set(_homes("train"), int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
+    homes = _homes("train")
+    data = cached_set(homes, int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
                       int(config.get("view_seed", TRAIN_SEED)), args.cache)
     settings = config["settings"]
     held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
-    rows = sweep(seg, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME))
+    vocabulary = scene_vocabulary_masks(homes, CLASS_NAMES) if seg.uses_vocabulary else None
+    rows = sweep(seg, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME), vocabulary=vocabulary)
     if args.json:
-        print(json.dumps({"held_out_views": len(held_out), "rows": rows, "chosen": choose(rows)}))
+        print(json.dumps({"held_out_views": len(held_out), "vocabulary": seg.vocabulary, "rows": rows,
+                          "chosen": choose(rows)}))
         return 0
-    print(f"{len(held_out)} held-out training views; the rule chooses min_confidence {choose(rows)}")
+    print(f"{len(held_out)} held-out training views, vocabulary {seg.vocabulary}; "
+          f"the rule chooses min_confidence {choose(rows)}")
     for r in rows:
         print("  ".join(f"{k} {v}" for k, v in r.items()))
     return 0

@@ -25,9 +25,10 @@ FALSE_PERSON_VIEWS_MAX = 0.02
 
 
 def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[str, ...],
-          thresholds=THRESHOLDS, batch: int = 32) -> list[dict]:
+          thresholds=THRESHOLDS, batch: int = 32, vocabulary: np.ndarray | None = None) -> list[dict]:
     """One row per threshold (see the module docstring) for ``segmenter`` (a ``NetSegmenter``;
-    its own threshold is not used) on ``data`` (a ``SegmentationSet``)."""
+    its own threshold is not used) on ``data`` (a ``SegmentationSet``); ``vocabulary`` (homes,
+    C) bool, where given, leaves each view only its home's classes (``perception.vocabulary``)."""
     import torch
 
     from vilabot_warp.perception.unet import to_input
@@ -39,7 +40,11 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
                          torch.from_numpy(data.depth[a:a + batch].astype(np.float32)),
                          torch.from_numpy(np.asarray(data.pitch[a:a + batch], np.float32)),
                          segmenter.use_depth, segmenter.hfov_deg)
-            conf, best = segmenter.net(x).softmax(1).max(1)
+            logits = segmenter.net(x)
+            if vocabulary is not None:
+                allowed = torch.from_numpy(vocabulary[np.asarray(data.scene[a:a + batch], np.int64)])
+                logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+            conf, best = logits.softmax(1).max(1)
             probs_max.append(conf.numpy())
             arg.append(best.numpy())
     conf, arg = np.concatenate(probs_max), np.concatenate(arg)

@@ -2,7 +2,8 @@
 
 Protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int; a segmenter
 whose ``uses_pitch`` is True is also given ``pitch=`` (N,) rad, the camera's tilt (the robot knows
-its head joint). The ids index
+its head joint); one whose ``uses_vocabulary`` is True is also given ``vocabulary=`` (N, C)
+bool, the classes each image's home may be answered with (``perception.vocabulary``). The ids index
 the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes). The env
 calls it once per step on the whole batch, so a model batches over the envs.
 
@@ -31,17 +32,23 @@ class Segmenter(Protocol):
         ...
 
 
-def segment(segmenter, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray) -> np.ndarray:
-    """Call ``segmenter`` with the pitch when it reads one."""
+def segment(segmenter, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray,
+            vocabulary: np.ndarray | None = None) -> np.ndarray:
+    """Call ``segmenter`` with the pitch and the home vocabulary ((N, C) bool or None: every
+    class) where it reads them."""
+    kw = {}
     if getattr(segmenter, "uses_pitch", False):
-        return segmenter(rgb, depth, pitch=pitch)
-    return segmenter(rgb, depth)
+        kw["pitch"] = pitch
+    if vocabulary is not None and getattr(segmenter, "uses_vocabulary", False):
+        kw["vocabulary"] = vocabulary
+    return segmenter(rgb, depth, **kw)
 
 
 class NetSegmenter:
     """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
 
-    def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0):
+    def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0,
+                 vocabulary: str | None = None):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
@@ -54,9 +61,17 @@ class NetSegmenter:
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
+        # "home": a pixel is answered only with the classes its home's object and receptacle
+        # lists allow (``perception.vocabulary``), as DETIC is prompted with a home's names;
+        # "all" (the default): with any class the network knows.
+        self.vocabulary = str(vocabulary or config.get("vocabulary", "all"))
+        self.uses_vocabulary = self.vocabulary == "home"
         self.hfov_deg = float(config.get("hfov_deg", 42.0))
 
-    def __call__(self, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray | None = None) -> np.ndarray:
+    def __call__(self, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray | None = None,
+                 vocabulary: np.ndarray | None = None) -> np.ndarray:
+        """(N, H, W) int32 class ids; ``vocabulary`` (N, C) bool, where given, leaves each image
+        only its True classes (a class its home lacks gets no pixel, and no softmax share)."""
         import torch
 
         from vilabot_warp.perception.unet import to_input
@@ -67,6 +82,12 @@ class NetSegmenter:
                          None if pitch is None else torch.as_tensor(np.asarray(pitch, np.float32)).to(self.device),
                          self.use_depth, self.hfov_deg)
             logits = self.net(x)
+            if vocabulary is not None:
+                allowed = torch.as_tensor(np.asarray(vocabulary, bool), device=logits.device)
+                if allowed.shape != logits.shape[:2]:
+                    raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
+                                    f"expected {tuple(logits.shape[:2])}")
+                logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
             if self.min_confidence > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
                 pred = torch.where(confidence >= self.min_confidence, pred, self.unlabeled_id).to(torch.int32)
@@ -90,17 +111,21 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
         tuple(config["class_names"]), int(config["width"])
         if not 0.0 <= float(config.get("min_confidence", 0.0)) < 1.0:
             raise ValueError(f"min_confidence must be in [0, 1), got {config['min_confidence']}")
+        if config.get("vocabulary", "all") not in ("all", "home"):
+            raise ValueError(f"vocabulary must be 'all' or 'home', got {config['vocabulary']!r}")
     except (ValueError, KeyError, TypeError) as error:
         raise UserError(f"--seg pred: {folder / CONFIG} is not a segmenter config ({error})") from error
     return folder
 
 
 def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] | None = None,
-                   device: str = "cpu", min_confidence: float | None = None) -> NetSegmenter:
+                   device: str = "cpu", min_confidence: float | None = None,
+                   vocabulary: str | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
     model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
     None takes the config's ``min_confidence`` (what the env's ``--seg pred`` uses; 0 when the
-    config has none); 0 is the network's plain argmax (what ``perception eval`` scores)."""
+    config has none); 0 is the network's plain argmax (what ``perception eval`` scores).
+    ``vocabulary`` ("all" or "home") None takes the config's (default "all")."""
     import torch
 
     from vilabot_warp.perception.unet import CompactUNet
@@ -121,4 +146,6 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
                         f"({str(error).splitlines()[0][:120]})") from error
     if min_confidence is None:
         min_confidence = float(config.get("min_confidence", 0.0))
-    return NetSegmenter(net, config, device, min_confidence)
+    if vocabulary not in (None, "all", "home"):
+        raise UserError(f"segmenter vocabulary must be 'all' or 'home', got {vocabulary!r}")
+    return NetSegmenter(net, config, device, min_confidence, vocabulary)

@@ -113,12 +113,14 @@ def predict(segmenter, data, batch: int = 32) -> np.ndarray:
     return out
 
 
-def evaluate(segmenter, data, class_names, goal_classes, batch: int = 32) -> dict:
-    """``metrics.scores`` of ``segmenter`` on ``data``, accumulated batch by batch."""
+def evaluate(segmenter, data, class_names, goal_classes, batch: int = 32, vocabulary: np.ndarray | None = None) -> dict:
+    """``metrics.scores`` of ``segmenter`` on ``data``, accumulated batch by batch; ``vocabulary``
+    (homes, C) bool, where given, is each home's (``perception.vocabulary``), row ``data.scene``."""
     conf = np.zeros((len(class_names),) * 2, np.int64)
     for a in range(0, len(data), batch):
+        rows = None if vocabulary is None else vocabulary[np.asarray(data.scene[a:a + batch], np.int64)]
         pred = segment(segmenter, data.rgb[a:a + batch], data.depth[a:a + batch].astype(np.float32),
-                       data.pitch[a:a + batch])
+                       data.pitch[a:a + batch], rows)
         conf += confusion(data.label[a:a + batch], pred, len(class_names))
     return scores(conf, tuple(class_names), tuple(goal_classes))
 
