@@ -115,6 +115,36 @@ class QueryAnalysis:
 
 
 
+def asked_for(a: QueryAnalysis, m: Mention) -> bool:
+    """Round 9: ``m`` (an object mention) is what the request asks for: an asking verb
+    (``_ASK_VERBS``) comes at most four words before it in its clause with no "to" between,
+    and no "of" follows it. Otherwise the thing is named for another reason, in plain English:
+    as a measure or container of what is wanted ("I'd like a cup of tea": tea, not the cup),
+    as what another verb acts on ("I'm going to bake some bread", "I want to read a book"),
+    as a modifier of another noun ("jot down a phone number"), or as the subject of the state
+    the person is in ("My glasses are all smudged": a thing to clean them with)."""
+    t, c = a.tokens, a.clause_of
+    if m.end < len(t) and c[m.end] == c[m.start] and t[m.end] == "of":
+        return False
+    for i in range(m.start - 1, max(-1, m.start - 5), -1):
+        if c[i] != c[m.start] or t[i] == "to":
+            return False
+        if t[i] in _ASK_VERBS:
+            return True
+    return False
+
+
+def as_context(a: QueryAnalysis, m: Mention) -> QueryAnalysis:
+    """``a`` with the goal mention ``m`` taken as a context: no goal, its words left as they
+    are in ``delexicalised`` (round 9, ``offline``: a named thing the home lacks that is not
+    asked for, ``asked_for``, leaves the request an implicit one)."""
+    from dataclasses import replace
+
+    delex = list(a.delexicalised)
+    delex[m.start:m.end] = a.tokens[m.start:m.end]
+    return replace(a, goals=tuple(g for g in a.goals if g != m), contexts=a.contexts + (m,), delexicalised=tuple(delex))
+
+
 def analyse(query: str, object_table: dict, receptacle_table: dict) -> QueryAnalysis:
     tokens, clause_of = [], []
     for c, clause in enumerate(re.split(r"[,.;!?]+", query)):

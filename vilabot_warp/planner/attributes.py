@@ -78,7 +78,11 @@ def gloss_attributes(gloss: str) -> list[str]:
     import re
 
     out = []
-    for word in re.findall(r"[a-z]+", gloss.lower().partition(":")[2]):
+    # Round 9: not the kind's own modifier in "(a kind of cold cereal)": it says how the kind
+    # is served or made ("cold cereal" is eaten cold, and no frozen thing), and the kind's
+    # attributes are read from what the kind is (``categories.CATEGORY_TAGS``).
+    definition = re.sub(r" \(a kind of [^()]*\)$", "", gloss.lower().partition(":")[2])
+    for word in re.findall(r"[a-z]+", definition):
         word = _GLOSS_WORDS.get(word, word)
         if word in FAMILY:
             out.append(word)

@@ -149,7 +149,7 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     "pretzel sticks") is that food. None when the dictionary has none of them."""
     table = _table()
     whole = name_words(name).lower()
-    for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole)):
+    for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole) + _compound_spellings(whole)):
         if words in table:
             return (words, *table[words][:3])
     tokens = whole.split()
@@ -166,6 +166,23 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
                                    or table[words][2] == "food" and tokens[k - 1] in PREPARED):
                 return (words, *table[words][:3])
     return None
+
+
+def _compound_spellings(whole: str) -> list[str]:
+    """The closed and hyphenated spellings of a name of two words (round 9): English writes a
+    compound noun open, closed or hyphenated ("fruit cake", "fruitcake"; "flip flops",
+    "flip-flop"), and the dictionary keeps one of them; it is looked up before a longer name
+    falls back to its last word ("fruit cake" is WordNet's "fruitcake", a rich cake, not the
+    "cake" that is first a block of soap or wax). One word the dictionary lacks is not split
+    into two ("cornflakes" as "corn flake"): measured on DEV, that lost a nothing-fits refusal
+    and gained nothing."""
+    from vilabot_warp.planner.vocabulary import singular
+
+    tokens = whole.split()
+    if len(tokens) != 2:
+        return []
+    return list(dict.fromkeys(f for sep in ("", "-")
+                              for f in _singulars(sep.join(tokens)) + [tokens[0] + sep + singular(tokens[1])]))
 
 
 #: Words for the form or portion a food comes in: a longer name ending in one, with a food's

@@ -54,6 +54,8 @@ from vilabot_warp.planner.analysis import (
     QueryAnalysis,
     _target_phrase,
     analyse,
+    as_context,
+    asked_for,
     purpose_objects,
 )
 from vilabot_warp.planner.attributes import (
@@ -332,6 +334,7 @@ class OfflinePlanner:
         # Catalogue things to eat or drink (a cup or mug holds a drink, and is none).
         # Each catalogue object's surface words ("chocolate bar" -> chocolate).
         self.object_words = {o: [k for k, name in self.object_table.items() if name == o] for o in self.object_names}
+        self.catalogue_holds_drink = np.array([{"drink", "vessel"} <= set(o.tags) for o in OBJECTS])
         self.catalogue_edible = np.array([bool({"food", "drink"} & set(o.tags)) and "vessel" not in o.tags
                                           for o in OBJECTS])
         self._name_vectors: dict[str, np.ndarray] = {}
@@ -418,6 +421,11 @@ class OfflinePlanner:
         check_request(query)
         home = self.home(objects, receptacles)
         a = self.analyse(query, home)
+        while a.goals and not asked_for(a, a.goals[0]) and self._resolved_object(a, a.goals[0], home) is None:
+            # Round 9: a named thing this home lacks that the request does not ask for ("a cup
+            # of tea", "my glasses are all smudged", "to bake some bread") is what it is about,
+            # not what it wants: the request is planned as an implicit one, not refused.
+            a = as_context(a, a.goals[0])
         clauses = a.clauses() if not a.goals else []
         phrase = [a.object_phrase] if a.object_phrase and not a.goals else []
         texts = [a.text] + [a.window(m) for m in a.places] + clauses + phrase
@@ -602,6 +610,18 @@ class OfflinePlanner:
             wanted &= ~named
             if not wanted.any():
                 return np.zeros(len(home.objects), bool)
+        # Round 9: a catalogue cup or mug stands for the drink it holds as much as for itself
+        # (the need "a hot drink" lists the mug): it says neither kind, and the others decide
+        # ("I'd like a cup of tea" calls for the mug, and the teabags answer it).
+        wanted &= ~self.catalogue_holds_drink
+        from vilabot_warp.planner.categories import eaten
+
+        if not wanted.any() or any(eaten(w) for w in acted):
+            # Nor does a purpose that acts on a food or drink ("to stir my coffee": a spoon;
+            # "to sweeten my tea": sugar): the catalogue's drinks it calls for are what it is
+            # about, and a thing of either kind may serve it.
+            return np.zeros(len(home.objects), bool)
+            return np.zeros(len(home.objects), bool)
         edible = self.catalogue_edible[wanted]
         if edible.all():
             kind = True
@@ -609,8 +629,6 @@ class OfflinePlanner:
             kind = False
         else:
             return np.zeros(len(home.objects), bool)
-        from vilabot_warp.planner.categories import eaten
-
         return np.array([not exact and said <= 0 and eaten(n) is not None and eaten(n) != kind
                          for n, exact, said in zip(home.objects, home.object_exact, says)])
 
@@ -707,6 +725,14 @@ class OfflinePlanner:
     def _named_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str:
         """The listed object a goal mention names: itself, or the listed name nearest in meaning
         to the catalogue thing it names ("a chocolate bar" in a home with ``candy_bar``)."""
+        name = self._resolved_object(a, mention, home)
+        if name is None:
+            raise PlanRefusal("absent", f"this home has no {mention.name.replace('_', ' ')} "
+                              f"(objects here: {_listing(home.objects)})")
+        return name
+
+    def _resolved_object(self, a: QueryAnalysis, mention, home: HomeIndex) -> str | None:
+        """``_named_object``, or None where the home has nothing it names."""
         if mention.name in home.objects:
             return mention.name
         text = " ".join(a.tokens[mention.start:mention.end])
@@ -718,9 +744,6 @@ class OfflinePlanner:
             kinds = [j for j, n in enumerate(home.objects) if named in kind_chain(n)]
             if kinds:
                 name = home.objects[max(kinds, key=lambda j: float(home.object_vectors[j] @ vector))]
-        if name is None:
-            raise PlanRefusal("absent", f"this home has no {mention.name.replace('_', ' ')} "
-                              f"(objects here: {_listing(home.objects)})")
         return name
 
     def need_scores(self, need_sims: np.ndarray, kept_needs: np.ndarray | None = None) -> dict[str, float]:
