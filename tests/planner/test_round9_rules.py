@@ -94,3 +94,14 @@ def test_the_kinds_modifier_is_no_attribute_of_the_thing():
 
     assert gloss_attributes("cornflake: crisp flake made from corn (a kind of cold cereal)") == []
     assert gloss_attributes("lemon: yellow oval fruit with juicy acidic flesh (a kind of citrus)") == ["yellow", "sour"]
+
+
+def test_the_best_credible_name_answers_where_the_best_scored_is_none(planner):
+    # The chalk scores best for "fix this puncture" but is no more for it than for most
+    # requests; the bicycle pump is credible and stands out, so it answers (``next_credible``).
+    home = ("bicycle pump", "pecans", "fudge", "birthday card", "chalk", "broccoli")
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "I need something to fix this puncture.", home, next_credible=False)
+    assert _plan(planner, "I need something to fix this puncture.", home).object == "bicycle_pump"
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "I need something to fix this puncture.", ("pecans", "fudge", "birthday card", "chalk"))

@@ -192,6 +192,14 @@ class OfflineConfig:
             ``stated_need_least`` (round 7: a request's best need fits it by 0.27-0.5 where it
             states none, on the fresh DEV probes' purposes).
         These were chosen on DEV (``validation --dev``) and checked on train validation.
+        next_credible, credible_standing: where the best-scored name fails the checks that make
+            a name a credible answer (``min_lift``, ``purpose_min_standing``, the absent
+            margins), the best-scored name that passes them and whose cosine to the request
+            stands out by at least ``credible_standing`` standard deviations answers before the
+            request is refused (round 9: "something to fix this puncture": the chalk fails,
+            the bicycle pump stands out). Without the standing it lost nothing-fits refusals
+            on DEV (6 of them) for 3 exact plans; 1.75 is the middle of the values (1.6-1.9)
+            that lost no DEV figure (1.5 lost one refusal).
         The gloss settings and open_colour were chosen on DEV (``validation --dev``: the
             plain split, its held-out implicit records and the DEV probes), never on a test split.
         task_neighbours and need_chat_margin (0.05 -> 0.075 with it) were chosen on train
@@ -249,6 +257,8 @@ class OfflineConfig:
     made_lacks: tuple[str, ...] = ("taste", "temperature")
     kind_agreement: bool = True
     usual_colour_against: bool = False
+    next_credible: bool = True
+    credible_standing: float = 1.75
     num_threads: int | None = 1
 
 
@@ -574,6 +584,17 @@ class OfflinePlanner:
         standing_out = home.object_exact | (says > 0) | meets | (
             standing >= least_standing if least_standing is not None else True)
         j = int(np.argmax(scores))
+        if self.config.next_credible:
+            # Round 9: the checks below say whether a name is a credible answer at all; where
+            # the best-scored one is not, the best that is, and that clearly stands out for
+            # this request (``credible_standing``), answers before the request is refused.
+            margins = np.where(home.object_exact, self.config.absent_margin, self.config.open_absent_margin)
+            credible = np.isfinite(scores) & lifted & standing_out & (
+                fits >= np.maximum(catalogue.max() - margins, self.config.least_fit))
+            if not credible[j]:
+                credible &= standing >= self.config.credible_standing
+            if not credible[j] and credible.any():
+                j = int(np.argmax(np.where(credible, scores, -np.inf)))
         if not lifted[j]:
             asks = "is for what" if a.purpose else "clearly fits what"
             raise PlanRefusal("absent", f"nothing in this home {asks} {query.strip()!r} asks; "
