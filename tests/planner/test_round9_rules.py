@@ -105,3 +105,16 @@ def test_the_best_credible_name_answers_where_the_best_scored_is_none(planner):
     assert _plan(planner, "I need something to fix this puncture.", home).object == "bicycle_pump"
     with pytest.raises(PlanRefusal):
         _plan(planner, "I need something to fix this puncture.", ("pecans", "fudge", "birthday card", "chalk"))
+
+
+def test_a_thing_to_eat_or_drink_is_no_made_thing(planner):
+    # Dominoes are WordNet's hooded cloak, an overgarment, so warm; "something warm to drink"
+    # says the kind outright, and a made thing is no answer whatever its attribute.
+    home = ("iced coffee", "shortbread", "birdseed", "tin foil", "dominoes", "olives")
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "I want something warm to drink.", home)
+    assert _plan(planner, "I want something warm to drink.", home, stated_eating=False).object == "dominoes"
+    home = ("mulled wine", "iced coffee", "shortbread", "birdseed", "tin foil", "dominoes")
+    assert _plan(planner, "I want something warm to drink.", home).object == "mulled_wine"
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "Get me something to eat.", ("tin foil", "dominoes", "cufflinks"))

@@ -192,6 +192,10 @@ class OfflineConfig:
             ``stated_need_least`` (round 7: a request's best need fits it by 0.27-0.5 where it
             states none, on the fresh DEV probes' purposes).
         These were chosen on DEV (``validation --dev``) and checked on train validation.
+        stated_eating: a request that says its thing is to be eaten or drunk ("something warm
+            to drink", ``_EATING_VERBS``) is answered by no made thing that holds no food, even
+            one known to have the asked attribute (round 9, from fresh set F's miss: dominoes,
+            WordNet's hooded cloak, are warm).
         next_credible, credible_standing: where the best-scored name fails the checks that make
             a name a credible answer (``min_lift``, ``purpose_min_standing``, the absent
             margins), the best-scored name that passes them and whose cosine to the request
@@ -258,6 +262,7 @@ class OfflineConfig:
     kind_agreement: bool = True
     usual_colour_against: bool = False
     next_credible: bool = True
+    stated_eating: bool = True
     credible_standing: float = 1.75
     num_threads: int | None = 1
 
@@ -550,6 +555,18 @@ class OfflinePlanner:
         if len(set(held)) < len(objects):
             scores[held] = -np.inf
         colour_asked = _asks_by_attribute(a) and any(FAMILY[v] == "colour" for v in asked_attributes(a.tokens))
+        if self.config.stated_eating and _states_eating(a.tokens):
+            # Round 9: "something warm to drink", "something salty to snack on" say the kind
+            # outright: a made thing that holds no food is no answer, whatever its attribute (a
+            # domino, WordNet's hooded cloak, is warm, and no drink).
+            from vilabot_warp.planner.categories import eaten
+
+            made = np.array([not exact and eaten(n) is False for n, exact in zip(objects, home.object_exact)])
+            if not made.all():
+                scores = np.where(made, -np.inf, scores)
+            else:
+                raise PlanRefusal("absent", f"nothing in this home is to eat or drink, as {query.strip()!r} asks "
+                                  f"(objects here: {_listing(objects)})")
         if self.config.kind_agreement and not colour_asked:
             # What the request calls for is a thing to eat or drink, or not one (``eaten``); not
             # so for a colour, which things of every kind have (a red apple, a red dustpan).
@@ -882,6 +899,15 @@ def _top_mean(sims: np.ndarray, k: int) -> np.ndarray:
         return np.full(sims.shape[1], -1.0)
     k = min(k, sims.shape[0])
     return np.partition(sims, sims.shape[0] - k, axis=0)[-k:].mean(axis=0)
+
+
+#: Verbs of eating and drinking: "something to <verb>" says the thing is food or drink.
+_EATING_VERBS = frozenset({"eat", "drink", "snack", "nibble", "munch", "sip", "chew", "swallow"})
+
+
+def _states_eating(tokens) -> bool:
+    """The request says its thing is to be eaten or drunk ("something warm to drink")."""
+    return any(w in _EATING_VERBS and i and tokens[i - 1] == "to" for i, w in enumerate(tokens))
 
 
 def _asks_by_attribute(a: QueryAnalysis) -> bool:
