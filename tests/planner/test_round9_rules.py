@@ -118,3 +118,14 @@ def test_a_thing_to_eat_or_drink_is_no_made_thing(planner):
     assert _plan(planner, "I want something warm to drink.", home).object == "mulled_wine"
     with pytest.raises(PlanRefusal):
         _plan(planner, "Get me something to eat.", ("tin foil", "dominoes", "cufflinks"))
+
+
+def test_a_name_barely_like_its_anchor_does_not_stand_for_it(planner):
+    # Yarn is the best-scored thing for a headache only by a weak likeness to a catalogue
+    # thing; with the likeness counted in the fit it is refused (``fit_likeness_penalty``).
+    home = ("marshmallows", "shoe_polish", "clothespins", "sketchbook", "tangerine", "yarn")
+    assert _plan(planner, "I have a splitting headache.", home, fit_likeness_penalty=0.0).object == "yarn"
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "I have a splitting headache.", home)
+    home = ("aspirin", "marshmallows", "shoe_polish", "clothespins", "sketchbook", "tangerine")
+    assert _plan(planner, "I have a splitting headache.", home).object == "aspirin"

@@ -192,6 +192,11 @@ class OfflineConfig:
             ``stated_need_least`` (round 7: a request's best need fits it by 0.27-0.5 where it
             states none, on the fresh DEV probes' purposes).
         These were chosen on DEV (``validation --dev``) and checked on train validation.
+        fit_likeness_penalty: a name answers for the catalogue thing it is like (its anchor) by
+            that thing's score less this times (1 - likeness) in the refusal's fit as well as in
+            the choice (round 9: yarn, barely like a blanket, does not stand for it where "a
+            splitting headache" calls for medicine); 0.25 is the middle of the values (0.15-0.35)
+            that lost no DEV figure (0.4 lost a DEV exact plan).
         stated_eating: a request that says its thing is to be eaten or drunk ("something warm
             to drink", ``_EATING_VERBS``) is answered by no made thing that holds no food, even
             one known to have the asked attribute (round 9, from fresh set F's miss: dominoes,
@@ -262,6 +267,7 @@ class OfflineConfig:
     kind_agreement: bool = True
     usual_colour_against: bool = False
     next_credible: bool = True
+    fit_likeness_penalty: float = 0.25
     stated_eating: bool = True
     credible_standing: float = 1.75
     num_threads: int | None = 1
@@ -729,7 +735,9 @@ class OfflinePlanner:
         best = np.argmax(discounted, axis=1)
         rows = np.arange(len(home.objects))
         scores = discounted[rows, best]
-        fits = np.where(anchored[rows, best], catalogue[best], -np.inf)
+        # A name barely like its anchor does not stand for it (``fit_likeness_penalty``).
+        fits = np.where(anchored[rows, best], catalogue[best] - self.config.fit_likeness_penalty
+                        * (1.0 - home.object_anchor[rows, best]), -np.inf)
         direct = (home.object_vectors @ clause_vectors.T).max(axis=1)
         if self.config.gloss_direct:
             # What the dictionary says the thing is ("a device for cutting cans open").
