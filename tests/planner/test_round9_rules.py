@@ -129,3 +129,15 @@ def test_a_name_barely_like_its_anchor_does_not_stand_for_it(planner):
         _plan(planner, "I have a splitting headache.", home)
     home = ("aspirin", "marshmallows", "shoe_polish", "clothespins", "sketchbook", "tangerine")
     assert _plan(planner, "I have a splitting headache.", home).object == "aspirin"
+
+
+def test_meat_and_fish_are_savoury_never_sweet_or_sour(planner):
+    from vilabot_warp.planner.categories import KIND_TASTES, nearest_category
+
+    assert nearest_category("salami") == "meat" and nearest_category("sardines") == "seafood"
+    assert "sour" not in KIND_TASTES["meat"] and "sweet" not in KIND_TASTES["seafood"]
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "Bring me something sour.", ("salami", "oatcakes", "cotton wool", "doormat", "shoehorn",
+                                                    "fruit cake"))
+    home = ("salami", "fruit cake", "ice lolly", "bilberries", "doormat", "shoehorn")
+    assert _plan(planner, "I'd like something savoury.", home).object == "salami"

@@ -48,6 +48,9 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "sweetening": ("food", "sweet"),          # sugar, honey, syrup: sweet, and never spicy
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
     "bread": ("food", "breakfast"),
+    # Meat and fish (round 9): food, whose tastes are savoury (``KIND_TASTES``).
+    "meat": ("food",),
+    "seafood": ("food",),
     "cereal": ("food", "breakfast"),
     # Things to eat and drink with, and to cook with.
     "drinking vessel": ("drink", "vessel"),
@@ -158,7 +161,10 @@ PLAIN_KINDS = frozenset({"bread"})
 #: definition say none: a fruit is sweet or sour, never salty or spicy ("something spicy" is no
 #: call for the plums), and a nut has no marked taste unless salted or sweetened, which its
 #: name says ("salted peanuts", ``attributes._NAME_WORDS``). Read by ``attributes.kind_attribute``.
-KIND_TASTES: dict[str, tuple[str, ...]] = {"edible fruit": ("sweet", "sour"), "edible nut": ()}
+KIND_TASTES: dict[str, tuple[str, ...]] = {"edible fruit": ("sweet", "sour"), "edible nut": (),
+                                           # Round 9: meat and fish are salty or spicy, never
+                                           # sweet or sour ("something sour": not the salami).
+                                           "meat": ("salty", "spicy"), "seafood": ("salty", "spicy")}
 
 
 #: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:
