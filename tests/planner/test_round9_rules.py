@@ -10,25 +10,28 @@ from test_round7_rules import _plan
 from vilabot_warp.planner.plan import PlanRefusal
 
 
-def test_the_sixth_fresh_set_names_no_catalogue_or_dev_thing():
-    from vilabot_warp.planner.fresh_probes import FRESH_PROBES_F
+@pytest.mark.parametrize("which, count", [("F", 40), ("G", 30)])
+def test_the_sixth_and_seventh_fresh_sets_name_no_catalogue_or_dev_thing(which, count):
+    from vilabot_warp.planner import fresh_probes
     from vilabot_warp.planner.open_vocab_vocabulary import DEV_THINGS
     from vilabot_warp.planner.vocabulary import canonical_name
     from vilabot_warp.scene.catalog import OBJECTS
 
     taken = {canonical_name(t.name) for t in DEV_THINGS} | {o.name for o in OBJECTS}
-    assert len(FRESH_PROBES_F) == 40
-    for kind, _query, objects, good in FRESH_PROBES_F:
+    probes = getattr(fresh_probes, f"FRESH_PROBES_{which}")
+    assert len(probes) == count
+    for kind, _query, objects, good in probes:
         assert kind in ("need", "attribute", "purpose", "nothing_fits")
         assert (kind == "nothing_fits") == (not good) and set(good) <= set(objects)
         assert not {canonical_name(n) for n in objects} & taken, objects
 
 
-def test_validation_runs_the_sixth_set(planner):
+def test_validation_runs_the_sixth_and_seventh_sets(planner):
     from vilabot_warp.planner.validation import fresh_probe_results
 
-    rows = fresh_probe_results(planner, "f")
-    assert len(rows) == 40 and {r["kind"] for r in rows} == {"need", "attribute", "purpose", "nothing_fits"}
+    for which, count in (("f", 40), ("g", 30)):
+        rows = fresh_probe_results(planner, which)
+        assert len(rows) == count and {r["kind"] for r in rows} == {"need", "attribute", "purpose", "nothing_fits"}
 
 
 def test_a_compound_of_two_words_is_looked_up_closed_and_hyphenated():

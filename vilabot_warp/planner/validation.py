@@ -253,7 +253,7 @@ def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
             right.append(plan is None if kind == "nothing_fits"
                          else plan is not None and plan.object in {canonical_name(g) for g in good})
         out[f"probe_{kind}"] = f"{sum(right)}/{len(right)}"
-    for which in ("a", "b", "c", "d", "e", "f"):
+    for which in ("a", "b", "c", "d", "e", "f", "g"):
         for kind, right in _count_by_kind(fresh_probe_results(planner, which)).items():
             out[f"fresh_{which}_{kind}"] = f"{sum(right)}/{len(right)}"
     return out
@@ -261,7 +261,7 @@ def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
 
 def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]:
     """Each of the fresh probes (``fresh_probes.FRESH_PROBES``, or with ``which`` "b", "c" or
-    "d", "e" or "f" ``FRESH_PROBES_B``, ``_C``, ``_D``, ``_E`` or ``_F``) planned with all of E (their wordings are in no split): its kind,
+    "d", "e", "f" or "g" ``FRESH_PROBES_B``, ``_C``, ``_D``, ``_E``, ``_F`` or ``_G``) planned with all of E (their wordings are in no split): its kind,
     request, home, what the planner did (the object, or the refusal) and whether that is right
     (an object that fits; a refusal for nothing_fits)."""
     from vilabot_warp.planner.fresh_probes import (
@@ -271,6 +271,7 @@ def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]
         FRESH_PROBES_D,
         FRESH_PROBES_E,
         FRESH_PROBES_F,
+        FRESH_PROBES_G,
         RECEPTACLES,
     )
     from vilabot_warp.planner.vocabulary import canonical_name
@@ -278,7 +279,7 @@ def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]
     out = []
     for kind, query, objects, good in {"a": FRESH_PROBES, "b": FRESH_PROBES_B, "c": FRESH_PROBES_C,
                                        "d": FRESH_PROBES_D, "e": FRESH_PROBES_E,
-                                       "f": FRESH_PROBES_F}[which]:
+                                       "f": FRESH_PROBES_F, "g": FRESH_PROBES_G}[which]:
         try:
             plan = planner.plan(query, list(objects), list(RECEPTACLES))
             did = plan.object
@@ -325,7 +326,7 @@ def main(argv: list[str] | None = None) -> int:
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
     if args.fresh:
-        for which in ("a", "b", "c", "d", "e", "f"):
+        for which in ("a", "b", "c", "d", "e", "f", "g"):
             for row in fresh_probe_results(planner, which):
                 print(json.dumps({"set": which, **row}))
     elif args.dev:
