@@ -97,3 +97,34 @@ def test_a_bad_vocabulary_setting_is_a_user_error(tiny_checkpoint, tmp_path):
     (bad / "config.json").write_text(json.dumps({**config, "vocabulary": "kitchen"}))
     with pytest.raises(UserError, match="vocabulary"):
         check_checkpoint(bad)
+
+
+def test_a_home_vocabulary_training_writes_a_model_that_runs_with_it(tmp_path):
+    """``vocabulary="home"`` trains the softmax over each view's home classes and says so in the
+    config, so ``--seg pred`` runs the model as it was trained; without the masks it is a
+    UserError. ``max_wall_s`` stops a run early and the config records the steps it did."""
+    from vilabot_warp.env.box_home import box_home
+    from vilabot_warp.perception.dataset import render_set
+    from vilabot_warp.perception.segmenter import load_segmenter
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+
+    homes = [box_home("box_home_1"), box_home("box_home_2")]
+    data = render_set(homes, 4, seed=0, width=40, height=30, progress=False)
+    masks = scene_vocabulary_masks(homes, CLASS_NAMES)
+    settings = TrainSettings(steps=2, batch=2, width=4, val_fraction=0.0, vocabulary="home")
+    with pytest.raises(UserError, match="mask"):
+        train_segmenter(data, CLASS_NAMES, tmp_path / "none", settings, progress=False)
+    config = train_segmenter(data, CLASS_NAMES, tmp_path / "home", settings, progress=False, vocabulary_masks=masks)
+    assert config["vocabulary"] == "home" and config["steps_done"] == 2
+    seg = load_segmenter(tmp_path / "home", CLASS_NAMES)
+    assert seg.uses_vocabulary
+    from vilabot_warp.perception.segmenter import segment
+
+    pred = segment(seg, data.rgb, data.depth.astype(np.float32), data.pitch, masks[data.scene.astype(np.int64)])
+    hit = data.depth > 0
+    for k in range(len(data)):
+        assert masks[int(data.scene[k]), pred[k][hit[k]]].all()
+    quick = train_segmenter(data, CLASS_NAMES, tmp_path / "quick",
+                            TrainSettings(steps=1000, batch=2, width=4, val_fraction=0.0, max_wall_s=1e-6),
+                            progress=False)
+    assert quick["steps_done"] < 1000

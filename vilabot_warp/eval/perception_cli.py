@@ -51,6 +51,11 @@ def register(subparsers) -> None:
     t.add_argument("--eval-every", type=int, default=None, help="steps between held-out scores (default 1000)")
     t.add_argument("--init", default=None, metavar="DIR",
                    help="start from this segmenter checkpoint's weights (a second stage; default: from scratch)")
+    t.add_argument("--vocabulary", choices=("all", "home"), default=None,
+                   help="home: train (and run) the softmax over each home's object and receptacle "
+                        "lists only (perception/vocabulary.py; default all)")
+    t.add_argument("--max-wall-s", type=float, default=None,
+                   help="stop once training has run this many seconds (default: no limit)")
     t.add_argument("--no-depth", action="store_true", help="RGB only (default: RGB + depth)")
     t.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     t.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
@@ -95,6 +100,8 @@ def run_train(args) -> int:
         _check_count(name.replace("_", "-"), getattr(args, name), hi=64 if name == "threads" else 100_000)
     if args.lr is not None and not 0.0 < args.lr <= 1.0:
         raise UserError(f"--lr must be in (0, 1], got {args.lr}")
+    if args.max_wall_s is not None and not args.max_wall_s > 0.0:
+        raise UserError(f"--max-wall-s must be > 0, got {args.max_wall_s}")
     if args.focus is not None and not 0.0 <= args.focus <= 1.0:
         raise UserError(f"--focus must be in [0, 1], got {args.focus}")
     if args.weight_c is not None and not 1.0 < args.weight_c <= 100.0:
@@ -108,19 +115,23 @@ def run_train(args) -> int:
     from vilabot_warp.perception.train import TrainSettings, train_segmenter
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+
     t0 = time.time()
-    data = cached_set(_homes(args.split), args.views_per_home, TRAIN_SEED, args.cache)
+    homes = _homes(args.split)
+    data = cached_set(homes, args.views_per_home, TRAIN_SEED, args.cache)
     render_s = time.time() - t0
-    kw = {k: getattr(args, k) for k in ("steps", "batch", "width", "lr", "focus", "weight_c", "eval_every")
+    kw = {k: getattr(args, k) for k in ("steps", "batch", "width", "lr", "focus", "weight_c", "eval_every",
+                                        "vocabulary", "max_wall_s")
           if getattr(args, k) is not None}
     settings = TrainSettings(use_depth=not args.no_depth, threads=args.threads, **kw)
     command = "vilabot " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["perception"] else None
     config = train_segmenter(data, CLASS_NAMES, out, settings, goal_classes=tuple(OBJECT_BY_NAME),
                              extra_config={"views_per_home": args.views_per_home, "view_seed": TRAIN_SEED,
                                            "split": args.split, "command": command},
-                             init_from=args.init)
+                             init_from=args.init, vocabulary_masks=scene_vocabulary_masks(homes, CLASS_NAMES))
     print(f"perception train: {len(data)} views of {len(data.homes)} homes (render or cache {render_s:.0f} s), "
-          f"{settings.steps} steps in {config['train_wall_s']:.0f} s -> {out}")
+          f"{config['steps_done']} of {settings.steps} steps in {config['train_wall_s']:.0f} s -> {out}")
     return 0
 
 

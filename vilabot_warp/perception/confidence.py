@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-THRESHOLDS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.8, 0.9)
+THRESHOLDS = (0.0, 0.3, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9)
 PERSON_BLOB_PX = 20
 OBJECT_BLOB_PX = 10
 #: The rule that picked the shipped ``min_confidence``: the lowest threshold at which fewer than

@@ -43,6 +43,12 @@ class TrainSettings:
             walls do.
         weight_c: the class weights' c (``class_weights``): nearer 1 weighs rare classes more.
         stem_stride: the U-Net's first stride (2: it thinks at half resolution).
+        vocabulary: "all", or "home": the loss's softmax runs over each view's home vocabulary
+            only (``perception.vocabulary``), as ``--seg pred`` then runs it, so the network need
+            not tell apart classes no home of the view has together (an apple from an orange in a
+            home without oranges) and spends itself on those it does.
+        max_wall_s: 0, or training stops once it has run this long (the wall time the issue
+            allows a model is a budget; the config then says ``steps_done`` < ``steps``).
     """
 
     steps: int = 4000
@@ -59,6 +65,8 @@ class TrainSettings:
     focus: float = 0.5
     weight_c: float = 1.02
     stem_stride: int = 2
+    vocabulary: str = "all"
+    max_wall_s: float = 0.0
 
 
 def class_weights(label: np.ndarray, num_classes: int, c: float = 1.1) -> np.ndarray:
@@ -151,10 +159,12 @@ def _plot_curve(log: list, path: Path) -> None:
 
 def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: TrainSettings = TrainSettings(),
                     goal_classes: tuple[str, ...] = (), progress: bool = True, extra_config: dict | None = None,
-                    init_from=None) -> dict:
+                    init_from=None, vocabulary_masks: np.ndarray | None = None) -> dict:
     """Train on ``data`` (a ``SegmentationSet``), write the checkpoint folder ``out_dir``; its config.
     ``init_from``: a checkpoint folder whose weights the network starts from (a second stage with
-    its own learning-rate cycle); its config must match this one's network."""
+    its own learning-rate cycle); its config must match this one's network. ``vocabulary_masks``
+    (homes of ``data``, C) bool: each home's vocabulary (``perception.vocabulary``), needed when
+    ``settings.vocabulary`` is "home"."""
     import torch
     from torch.nn import functional as F
     from tqdm import tqdm
@@ -162,6 +172,15 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     from vilabot_warp.perception.segmenter import NetSegmenter
     from vilabot_warp.perception.unet import CompactUNet, to_input
 
+    if settings.vocabulary not in ("all", "home"):
+        raise UserError(f"vocabulary must be 'all' or 'home', got {settings.vocabulary!r}")
+    masks = None
+    if settings.vocabulary == "home":
+        if vocabulary_masks is None or np.shape(vocabulary_masks) != (len(data.homes), len(class_names)):
+            raise UserError(f"a home-vocabulary training needs a ({len(data.homes)}, {len(class_names)}) mask "
+                            "of each home's classes")
+        masks = torch.from_numpy(np.asarray(vocabulary_masks, bool))
+        view_home = torch.from_numpy(np.asarray(data.scene, np.int64))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(settings.threads)
@@ -190,7 +209,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
     opt = torch.optim.AdamW(net.parameters(), lr=settings.lr, weight_decay=1e-4)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=settings.lr, total_steps=settings.steps, pct_start=0.1)
     config = {"class_names": list(class_names), "width": settings.width, "use_depth": settings.use_depth,
-              "stem_stride": settings.stem_stride,
+              "stem_stride": settings.stem_stride, "vocabulary": settings.vocabulary,
               "hfov_deg": CAMERA_HFOV_DEG,
               "image_height": int(data.rgb.shape[1]), "image_width": int(data.rgb.shape[2]),
               "train_homes": list(data.homes), "train_views": len(train_idx), "held_out_views": n_val,
@@ -211,7 +230,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
 
     def held_out_miou() -> float:
         net.eval()
-        miou = evaluate(NetSegmenter(net, config), held_out, class_names, goal_classes)["miou"]
+        miou = evaluate(NetSegmenter(net, config), held_out, class_names, goal_classes,
+                        vocabulary=None if masks is None else masks.numpy())["miou"]
         net.train()
         return miou
 
@@ -222,6 +242,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
                disable=not progress)
     # The batch and its mirroring are a function of the step alone, so a resumed run draws the same.
     while step < settings.steps:
+        if settings.max_wall_s and time.time() - t0 >= settings.max_wall_s:
+            break
         draw = np.random.default_rng([settings.seed, step])
         idx = torch.from_numpy(draw.choice(train_idx, settings.batch, replace=False))
         x = to_input(rgb[idx], depth[idx], pitch[idx], settings.use_depth)
@@ -237,7 +259,11 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
         if draw.random() < 0.5:  # left-right mirror: a home seen the other way round
             x, y = x.flip(-1), y.flip(-1)
         x[:, :3] *= torch.empty(x.shape[0], 1, 1, 1).uniform_(0.8, 1.2)  # exposure
-        loss = F.cross_entropy(net(x), y, weight=weights)
+        logits = net(x)
+        if masks is not None:  # a class the view's home lacks gets no share of the softmax
+            allowed = masks[view_home[idx]]
+            logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+        loss = F.cross_entropy(logits, y, weight=weights)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -249,7 +275,8 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             log.append({"step": step, "loss": round(float(np.mean(recent)), 4), "wall_s": round(time.time() - t0, 1)})
             recent = []
             bar.set_postfix(loss=log[-1]["loss"])
-        if n_val and (step % settings.eval_every == 0 or step == settings.steps):
+        last = step == settings.steps or bool(settings.max_wall_s and time.time() - t0 >= settings.max_wall_s)
+        if n_val and (step % settings.eval_every == 0 or last):
             log.append({"step": step, "val_miou": held_out_miou(), "wall_s": round(time.time() - t0, 1)})
         if step % settings.save_every == 0 and step < settings.steps:
             torch.save({"config": config, "net": net.state_dict(), "opt": opt.state_dict(),
@@ -259,6 +286,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             resume.with_suffix(".tmp").replace(resume)
     bar.close()
     config["train_wall_s"] = round(time.time() - t0, 1)
+    config["steps_done"] = step
     torch.save({k: v.detach().clone() for k, v in net.state_dict().items()}, out / WEIGHTS)
     (out / CONFIG).write_text(json.dumps(config, indent=1) + "\n")
     np.save(out / "color_baseline.npy", baseline.table.astype(np.uint8 if c <= 256 else np.int64))
