@@ -276,3 +276,54 @@ def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monoton
     (out / "config.json").write_text(json.dumps({**config, "min_confidence": 1.0}))
     with pytest.raises(UserError, match="min_confidence"):
         check_checkpoint(out)
+
+
+def test_the_person_has_a_threshold_of_its_own(box_sets, tmp_path):
+    """``min_confidence_person`` in a config bars the person's pixels at its own threshold and
+    every other class at ``min_confidence``; a threshold passed to the loader is every class's.
+    The network is a fixed table of logits, so each pixel's class and confidence are known."""
+    import torch
+
+    from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+
+    n, h, w, c = 2, 3, 4, len(CLASS_NAMES)
+    person, cup, unlabeled = (CLASS_NAMES.index(k) for k in ("person", "cup", "unlabeled"))
+    rng = np.random.default_rng(0)
+    logits = torch.from_numpy(rng.normal(size=(n, c, h, w)).astype(np.float32))
+    winner = np.where(rng.random((n, h, w)) < 0.5, person, cup)
+    strength = torch.from_numpy(rng.uniform(0.0, 8.0, (n, h, w)).astype(np.float32))
+    for k in range(n):
+        for v in range(h):
+            for u in range(w):
+                logits[k, winner[k, v, u], v, u] += strength[k, v, u]
+
+    class Table(torch.nn.Module):
+        def forward(self, x):
+            return logits[: x.shape[0]]
+
+    conf, arg = (t.numpy() for t in logits.softmax(1).max(1))
+    rgb = np.zeros((n, h, w, 3), np.uint8)
+    depth = np.ones((n, h, w), np.float32)
+    config = {"class_names": list(CLASS_NAMES), "use_depth": False}
+    two = NetSegmenter(Table(), config, min_confidence=0.3, min_confidence_person=0.8)(rgb, depth)
+    bar = np.where(arg == person, 0.8, 0.3)
+    np.testing.assert_array_equal(two, np.where(conf >= bar, arg, unlabeled))
+    assert ((arg == person) & (conf >= 0.3) & (conf < 0.8)).any()  # the case that tells them apart
+    one = NetSegmenter(Table(), config, min_confidence=0.3)(rgb, depth)
+    np.testing.assert_array_equal(one, np.where(conf >= 0.3, arg, unlabeled))
+
+    train, _ = box_sets
+    out = tmp_path / "ckpt"
+    train_segmenter(train, CLASS_NAMES, out, TrainSettings(steps=1, batch=2, width=4, val_fraction=0.0),
+                    progress=False)
+    saved = json.loads((out / "config.json").read_text())
+    from vilabot_warp.perception.segmenter import load_segmenter
+
+    (out / "config.json").write_text(json.dumps({**saved, "min_confidence": 0.3, "min_confidence_person": 0.8}))
+    assert (load_segmenter(out, CLASS_NAMES).min_confidence, load_segmenter(out, CLASS_NAMES).min_confidence_person) \
+        == (0.3, 0.8)
+    assert load_segmenter(out, CLASS_NAMES, min_confidence=0.0).min_confidence_person == 0.0  # eval's argmax
+    (out / "config.json").write_text(json.dumps({**saved, "min_confidence_person": 1.5}))
+    with pytest.raises(UserError, match="min_confidence_person"):
+        check_checkpoint(out)

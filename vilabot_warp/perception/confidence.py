@@ -58,6 +58,8 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
     rows = []
     for tau in thresholds:
         pred = np.where(conf >= tau, arg, unlabeled)
+        said_object = np.isin(pred, objects)
+        right = ((pred == label) & is_object).sum()
         person_px = (pred == person).reshape(len(pred), -1).sum(1)
         false_objects = 0
         for k in range(len(pred)):
@@ -69,7 +71,9 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
             "min_confidence": tau,
             "person_recall": round(float(((pred == person) & (label == person)).sum() / max((label == person).sum(), 1)), 3),
             "false_person_views": round(float((person_px[no_person] >= PERSON_BLOB_PX).mean()) if no_person.any() else 0.0, 3),
-            "object_recall": round(float(((pred == label) & is_object).sum() / max(is_object.sum(), 1)), 3),
+            "object_recall": round(float(right / max(is_object.sum(), 1)), 3),
+            "object_precision": round(float(right / max(said_object.sum(), 1)), 3),
+            "object_f1": round(float(2 * right / max(is_object.sum() + said_object.sum(), 1)), 3),
             "false_object_classes_per_view": round(false_objects / max(len(pred), 1), 3),
         })
     return rows

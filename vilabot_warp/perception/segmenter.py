@@ -48,7 +48,7 @@ class NetSegmenter:
     """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
 
     def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0,
-                 vocabulary: str | None = None):
+                 vocabulary: str | None = None, min_confidence_person: float | None = None):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
@@ -58,6 +58,14 @@ class NetSegmenter:
         # pixel in their maps, so one frame's false person or goal object is a wrong stop, and
         # low-confidence pixels are most of those (``perception.confidence`` has the sweep).
         self.min_confidence = float(min_confidence)
+        # The person may have a threshold of its own: what a false person costs (FindPer walks
+        # to it) is not what a false object costs, and one bar for both traded one for the other.
+        self.min_confidence_person = self.min_confidence if min_confidence_person is None \
+            else float(min_confidence_person)
+        thresholds = np.full(len(self.class_names), self.min_confidence, np.float32)
+        if "person" in self.class_names:
+            thresholds[self.class_names.index("person")] = self.min_confidence_person
+        self._thresholds = thresholds
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
@@ -88,9 +96,10 @@ class NetSegmenter:
                     raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
                                     f"expected {tuple(logits.shape[:2])}")
                 logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
-            if self.min_confidence > 0.0:
+            if self._thresholds.max() > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
-                pred = torch.where(confidence >= self.min_confidence, pred, self.unlabeled_id).to(torch.int32)
+                bar = torch.from_numpy(self._thresholds).to(logits.device)[pred]
+                pred = torch.where(confidence >= bar, pred, self.unlabeled_id).to(torch.int32)
             else:
                 pred = logits.argmax(1).to(torch.int32)
         pred = pred.cpu().numpy()
@@ -109,8 +118,9 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
     try:
         config = json.loads((folder / CONFIG).read_text())
         tuple(config["class_names"]), int(config["width"])
-        if not 0.0 <= float(config.get("min_confidence", 0.0)) < 1.0:
-            raise ValueError(f"min_confidence must be in [0, 1), got {config['min_confidence']}")
+        for key in ("min_confidence", "min_confidence_person"):
+            if not 0.0 <= float(config.get(key, 0.0)) < 1.0:
+                raise ValueError(f"{key} must be in [0, 1), got {config[key]}")
         if config.get("vocabulary", "all") not in ("all", "home"):
             raise ValueError(f"vocabulary must be 'all' or 'home', got {config['vocabulary']!r}")
     except (ValueError, KeyError, TypeError) as error:
@@ -123,8 +133,9 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
                    vocabulary: str | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
     model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
-    None takes the config's ``min_confidence`` (what the env's ``--seg pred`` uses; 0 when the
-    config has none); 0 is the network's plain argmax (what ``perception eval`` scores).
+    None takes the config's ``min_confidence`` and ``min_confidence_person`` (what the env's
+    ``--seg pred`` uses; 0 when the config has none); a number is every class's threshold, and 0
+    is the network's plain argmax (what ``perception eval`` scores).
     ``vocabulary`` ("all" or "home") None takes the config's (default "all")."""
     import torch
 
@@ -144,8 +155,11 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
         raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
                         f"({str(error).splitlines()[0][:120]})") from error
+    person = None  # a threshold given here is every class's, the person's too
     if min_confidence is None:
         min_confidence = float(config.get("min_confidence", 0.0))
+        person = config.get("min_confidence_person")
     if vocabulary not in (None, "all", "home"):
         raise UserError(f"segmenter vocabulary must be 'all' or 'home', got {vocabulary!r}")
-    return NetSegmenter(net, config, device, min_confidence, vocabulary)
+    return NetSegmenter(net, config, device, min_confidence, vocabulary,
+                        None if person is None else float(person))
