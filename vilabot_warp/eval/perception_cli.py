@@ -113,9 +113,8 @@ def run_train(args) -> int:
     out = check_output_dir(args.out or str(DEFAULT_CHECKPOINT))
     from vilabot_warp.perception.dataset import cached_set
     from vilabot_warp.perception.train import TrainSettings, train_segmenter
-    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
-
     from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
     t0 = time.time()
     homes = _homes(args.split)
@@ -199,9 +198,8 @@ def run_confidence(args) -> int:
     from vilabot_warp.perception.dataset import cached_set
     from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
     from vilabot_warp.perception.train import TrainSettings, held_out_views
-    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
-
     from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
     folder = check_checkpoint(args.checkpoint)
     seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, vocabulary=args.vocabulary)

@@ -32,6 +32,7 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
     import torch
 
     from vilabot_warp.perception.unet import to_input
+    from vilabot_warp.perception.vocabulary import restrict_logits
 
     probs_max, arg = [], []
     with torch.inference_mode():
@@ -43,7 +44,7 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
             logits = segmenter.net(x)
             if vocabulary is not None:
                 allowed = torch.from_numpy(vocabulary[np.asarray(data.scene[a:a + batch], np.int64)])
-                logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+                logits = restrict_logits(logits, allowed)
             conf, best = logits.softmax(1).max(1)
             probs_max.append(conf.numpy())
             arg.append(best.numpy())

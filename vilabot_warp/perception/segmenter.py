@@ -83,6 +83,7 @@ class NetSegmenter:
         import torch
 
         from vilabot_warp.perception.unet import to_input
+        from vilabot_warp.perception.vocabulary import restrict_logits
 
         with torch.inference_mode():
             x = to_input(torch.from_numpy(np.ascontiguousarray(rgb)).to(self.device),
@@ -95,7 +96,7 @@ class NetSegmenter:
                 if allowed.shape != logits.shape[:2]:
                     raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
                                     f"expected {tuple(logits.shape[:2])}")
-                logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+                logits = restrict_logits(logits, allowed)
             if self._thresholds.max() > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
                 bar = torch.from_numpy(self._thresholds).to(logits.device)[pred]

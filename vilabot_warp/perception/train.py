@@ -171,6 +171,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
 
     from vilabot_warp.perception.segmenter import NetSegmenter
     from vilabot_warp.perception.unet import CompactUNet, to_input
+    from vilabot_warp.perception.vocabulary import restrict_logits
 
     if settings.vocabulary not in ("all", "home"):
         raise UserError(f"vocabulary must be 'all' or 'home', got {settings.vocabulary!r}")
@@ -262,7 +263,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
         logits = net(x)
         if masks is not None:  # a class the view's home lacks gets no share of the softmax
             allowed = masks[view_home[idx]]
-            logits = logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+            logits = restrict_logits(logits, allowed)
         loss = F.cross_entropy(logits, y, weight=weights)
         opt.zero_grad(set_to_none=True)
         loss.backward()

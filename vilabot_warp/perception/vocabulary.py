@@ -41,3 +41,9 @@ def scene_vocabulary_masks(scenes, class_names: tuple[str, ...]) -> np.ndarray:
     known = set(class_names)
     return np.stack([home_vocabulary_mask(class_names, {i.class_name for i in s.instances} & known)
                      for s in scenes])
+
+
+def restrict_logits(logits, allowed):
+    """(N, C, H, W) torch logits with every class ``allowed`` ((N, C) bool tensor) leaves out of
+    image n at -inf: it gets no pixel of the argmax and no share of the softmax."""
+    return logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
