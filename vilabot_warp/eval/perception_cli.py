@@ -141,7 +141,7 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
 
     from vilabot_warp.perception.color_baseline import ColorBaseline
     from vilabot_warp.perception.dataset import cached_set
-    from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
+    from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint, load_segmenter
     from vilabot_warp.perception.train import evaluate
     from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
@@ -159,8 +159,9 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     ours = evaluate(segmenter, data, CLASS_NAMES, goal)
     seg_s = time.time() - t0
     base = evaluate(baseline, data, CLASS_NAMES, goal)
-    in_home = evaluate(load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, vocabulary="home"), data,
-                       CLASS_NAMES, goal, vocabulary=scene_vocabulary_masks(homes, CLASS_NAMES))
+    # The same network, told each home's vocabulary (loaded once).
+    told = NetSegmenter(segmenter.net, segmenter.config, segmenter.device, min_confidence=0.0, vocabulary="home")
+    in_home = evaluate(told, data, CLASS_NAMES, goal, vocabulary=scene_vocabulary_masks(homes, CLASS_NAMES))
     return {"split": split, "homes": len(data.homes), "views": len(data), "checkpoint": str(folder),
             "miou": ours["miou"], "goal_object_recall": ours["goal_object_recall"],
             "pixel_accuracy": ours["pixel_accuracy"], "color_baseline_miou": base["miou"],

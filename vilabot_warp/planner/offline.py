@@ -652,8 +652,6 @@ class OfflinePlanner:
         if acted:
             named = np.array([any(set(key) <= acted for key in self.object_words[o]) for o in self.object_names])
             wanted &= ~named
-            if not wanted.any():
-                return np.zeros(len(home.objects), bool)
         # Round 9: a catalogue cup or mug stands for the drink it holds as much as for itself
         # (the need "a hot drink" lists the mug): it says neither kind, and the others decide
         # ("I'd like a cup of tea" calls for the mug, and the teabags answer it).
@@ -664,7 +662,6 @@ class OfflinePlanner:
             # Nor does a purpose that acts on a food or drink ("to stir my coffee": a spoon;
             # "to sweeten my tea": sugar): the catalogue's drinks it calls for are what it is
             # about, and a thing of either kind may serve it.
-            return np.zeros(len(home.objects), bool)
             return np.zeros(len(home.objects), bool)
         edible = self.catalogue_edible[wanted]
         if edible.all():
