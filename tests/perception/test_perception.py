@@ -8,7 +8,7 @@ import pytest
 from vilabot_warp.errors import UserError
 from vilabot_warp.perception.color_baseline import fit_color_baseline
 from vilabot_warp.perception.metrics import confusion, scores
-from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME, class_color
+from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME, RECEPTACLES, class_color
 
 GOAL = tuple(OBJECT_BY_NAME)
 
@@ -262,14 +262,23 @@ def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monoton
     assert (sure[(conf < tau) & (depth > 0)] == CLASS_NAMES.index("unlabeled")).all()
     assert 0 < keep.sum() < (depth > 0).sum()
 
-    rows = sweep(seg, test, CLASS_NAMES, GOAL, thresholds=(0.0, 0.2, 0.5, 0.9))
-    for key in ("person_recall", "false_person_views", "object_recall", "false_object_classes_per_view"):
+    receptacles = tuple(r.name for r in RECEPTACLES)
+    rows = sweep(seg, test, CLASS_NAMES, GOAL, thresholds=(0.0, 0.2, 0.5, 0.9), receptacle_classes=receptacles)
+    for key in ("person_recall", "false_person_views", "object_recall", "false_object_classes_per_view",
+                "receptacle_recall"):
         values = [r[key] for r in rows]
         assert values == sorted(values, reverse=True), (key, values)
     pred = seg(test.rgb, test.depth.astype(np.float32), pitch=test.pitch)
     person = test.label == CLASS_NAMES.index("person")
     if person.any():
         assert rows[0]["person_recall"] == round(float((pred[person] == test.label[person]).mean()), 3)
+    # the receptacles' figures by brute force at the plain argmax: right pixels over true ones, over said ones
+    ids = [CLASS_NAMES.index(r) for r in receptacles]
+    truth, said = np.isin(test.label, ids), np.isin(pred, ids)
+    right = ((pred == test.label) & truth).sum()
+    assert truth.any()
+    assert rows[0]["receptacle_recall"] == round(float(right / truth.sum()), 3)
+    assert rows[0]["receptacle_precision"] == round(float(right / max(said.sum(), 1)), 3)
     assert choose(rows) in (0.0, 0.2, 0.5, 0.9)
 
     config = json.loads((out / "config.json").read_text())
@@ -278,20 +287,21 @@ def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monoton
         check_checkpoint(out)
 
 
-def test_the_person_has_a_threshold_of_its_own(box_sets, tmp_path):
-    """``min_confidence_person`` in a config bars the person's pixels at its own threshold and
-    every other class at ``min_confidence``; a threshold passed to the loader is every class's.
-    The network is a fixed table of logits, so each pixel's class and confidence are known."""
+def test_the_person_and_the_receptacles_have_thresholds_of_their_own(box_sets, tmp_path):
+    """``min_confidence_person`` and ``min_confidence_receptacle`` in a config bar the person's
+    and every receptacle class's pixels at their own thresholds and every other class at
+    ``min_confidence``; a threshold passed to the loader is every class's. The network is a
+    fixed table of logits, so each pixel's class and confidence are known."""
     import torch
 
     from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint
     from vilabot_warp.perception.train import TrainSettings, train_segmenter
 
-    n, h, w, c = 2, 3, 4, len(CLASS_NAMES)
-    person, cup, unlabeled = (CLASS_NAMES.index(k) for k in ("person", "cup", "unlabeled"))
+    n, h, w, c = 2, 6, 8, len(CLASS_NAMES)
+    person, cup, counter, unlabeled = (CLASS_NAMES.index(k) for k in ("person", "cup", "counter", "unlabeled"))
     rng = np.random.default_rng(0)
     logits = torch.from_numpy(rng.normal(size=(n, c, h, w)).astype(np.float32))
-    winner = np.where(rng.random((n, h, w)) < 0.5, person, cup)
+    winner = rng.choice([person, cup, counter], size=(n, h, w))
     strength = torch.from_numpy(rng.uniform(0.0, 8.0, (n, h, w)).astype(np.float32))
     for k in range(n):
         for v in range(h):
@@ -306,10 +316,12 @@ def test_the_person_has_a_threshold_of_its_own(box_sets, tmp_path):
     rgb = np.zeros((n, h, w, 3), np.uint8)
     depth = np.ones((n, h, w), np.float32)
     config = {"class_names": list(CLASS_NAMES), "use_depth": False}
-    two = NetSegmenter(Table(), config, min_confidence=0.3, min_confidence_person=0.8)(rgb, depth)
-    bar = np.where(arg == person, 0.8, 0.3)
-    np.testing.assert_array_equal(two, np.where(conf >= bar, arg, unlabeled))
-    assert ((arg == person) & (conf >= 0.3) & (conf < 0.8)).any()  # the case that tells them apart
+    three = NetSegmenter(Table(), config, min_confidence=0.3, min_confidence_person=0.8,
+                         min_confidence_receptacle=0.5)(rgb, depth)
+    bar = np.select([arg == person, arg == counter], [0.8, 0.5], 0.3)
+    np.testing.assert_array_equal(three, np.where(conf >= bar, arg, unlabeled))
+    for k, hi in ((person, 0.8), (counter, 0.5)):  # the cases that tell them apart
+        assert ((arg == k) & (conf >= 0.3) & (conf < hi)).any()
     one = NetSegmenter(Table(), config, min_confidence=0.3)(rgb, depth)
     np.testing.assert_array_equal(one, np.where(conf >= 0.3, arg, unlabeled))
 
@@ -320,10 +332,13 @@ def test_the_person_has_a_threshold_of_its_own(box_sets, tmp_path):
     saved = json.loads((out / "config.json").read_text())
     from vilabot_warp.perception.segmenter import load_segmenter
 
-    (out / "config.json").write_text(json.dumps({**saved, "min_confidence": 0.3, "min_confidence_person": 0.8}))
-    assert (load_segmenter(out, CLASS_NAMES).min_confidence, load_segmenter(out, CLASS_NAMES).min_confidence_person) \
-        == (0.3, 0.8)
-    assert load_segmenter(out, CLASS_NAMES, min_confidence=0.0).min_confidence_person == 0.0  # eval's argmax
-    (out / "config.json").write_text(json.dumps({**saved, "min_confidence_person": 1.5}))
-    with pytest.raises(UserError, match="min_confidence_person"):
-        check_checkpoint(out)
+    (out / "config.json").write_text(json.dumps({**saved, "min_confidence": 0.3, "min_confidence_person": 0.8,
+                                                 "min_confidence_receptacle": 0.5}))
+    seg = load_segmenter(out, CLASS_NAMES)
+    assert (seg.min_confidence, seg.min_confidence_person, seg.min_confidence_receptacle) == (0.3, 0.8, 0.5)
+    argmax = load_segmenter(out, CLASS_NAMES, min_confidence=0.0)  # eval's argmax
+    assert (argmax.min_confidence_person, argmax.min_confidence_receptacle) == (0.0, 0.0)
+    for key in ("min_confidence_person", "min_confidence_receptacle"):
+        (out / "config.json").write_text(json.dumps({**saved, key: 1.5}))
+        with pytest.raises(UserError, match=key):
+            check_checkpoint(out)

@@ -200,7 +200,7 @@ def run_confidence(args) -> int:
     from vilabot_warp.perception.segmenter import check_checkpoint, load_segmenter
     from vilabot_warp.perception.train import TrainSettings, held_out_views
     from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
-    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME, RECEPTACLES
 
     folder = check_checkpoint(args.checkpoint)
     seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, vocabulary=args.vocabulary)
@@ -213,7 +213,8 @@ def run_confidence(args) -> int:
     settings = config["settings"]
     held_out = held_out_views(data, TrainSettings(val_fraction=settings["val_fraction"], seed=settings["seed"]))
     vocabulary = scene_vocabulary_masks(homes, CLASS_NAMES) if seg.uses_vocabulary else None
-    rows = sweep(seg, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME), vocabulary=vocabulary)
+    rows = sweep(seg, held_out, CLASS_NAMES, tuple(OBJECT_BY_NAME), vocabulary=vocabulary,
+                 receptacle_classes=tuple(r.name for r in RECEPTACLES))
     if args.json:
         print(json.dumps({"held_out_views": len(held_out), "vocabulary": seg.vocabulary, "rows": rows,
                           "chosen": choose(rows)}))

@@ -24,8 +24,18 @@ OBJECT_BLOB_PX = 10
 FALSE_PERSON_VIEWS_MAX = 0.02
 
 
+def _group_scores(pred: np.ndarray, label: np.ndarray, ids: np.ndarray, prefix: str) -> dict:
+    """Pixel recall, precision and F1 of the classes ``ids`` (a pixel counts when its class is right)."""
+    truth, said = np.isin(label, ids), np.isin(pred, ids)
+    right = ((pred == label) & truth).sum()
+    return {f"{prefix}_recall": round(float(right / max(truth.sum(), 1)), 3),
+            f"{prefix}_precision": round(float(right / max(said.sum(), 1)), 3),
+            f"{prefix}_f1": round(float(2 * right / max(truth.sum() + said.sum(), 1)), 3)}
+
+
 def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[str, ...],
-          thresholds=THRESHOLDS, batch: int = 32, vocabulary: np.ndarray | None = None) -> list[dict]:
+          thresholds=THRESHOLDS, batch: int = 32, vocabulary: np.ndarray | None = None,
+          receptacle_classes: tuple[str, ...] = ()) -> list[dict]:
     """One row per threshold (see the module docstring) for ``segmenter`` (a ``NetSegmenter``;
     its own threshold is not used) on ``data`` (a ``SegmentationSet``); ``vocabulary`` (homes,
     C) bool, where given, leaves each view only its home's classes (``perception.vocabulary``)."""
@@ -54,13 +64,11 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
     person = class_names.index("person")
     unlabeled = class_names.index("unlabeled")
     objects = np.array([class_names.index(o) for o in object_classes])
-    is_object = np.isin(label, objects)
+    receptacles = np.array([class_names.index(r) for r in receptacle_classes], np.int64)
     no_person = ~(label == person).reshape(len(label), -1).any(1)
     rows = []
     for tau in thresholds:
         pred = np.where(conf >= tau, arg, unlabeled)
-        said_object = np.isin(pred, objects)
-        right = ((pred == label) & is_object).sum()
         person_px = (pred == person).reshape(len(pred), -1).sum(1)
         false_objects = 0
         for k in range(len(pred)):
@@ -72,10 +80,9 @@ def sweep(segmenter, data, class_names: tuple[str, ...], object_classes: tuple[s
             "min_confidence": tau,
             "person_recall": round(float(((pred == person) & (label == person)).sum() / max((label == person).sum(), 1)), 3),
             "false_person_views": round(float((person_px[no_person] >= PERSON_BLOB_PX).mean()) if no_person.any() else 0.0, 3),
-            "object_recall": round(float(right / max(is_object.sum(), 1)), 3),
-            "object_precision": round(float(right / max(said_object.sum(), 1)), 3),
-            "object_f1": round(float(2 * right / max(is_object.sum() + said_object.sum(), 1)), 3),
+            **_group_scores(pred, label, objects, "object"),
             "false_object_classes_per_view": round(false_objects / max(len(pred), 1), 3),
+            **(_group_scores(pred, label, receptacles, "receptacle") if len(receptacles) else {}),
         })
     return rows
 

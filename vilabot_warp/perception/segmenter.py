@@ -20,6 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from vilabot_warp.errors import UserError
+from vilabot_warp.scene.catalog import RECEPTACLE_BY_NAME
 
 #: Where ``--seg pred`` finds its model when nothing else is said (the repository's own folder).
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "checkpoints" / "perception"
@@ -48,7 +49,8 @@ class NetSegmenter:
     """A trained ``CompactUNet`` behind the protocol (CPU or CUDA, inference mode, one batch a call)."""
 
     def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0,
-                 vocabulary: str | None = None, min_confidence_person: float | None = None):
+                 vocabulary: str | None = None, min_confidence_person: float | None = None,
+                 min_confidence_receptacle: float | None = None):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
@@ -62,9 +64,16 @@ class NetSegmenter:
         # to it) is not what a false object costs, and one bar for both traded one for the other.
         self.min_confidence_person = self.min_confidence if min_confidence_person is None \
             else float(min_confidence_person)
+        # So may the receptacles: a false receptacle costs the search one look from close by,
+        # a missed one hides every object on it (FindObj looks for objects on its receptacle).
+        self.min_confidence_receptacle = self.min_confidence if min_confidence_receptacle is None \
+            else float(min_confidence_receptacle)
         thresholds = np.full(len(self.class_names), self.min_confidence, np.float32)
         if "person" in self.class_names:
             thresholds[self.class_names.index("person")] = self.min_confidence_person
+        for k, name in enumerate(self.class_names):
+            if name in RECEPTACLE_BY_NAME:
+                thresholds[k] = self.min_confidence_receptacle
         self._thresholds = thresholds
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
@@ -119,7 +128,7 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
     try:
         config = json.loads((folder / CONFIG).read_text())
         tuple(config["class_names"]), int(config["width"])
-        for key in ("min_confidence", "min_confidence_person"):
+        for key in ("min_confidence", "min_confidence_person", "min_confidence_receptacle"):
             if not 0.0 <= float(config.get(key, 0.0)) < 1.0:
                 raise ValueError(f"{key} must be in [0, 1), got {config[key]}")
         if config.get("vocabulary", "all") not in ("all", "home"):
@@ -134,7 +143,8 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
                    vocabulary: str | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
     model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
-    None takes the config's ``min_confidence`` and ``min_confidence_person`` (what the env's
+    None takes the config's ``min_confidence``, ``min_confidence_person`` and
+    ``min_confidence_receptacle`` (what the env's
     ``--seg pred`` uses; 0 when the config has none); a number is every class's threshold, and 0
     is the network's plain argmax (what ``perception eval`` scores).
     ``vocabulary`` ("all" or "home") None takes the config's (default "all")."""
@@ -156,11 +166,13 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
         raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
                         f"({str(error).splitlines()[0][:120]})") from error
-    person = None  # a threshold given here is every class's, the person's too
+    person = receptacle = None  # a threshold given here is every class's, the person's too
     if min_confidence is None:
         min_confidence = float(config.get("min_confidence", 0.0))
         person = config.get("min_confidence_person")
+        receptacle = config.get("min_confidence_receptacle")
     if vocabulary not in (None, "all", "home"):
         raise UserError(f"segmenter vocabulary must be 'all' or 'home', got {vocabulary!r}")
     return NetSegmenter(net, config, device, min_confidence, vocabulary,
-                        None if person is None else float(person))
+                        None if person is None else float(person),
+                        None if receptacle is None else float(receptacle))
