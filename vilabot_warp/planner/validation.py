@@ -253,15 +253,20 @@ def dev_figures(planner: OfflinePlanner, dev: list[dict]) -> dict:
             right.append(plan is None if kind == "nothing_fits"
                          else plan is not None and plan.object in {canonical_name(g) for g in good})
         out[f"probe_{kind}"] = f"{sum(right)}/{len(right)}"
-    for which in ("a", "b", "c", "d", "e", "f", "g"):
+    for which in FRESH_SETS:
         for kind, right in _count_by_kind(fresh_probe_results(planner, which)).items():
             out[f"fresh_{which}_{kind}"] = f"{sum(right)}/{len(right)}"
     return out
 
 
+#: The fresh sets ``--fresh`` and ``dev_figures`` run; set I (round 11) is held out and run by
+#: name only (``--fresh --sets i``), once before a round's changes and once after.
+FRESH_SETS = ("a", "b", "c", "d", "e", "f", "g", "h")
+
+
 def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]:
     """Each of the fresh probes (``fresh_probes.FRESH_PROBES``, or with ``which`` "b", "c" or
-    "d", "e", "f" or "g" ``FRESH_PROBES_B``, ``_C``, ``_D``, ``_E``, ``_F`` or ``_G``) planned with all of E (their wordings are in no split): its kind,
+    "d" ... "i" ``FRESH_PROBES_B``, ``_C`` ... ``_I``) planned with all of E (their wordings are in no split): its kind,
     request, home, what the planner did (the object, or the refusal) and whether that is right
     (an object that fits; a refusal for nothing_fits)."""
     from vilabot_warp.planner.fresh_probes import (
@@ -272,6 +277,8 @@ def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]
         FRESH_PROBES_E,
         FRESH_PROBES_F,
         FRESH_PROBES_G,
+        FRESH_PROBES_H,
+        FRESH_PROBES_I,
         RECEPTACLES,
     )
     from vilabot_warp.planner.vocabulary import canonical_name
@@ -279,7 +286,8 @@ def fresh_probe_results(planner: OfflinePlanner, which: str = "a") -> list[dict]
     out = []
     for kind, query, objects, good in {"a": FRESH_PROBES, "b": FRESH_PROBES_B, "c": FRESH_PROBES_C,
                                        "d": FRESH_PROBES_D, "e": FRESH_PROBES_E,
-                                       "f": FRESH_PROBES_F, "g": FRESH_PROBES_G}[which]:
+                                       "f": FRESH_PROBES_F, "g": FRESH_PROBES_G,
+                                       "h": FRESH_PROBES_H, "i": FRESH_PROBES_I}[which]:
         try:
             plan = planner.plan(query, list(objects), list(RECEPTACLES))
             did = plan.object
@@ -321,12 +329,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--open-grid", action="store_true", help="the open-vocabulary grid on DEV, one JSON line each")
     parser.add_argument("--dev", action="store_true", help="every DEV figure at the default settings (dev_figures)")
     parser.add_argument("--fresh", action="store_true", help="the fresh DEV probes (fresh_probes), one JSON line each")
+    parser.add_argument("--sets", default=",".join(FRESH_SETS),
+                        help="with --fresh, which sets (default a-h; set i is held out, run it by name)")
     args = parser.parse_args(argv)
     train, non_tasks = load_split("train"), load_non_tasks("train")
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
     if args.fresh:
-        for which in ("a", "b", "c", "d", "e", "f", "g"):
+        for which in [w.strip().lower() for w in args.sets.split(",") if w.strip()]:
             for row in fresh_probe_results(planner, which):
                 print(json.dumps({"set": which, **row}))
     elif args.dev:
