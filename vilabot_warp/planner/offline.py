@@ -201,6 +201,10 @@ class OfflineConfig:
             to drink", ``_EATING_VERBS``) is answered by no made thing that holds no food, even
             one known to have the asked attribute (round 9, from fresh set F's miss: dominoes,
             WordNet's hooded cloak, are warm).
+        absent_target_needs_request: a receptacle the home lacks is refused as the target only
+            where the request asks for something (a request word, or a thing it names): in a
+            statement of a need ("my back aches from sitting at the desk") it says where the
+            person is (round 11, from fresh set H).
         next_credible, credible_standing: where the best-scored name fails the checks that make
             a name a credible answer (``min_lift``, ``purpose_min_standing``, the absent
             margins), the best-scored name that passes them and whose cosine to the request
@@ -270,6 +274,7 @@ class OfflineConfig:
     fit_likeness_penalty: float = 0.25
     stated_eating: bool = True
     credible_standing: float = 1.75
+    absent_target_needs_request: bool = True
     num_threads: int | None = 1
 
 
@@ -489,13 +494,13 @@ class OfflinePlanner:
         # little its words resemble the examples.
         # So is one for a thing by what it is for ("I need something to check the tyre
         # pressure"), and the bare "Something red, please", a request whose verb is understood.
-        if (_asks_by_attribute(a) or a.purpose) and _REQUEST_WORDS & set(a.tokens) or _bare_attribute_request(a):
+        if (_asks_by_attribute(a) or a.purpose) and _requests(a.tokens) or _bare_attribute_request(a):
             if a.is_question():
                 raise PlanRefusal("not_a_task", f"{query.strip()!r} does not read as a request to fetch or move "
                                   "an object")
             return
         refused = a.is_question() or not np.any((task_like >= self.config.task_similarity) & (task_like >= chat_like))
-        if not refused and not (a.goals or a.contexts or a.places or a.sources or a.acted_on or _REQUEST_WORDS & set(a.tokens)):
+        if not refused and not (a.goals or a.contexts or a.places or a.sources or a.acted_on or _requests(a.tokens)):
             need_like = _top_mean(need_sims, k)
             refused = not np.any((need_like >= self.config.need_similarity)
                                  & (need_like >= chat_like + self.config.need_chat_margin))
@@ -846,8 +851,13 @@ class OfflinePlanner:
         resolved = [self._named_receptacle(a, m, home) for m in a.places]
         # A receptacle this home lacks is refused as the target only on clear evidence; on weak
         # evidence it is taken as where the person is or means.
+        # Round 11: a receptacle this home lacks is the target only of a request (a request
+        # word, or a thing it names): "my back hurts from sitting at the desk all day" or "the
+        # light shines into the bedroom" say where the person is, and ask for nothing to be put
+        # there.
+        requested = bool(a.goals or _requests(a.tokens)) or not self.config.absent_target_needs_request
         targets = [(m, name) for m, name, vote in zip(a.places, resolved, votes)
-                   if vote >= 0.5 and (name is not None or vote >= self.config.absent_target_vote)]
+                   if vote >= 0.5 and (name is not None or (requested and vote >= self.config.absent_target_vote))]
         if targets:
             mention, name = targets[-1]
             if name is None:
@@ -867,7 +877,7 @@ class OfflinePlanner:
         if name is not None:
             return name
         thing = best_match(vector, self.receptacle_names, self.receptacle_vectors, self.config.receptacle_similarity)
-        if thing is not None:
+        if thing is not None and requested:
             raise PlanRefusal("no_target", f"{query.strip()!r} asks to put the object on {phrase!r} "
                               f"({thing.replace('_', ' ')}), which this home does not have "
                               f"(receptacles here: {_listing(receptacles)})")
@@ -913,6 +923,17 @@ _EATING_VERBS = frozenset({"eat", "drink", "snack", "nibble", "munch", "sip", "c
 def _states_eating(tokens) -> bool:
     """The request says its thing is to be eaten or drunk ("something warm to drink")."""
     return any(w in _EATING_VERBS and i and tokens[i - 1] == "to" for i, w in enumerate(tokens))
+
+
+#: Who may "fancy" a thing: "I fancy a game of chess" asks for it, "Fancy seeing you here!" not.
+_FANCIERS = frozenset({"i", "we", "i'd", "we'd", "really", "quite", "just", "kinda"})
+
+
+def _requests(tokens) -> bool:
+    """The request uses a request word (``analysis._REQUEST_WORDS``), or "fancy" as a verb of
+    wanting after its subject ("I fancy something pink", British "I want"; round 11)."""
+    return bool(_REQUEST_WORDS & set(tokens)) or any(
+        w == "fancy" and i and tokens[i - 1] in _FANCIERS for i, w in enumerate(tokens))
 
 
 def _asks_by_attribute(a: QueryAnalysis) -> bool:

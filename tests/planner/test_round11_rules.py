@@ -1,0 +1,61 @@
+"""Issue 14, eleventh round: rules of general English judged on the DEV figures and the fresh
+DEV probes (set H written before any of them; set I held out), never on a test split."""
+
+import pytest
+
+# The round-7 helper (plan in a home of the probes' receptacles with some settings changed);
+# pytest puts this folder on the path (no __init__.py here).
+from test_round7_rules import _plan
+
+from vilabot_warp.planner.plan import PlanRefusal
+
+
+@pytest.mark.parametrize("which, count", [("H", 42), ("I", 30)])
+def test_the_eighth_and_ninth_fresh_sets_name_no_catalogue_or_dev_thing(which, count):
+    from vilabot_warp.planner import fresh_probes
+    from vilabot_warp.planner.open_vocab_vocabulary import DEV_THINGS
+    from vilabot_warp.planner.vocabulary import canonical_name
+    from vilabot_warp.scene.catalog import OBJECTS
+
+    taken = {canonical_name(t.name) for t in DEV_THINGS} | {o.name for o in OBJECTS}
+    probes = getattr(fresh_probes, f"FRESH_PROBES_{which}")
+    assert len(probes) == count
+    for kind, _query, objects, good in probes:
+        assert kind in ("need", "attribute", "purpose", "nothing_fits")
+        assert (kind == "nothing_fits") == (not good) and set(good) <= set(objects)
+        assert not {canonical_name(n) for n in objects} & taken, objects
+
+
+def test_validation_runs_set_h_by_default_and_set_i_only_by_name(planner):
+    from vilabot_warp.planner.validation import FRESH_SETS, fresh_probe_results
+
+    assert "h" in FRESH_SETS and "i" not in FRESH_SETS
+    for which, count in (("h", 42), ("i", 30)):
+        assert len(fresh_probe_results(planner, which)) == count
+
+
+HOME = ("heating pad", "chess set", "lemonade", "stapler", "dice", "yarn")
+
+
+def test_a_receptacle_the_home_lacks_in_a_stated_need_says_where_the_person_is(planner):
+    # "Sitting at the desk": the home lists no desk, and nothing is asked to go there.
+    query = "My back is killing me from sitting at the desk all day."
+    assert _plan(planner, query, HOME).object == "heating_pad"
+    with pytest.raises(PlanRefusal) as refused:
+        _plan(planner, query, HOME, absent_target_needs_request=False)
+    assert refused.value.reason == "no_target"
+
+
+def test_a_request_to_put_a_thing_on_a_missing_receptacle_is_still_refused(planner):
+    for query in ("Put the heating pad on the desk.", "Leave the stapler on the desk, please."):
+        with pytest.raises(PlanRefusal) as refused:
+            _plan(planner, query, HOME)
+        assert refused.value.reason == "no_target"
+
+
+def test_fancy_after_its_subject_asks_for_a_thing(planner):
+    assert _plan(planner, "I fancy a game of chess.", HOME).object == "chess_set"
+    for chat in ("Fancy seeing you here!", "Do you fancy a walk later?"):
+        with pytest.raises(PlanRefusal) as refused:
+            _plan(planner, chat, HOME)
+        assert refused.value.reason == "not_a_task"
