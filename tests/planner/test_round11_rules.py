@@ -59,3 +59,33 @@ def test_fancy_after_its_subject_asks_for_a_thing(planner):
         with pytest.raises(PlanRefusal) as refused:
             _plan(planner, chat, HOME)
         assert refused.value.reason == "not_a_task"
+
+
+def test_a_street_name_for_a_drug_is_no_household_sense():
+    # WordNet's artifact "chalk" is amphetamine, "snow" cocaine: a home's chalk is neither. A
+    # controlled medicine keeps its sense.
+    from vilabot_warp.planner.categories import name_tags
+    from vilabot_warp.planner.glosses import lookup
+
+    assert lookup("chalk") is None and lookup("snow") is None
+    assert "medicine" not in name_tags("chalk")
+    assert lookup("codeine")[0] == "codeine" and "medicine" in name_tags("codeine")
+
+
+def test_chalk_is_no_medicine_for_an_ache(planner):
+    home = ("shoelaces", "birthday card", "ping pong ball", "chalk", "pecans", "fudge")
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "My back is aching terribly.", home)
+
+
+def test_a_salad_is_a_dish_served_cold():
+    from vilabot_warp.planner.categories import name_tags
+
+    assert {"food", "cold"} <= name_tags("coleslaw") and "warm" not in name_tags("potato salad")
+    assert "warm" in name_tags("lasagne") or "warm" in name_tags("stew")
+
+
+def test_a_warm_meal_is_not_the_coleslaw(planner):
+    home = ("coleslaw", "ice lolly", "pasta_tongs", "shoehorn", "birthday_cards", "iced_lemon_tea")
+    with pytest.raises(PlanRefusal):
+        _plan(planner, "Could I have something warm to eat?", home)

@@ -47,6 +47,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "cracker": ("food", "salty", "snack"),
     "sweetening": ("food", "sweet"),          # sugar, honey, syrup: sweet, and never spicy
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
+    "salad": ("food", "meal", "cold"),         # round 11: but a salad cold (coleslaw, potato salad)
     "bread": ("food", "breakfast"),
     # Meat and fish (round 9): food, whose tastes are savoury (``KIND_TASTES``).
     "meat": ("food",),

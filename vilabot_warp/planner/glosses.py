@@ -114,6 +114,20 @@ def _table() -> dict[str, tuple[str, str, str, bool, str]]:
     return table
 
 
+@functools.lru_cache(maxsize=1)
+def _household_table() -> dict[str, tuple[str, str, str, bool, str]]:
+    """``_table`` less the senses no home lists a thing by (round 11): a controlled substance
+    that is no medicine is a street name ("chalk", "snow", "dot", "trash": amphetamine, cocaine,
+    LSD), kept where the lemma's household sense is a substance or an object, which the table
+    ranks below artifacts. Such a name is looked up as the dictionary does not know it; a
+    controlled medicine (codeine, morphine) keeps its sense."""
+    def street_drug(row) -> bool:
+        kinds = set(row[4].split(", "))
+        return "controlled substance" in kinds and "medicine" not in kinds
+
+    return {lemma: row for lemma, row in _table().items() if not street_drug(row)}
+
+
 def ancestors(name: str) -> tuple[str, ...]:
     """Every WordNet hypernym of a listed name's sense (``lookup``), nearest first; () when
     the dictionary does not know it."""
@@ -147,7 +161,7 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     says how a food is prepared (``PREPARED``: "salted peanuts"), nor a made thing of no
     known kind ("pizza cutter" is no boat); and a food in a form or portion (``PORTIONS``:
     "pretzel sticks") is that food. None when the dictionary has none of them."""
-    table = _table()
+    table = _household_table()
     whole = name_words(name).lower()
     for words in dict.fromkeys([whole, singular_words(name)] + _singulars(whole) + _compound_spellings(whole)):
         if words in table:
