@@ -89,3 +89,33 @@ def test_a_warm_meal_is_not_the_coleslaw(planner):
     home = ("coleslaw", "ice lolly", "pasta_tongs", "shoehorn", "birthday_cards", "iced_lemon_tea")
     with pytest.raises(PlanRefusal):
         _plan(planner, "Could I have something warm to eat?", home)
+
+
+def test_a_possessive_compound_is_looked_up_with_its_apostrophe():
+    from vilabot_warp.planner.categories import name_tags
+    from vilabot_warp.planner.glosses import lookup
+
+    assert lookup("shepherds_pie")[0] == "shepherd's pie"
+    assert lookup("carpenters level")[0] == "carpenter's level"
+    # A meat pie is a hot savoury meal, not a sweet pastry; an apple pie is still sweet.
+    assert {"meal", "warm"} <= name_tags("shepherds pie") and "sweet" not in name_tags("pork pie")
+    assert "sweet" in name_tags("apple pie")
+
+
+def test_a_remedy_in_a_dose_is_that_remedy():
+    from vilabot_warp.planner.categories import name_tags
+    from vilabot_warp.planner.glosses import lookup
+
+    assert lookup("antacid_tablets")[0] == "antacid"       # not WordNet's slab of stone
+    assert "medicine" in name_tags("antacid tablets") and "medicine" in name_tags("vitamin c tablets")
+    # A made thing named with a dose word is no remedy: iron tablets fall back to the tablet,
+    # hand cream and hair gel keep their own senses.
+    for name in ("iron tablets", "hand cream", "hair gel", "dishwasher tablets"):
+        assert "medicine" not in name_tags(name), name
+
+
+def test_round_11_needs_and_attributes_land_on_what_fits(planner):
+    home = ("antacid_tablets", "tealights", "shoehorn", "bird feeder", "pecans", "watercolour paints")
+    assert _plan(planner, "I feel queasy after that big meal.", home).object == "antacid_tablets"
+    home = ("shepherds pie", "coleslaw", "ice lolly", "pasta_tongs", "shoehorn", "birthday_cards")
+    assert _plan(planner, "Could I have something warm to eat?", home).object == "shepherds_pie"

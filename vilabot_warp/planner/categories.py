@@ -48,6 +48,7 @@ CATEGORY_TAGS: dict[str, tuple[str, ...]] = {
     "sweetening": ("food", "sweet"),          # sugar, honey, syrup: sweet, and never spicy
     "dish": ("food", "meal", "warm"),          # a prepared dish is served hot
     "salad": ("food", "meal", "cold"),         # round 11: but a salad cold (coleslaw, potato salad)
+    "meat pie": ("food", "meal", "warm"),      # round 11: a pie of meat is a hot meal, not a pastry's sweet
     "bread": ("food", "breakfast"),
     # Meat and fish (round 9): food, whose tastes are savoury (``KIND_TASTES``).
     "meat": ("food",),
@@ -145,7 +146,22 @@ def name_tags(name: str) -> frozenset[str]:
     tags |= {t for w in name_words(name).lower().split() for t in WORD_TAGS.get(w, ())}
     if holds_food(name) and any(HOT_DRINKS & set(kind_chain(w)) for w in singular_words(name).split()[:-1]):
         tags |= {"drink", "warm"}
+    if not tags and _remedy_in_a_dose(name):
+        tags = set(CATEGORY_TAGS["medicine"])
     return frozenset(tags)
+
+
+def _remedy_in_a_dose(name: str) -> bool:
+    """Round 11: a name ending in a form a remedy is taken in, whose other words the dictionary
+    knows as an agent, a drug or a vitamin ("antacid tablets", "vitamin c tablets";
+    ``glosses.DOSES``), is a medicine."""
+    from vilabot_warp.planner.glosses import DOSES, REMEDIES, ancestors, lookup
+    from vilabot_warp.planner.vocabulary import name_words, singular, singular_words
+
+    words = name_words(name).lower().split()
+    found = lookup(name)
+    return (len(words) > 1 and singular(words[-1]) in DOSES and found is not None
+            and found[0] != singular_words(name) and bool(REMEDIES & set(ancestors(name))))
 
 
 #: Drinks served hot: a cup or mug named by one ("espresso cup", "coffee mug", "tea cup")
@@ -165,7 +181,8 @@ PLAIN_KINDS = frozenset({"bread"})
 KIND_TASTES: dict[str, tuple[str, ...]] = {"edible fruit": ("sweet", "sour"), "edible nut": (),
                                            # Round 9: meat and fish are salty or spicy, never
                                            # sweet or sour ("something sour": not the salami).
-                                           "meat": ("salty", "spicy"), "seafood": ("salty", "spicy")}
+                                           "meat": ("salty", "spicy"), "seafood": ("salty", "spicy"),
+                                           "meat pie": ("salty", "spicy")}
 
 
 #: Kinds of made thing that hold food or drink, and so may be as hot or cold as what they hold:

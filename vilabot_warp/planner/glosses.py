@@ -174,6 +174,13 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
             for words in _singulars(" ".join(tokens[k:-1])):
                 if words in table and table[words][2] == "food":
                     return (words, *table[words][:3])
+    if len(tokens) > 1 and DOSES & set(_singulars(tokens[-1])):
+        # Round 11: a remedy in a form it is taken in ("antacid tablets", "vitamin pills") is
+        # that remedy: the last word alone is a slab of stone, a small container.
+        for k in range(len(tokens) - 1):
+            for words in _singulars(" ".join(tokens[k:-1])):
+                if words in table and REMEDIES & set(table[words][4].split(", ")):
+                    return (words, *table[words][:3])
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
             if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)
@@ -195,8 +202,12 @@ def _compound_spellings(whole: str) -> list[str]:
     tokens = whole.split()
     if len(tokens) != 2:
         return []
-    return list(dict.fromkeys(f for sep in ("", "-")
-                              for f in _singulars(sep.join(tokens)) + [tokens[0] + sep + singular(tokens[1])]))
+    spellings = [f for sep in ("", "-") for f in _singulars(sep.join(tokens)) + [tokens[0] + sep + singular(tokens[1])]]
+    if tokens[0].endswith("s") and len(tokens[0]) > 3:
+        # Round 11: a possessive compound loses its apostrophe in a listed name ("shepherds
+        # pie", "shepherds_pie" is WordNet's "shepherd's pie"; "carpenters level").
+        spellings += _singulars(f"{tokens[0][:-1]}'s {tokens[1]}")
+    return list(dict.fromkeys(spellings))
 
 
 #: Words for the form or portion a food comes in: a longer name ending in one, with a food's
@@ -206,6 +217,11 @@ def _compound_spellings(whole: str) -> list[str]:
 PORTIONS = frozenset({"stick", "ring", "ball", "nugget", "bar", "cake", "cube", "slice", "roll", "chip", "drop",
                       "strip", "bite", "flake", "wedge", "piece", "chunk", "square", "finger", "bit", "twist",
                       "patty", "lump", "crisp"})
+
+#: Forms a remedy is taken or put on in, and the kinds of thing a remedy is (``lookup``, round
+#: 11: "antacid tablets" is an antacid, an agent, not WordNet's first tablet, a slab of stone).
+DOSES = frozenset({"tablet", "pill", "capsule", "lozenge", "drop", "spray", "gel", "ointment", "cream", "syrup"})
+REMEDIES = frozenset({"drug", "medicine", "agent", "remedy", "vitamin"})
 
 #: Words for how a food is prepared: a longer name with one before its last word names that
 #: word's food sense, whatever its first sense ("salted peanuts": the nut, not the vine; "roasted
