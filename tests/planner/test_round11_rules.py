@@ -119,3 +119,17 @@ def test_round_11_needs_and_attributes_land_on_what_fits(planner):
     assert _plan(planner, "I feel queasy after that big meal.", home).object == "antacid_tablets"
     home = ("shepherds pie", "coleslaw", "ice lolly", "pasta_tongs", "shoehorn", "birthday_cards")
     assert _plan(planner, "Could I have something warm to eat?", home).object == "shepherds_pie"
+
+
+def test_a_food_made_with_a_food_is_the_last_ones_food():
+    from vilabot_warp.planner.categories import name_tags
+    from vilabot_warp.planner.glosses import lookup
+
+    assert lookup("treacle tart")[0] == "tart" and "sweet" in name_tags("treacle tart")
+    assert lookup("cheese scone")[0] == "scone"
+    assert lookup("hole punch") is None     # a made thing's word before it: still no drink
+
+
+def test_something_sweet_is_the_treacle_tart_not_the_chilli_sauce(planner):
+    home = ("treacle tart", "cucumber", "chilli sauce", "key ring", "plant pot", "bath plug")
+    assert _plan(planner, "Something sweet, please.", home).object == "treacle_tart"

@@ -184,9 +184,19 @@ def lookup(name: str) -> tuple[str, str, str, str] | None:
     for k in range(1, len(tokens)):
         for words in _singulars(" ".join(tokens[k:])):
             if words in table and (table[words][3] or table[words][2] == "artifact" and _known_kind(words)
-                                   or table[words][2] == "food" and tokens[k - 1] in PREPARED):
+                                   or table[words][2] == "food" and (tokens[k - 1] in PREPARED
+                                                                     or _food_words(tokens[:k]))):
                 return (words, *table[words][:3])
     return None
+
+
+def _food_words(tokens: list[str]) -> bool:
+    """Round 11: the words before a food's word name a food too ("treacle tart", "chilli
+    sauce", "cheese scone"): a food made with a food is the last one's food sense, however its
+    first sense runs; a made thing's words before it ("hole punch") still leave it none."""
+    table = _household_table()
+    words = " ".join(tokens)
+    return any(w in table and table[w][2] == "food" for w in dict.fromkeys([words, *_singulars(words)]))
 
 
 def _compound_spellings(whole: str) -> list[str]:
