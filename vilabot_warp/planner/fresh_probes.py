@@ -797,7 +797,10 @@ FRESH_PROBES_G: tuple[tuple[str, str, tuple[str, ...], tuple[str, ...]], ...] = 
 #: before the planner was run on it, from general knowledge of homes (not from any miss of an
 #: earlier set): names as homes list them (free text, plurals, snake_case, capitals), mostly
 #: implicit requests, and homes where nothing listed fits. Its score on the unchanged planner is
-#: the round's baseline; its misses may be read, beside A-G's.
+#: the round's baseline; its misses may be read, beside A-G's. Round 11: 29/42 before (needs
+#: 10/16, attributes 5/8, purposes 9/10, nothing-fits 5/8), 32/42 after (needs 12/16,
+#: attributes 6/8, purposes 9/10, nothing-fits 5/8): rules were found from its misses, so the
+#: gain is no measure of how they generalise (set I is).
 FRESH_PROBES_H: tuple[tuple[str, str, tuple[str, ...], tuple[str, ...]], ...] = (
     # -- needs ----------------------------------------------------------------------------
     ("need", "I burned my finger on the oven tray.",
@@ -891,7 +894,9 @@ FRESH_PROBES_H: tuple[tuple[str, str, tuple[str, ...], tuple[str, ...]], ...] = 
 
 #: A ninth set (round 11, 2026-12-24), written right after set H and before the planner was run
 #: on either, the same way; put aside: run once before round 11's changes and once after them,
-#: its misses never read in between. Nothing is changed from it.
+#: its misses never read in between. Nothing is changed from it. Round 11: 19/30 before and
+#: 19/30 after (needs 8/12, attributes 4/6, purposes 4/6, nothing-fits 3/6 both times; no
+#: probe's outcome changed): the round's rules did not reach it.
 FRESH_PROBES_I: tuple[tuple[str, str, tuple[str, ...], tuple[str, ...]], ...] = (
     # -- needs ----------------------------------------------------------------------------
     ("need", "My skin feels so dry after the shower.",
