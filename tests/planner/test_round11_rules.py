@@ -10,22 +10,6 @@ from test_round7_rules import _plan
 from vilabot_warp.planner.plan import PlanRefusal
 
 
-@pytest.mark.parametrize("which, count", [("H", 42), ("I", 30)])
-def test_the_eighth_and_ninth_fresh_sets_name_no_catalogue_or_dev_thing(which, count):
-    from vilabot_warp.planner import fresh_probes
-    from vilabot_warp.planner.open_vocab_vocabulary import DEV_THINGS
-    from vilabot_warp.planner.vocabulary import canonical_name
-    from vilabot_warp.scene.catalog import OBJECTS
-
-    taken = {canonical_name(t.name) for t in DEV_THINGS} | {o.name for o in OBJECTS}
-    probes = getattr(fresh_probes, f"FRESH_PROBES_{which}")
-    assert len(probes) == count
-    for kind, _query, objects, good in probes:
-        assert kind in ("need", "attribute", "purpose", "nothing_fits")
-        assert (kind == "nothing_fits") == (not good) and set(good) <= set(objects)
-        assert not {canonical_name(n) for n in objects} & taken, objects
-
-
 def test_validation_runs_set_h_by_default_and_set_i_only_by_name(planner):
     from vilabot_warp.planner.validation import FRESH_SETS, fresh_probe_results
 

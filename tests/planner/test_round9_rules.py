@@ -10,8 +10,9 @@ from test_round7_rules import _plan
 from vilabot_warp.planner.plan import PlanRefusal
 
 
-@pytest.mark.parametrize("which, count", [("F", 40), ("G", 30)])
-def test_the_sixth_and_seventh_fresh_sets_name_no_catalogue_or_dev_thing(which, count):
+# Sets F and G came with round 9, H and I with round 11: one check for all four.
+@pytest.mark.parametrize("which, count", [("F", 40), ("G", 30), ("H", 42), ("I", 30)])
+def test_the_fresh_sets_from_round_nine_on_name_no_catalogue_or_dev_thing(which, count):
     from vilabot_warp.planner import fresh_probes
     from vilabot_warp.planner.open_vocab_vocabulary import DEV_THINGS
     from vilabot_warp.planner.vocabulary import canonical_name
