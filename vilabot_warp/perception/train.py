@@ -105,9 +105,13 @@ def held_out_split(num_views: int, settings: TrainSettings) -> tuple[np.ndarray,
 
 def held_out_views(data, settings: TrainSettings):
     """The views of ``data`` (a ``SegmentationSet``) that training with ``settings`` holds out."""
+    return _views(data, held_out_split(len(data), settings)[0])
+
+
+def _views(data, idx: np.ndarray):
+    """The views ``idx`` of ``data``, a ``SegmentationSet`` of the same homes."""
     from vilabot_warp.perception.dataset import SegmentationSet
 
-    idx = held_out_split(len(data), settings)[0]
     return SegmentationSet(rgb=data.rgb[idx], depth=data.depth[idx], label=data.label[idx], pitch=data.pitch[idx],
                            scene=data.scene[idx], homes=data.homes)
 
@@ -227,7 +231,7 @@ def train_segmenter(data, class_names: tuple[str, ...], out_dir, settings: Train
             torch.set_rng_state(state["torch_rng"])
             log, step, wall = state["log"], state["step"], state["wall"]
 
-    held_out = held_out_views(data, settings)
+    held_out = _views(data, val_idx)
 
     def held_out_miou() -> float:
         net.eval()
