@@ -121,6 +121,43 @@ def do_nothing_policy(task, num_envs: int):
     return (lambda obs: terminal.clone()), (lambda env_ids: None)
 
 
+def run_episodes(env, act, reset, episodes: int, desc: str, progress: bool = True,
+                 before_step=None, episode_done=None, past_share=None) -> None:
+    """Step ``env``'s K envs with ``act`` until each has run its share of ``episodes`` (env i the
+    episodes i, i + K, ...), with a tqdm bar named ``desc``. The env starts a done env's next
+    episode itself; ``reset(ids)`` is the policy's (its memory of those envs).
+
+    Hooks: ``before_step(obs)`` runs after the actions are chosen and before the step, and what
+    it returns is handed to ``episode_done(i, that, extras)`` for each env i that ends one of its
+    episodes in that step; ``past_share(i)`` for an env that ends one beyond its share.
+    """
+    k = env.num_envs
+    quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
+    finished = np.zeros(k, np.int64)
+    reset(torch.arange(k))
+    obs = env.get_observations()
+    # The heuristic controllers can skip the envs that have run their share of episodes.
+    takes_active = "active" in inspect.signature(act).parameters
+    bar = tqdm(total=episodes, desc=desc, unit="ep", disable=not progress, file=sys.stderr)
+    with torch.inference_mode():
+        while (finished < quota).any():
+            actions = act(obs, finished < quota) if takes_active else act(obs)
+            seen = before_step(obs) if before_step is not None else None
+            obs, _, dones, extras = env.step(actions)
+            ids = torch.nonzero(dones).flatten().tolist()
+            for i in ids:
+                if finished[i] < quota[i]:
+                    if episode_done is not None:
+                        episode_done(i, seen, extras)
+                    finished[i] += 1
+                    bar.update(1)
+                elif past_share is not None:
+                    past_share(i)
+            if ids:
+                reset(torch.as_tensor(ids))
+    bar.close()
+
+
 def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, segmentation="gt",
                scenes_dir=None, max_steps=None, seed=0, home_seed=None, caster_backend="auto",
                progress=True, trace_dir=None, trace_all=False, use_home_cache=True, segmenter=None) -> dict:
@@ -146,39 +183,30 @@ def skill_eval(skill: str, policy: str, scenes, episodes: int, num_envs=None, se
     env = make_eval_env(skill, scenes, k, segmentation, scenes_dir, max_steps, seed, home_seed, caster_backend,
                         progress=progress, use_home_cache=use_home_cache, segmenter_path=segmenter)
     act, reset = make_policy(checked or policy, env)
-    quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
-    finished = np.zeros(k, np.int64)
     successes, spls, lengths = [], [], []
-    reset(torch.arange(k))
-    obs = env.get_observations()
-    # The heuristic controllers can skip the envs that have run their share of episodes.
-    takes_active = "active" in inspect.signature(act).parameters
     t0 = time.time()
-    bar = tqdm(total=episodes, desc=f"skill-eval {skill}", unit="ep", disable=not progress, file=sys.stderr)
-    with torch.inference_mode():
-        while (finished < quota).any():
-            actions = act(obs, finished < quota) if takes_active else act(obs)
-            if tracer is not None:
-                tracer.before_step(env)
-                scene_of, episode_of = env.state.scene.tolist(), env.state.episode.tolist()
-            obs, _, dones, extras = env.step(actions)
-            stats = extras["episode_stats"]
-            ids = torch.nonzero(dones).flatten().tolist()
-            for i in ids:
-                if finished[i] < quota[i]:
-                    if tracer is not None:
-                        tracer.episode_done(env, i, scene_of[i], episode_of[i], stats,
-                                            extras["final_base_xy"][i].cpu().numpy(), bool(extras["time_outs"][i]))
-                    successes.append(bool(stats["success"][i]))
-                    spls.append(float(stats["spl"][i]))
-                    lengths.append(int(stats["steps"][i]))
-                    finished[i] += 1
-                    bar.update(1)
-                elif tracer is not None:
-                    tracer.paths[i] = []  # past its share: not recorded
-            if ids:
-                reset(torch.as_tensor(ids))
-    bar.close()
+
+    def before_step(obs):
+        if tracer is None:
+            return None
+        tracer.before_step(env)
+        return env.state.scene.tolist(), env.state.episode.tolist()
+
+    def episode_done(i, seen, extras):
+        stats = extras["episode_stats"]
+        if tracer is not None:
+            scene_of, episode_of = seen
+            tracer.episode_done(env, i, scene_of[i], episode_of[i], stats,
+                                extras["final_base_xy"][i].cpu().numpy(), bool(extras["time_outs"][i]))
+        successes.append(bool(stats["success"][i]))
+        spls.append(float(stats["spl"][i]))
+        lengths.append(int(stats["steps"][i]))
+
+    def past_share(i):
+        if tracer is not None:
+            tracer.paths[i] = []  # past its share: not recorded
+
+    run_episodes(env, act, reset, episodes, f"skill-eval {skill}", progress, before_step, episode_done, past_share)
     if progress:
         print(f"skill-eval: {len(successes)} episodes in {time.time() - t0:.1f} s", file=sys.stderr)
     return {

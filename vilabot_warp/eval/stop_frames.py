@@ -31,37 +31,23 @@ def stop_frame_pixels(skill: str, split: str = "val", episodes: int = 44, seed: 
     """One row per episode of the classical ``skill`` with gt labels in ``split``'s homes:
     ``home``, ``success``, ``stopped`` (not a time-out) and ``target_px``, the first mapped
     channel's pixels in the frame the episode's last action was chosen from."""
-    import torch
-    from tqdm import tqdm
-
     from vilabot_warp.eval.homes import split_scenes
-    from vilabot_warp.eval.skill_eval import make_eval_env, make_policy
+    from vilabot_warp.eval.skill_eval import make_eval_env, make_policy, run_episodes
 
     names, home_seed = split_scenes(split)
     env = make_eval_env(skill, names, len(names), "gt", None, None, seed, home_seed, progress=progress)
     act, reset = make_policy("heuristic", env)
     channel = 1 + env.task.channels.index(act.__self__.mapped_channels[0])
-    k = len(names)
-    quota = np.array([len(range(i, episodes, k)) for i in range(k)], np.int64)
-    finished = np.zeros(k, np.int64)
     rows: list[dict] = []
-    reset(torch.arange(k))
-    obs = env.get_observations()
-    bar = tqdm(total=episodes, desc=f"stop frames {skill}", unit="ep", disable=not progress, file=sys.stderr)
-    with torch.inference_mode():
-        while (finished < quota).any():
-            px = (obs["image"][:, channel] > 0).flatten(1).sum(1).cpu().numpy()
-            obs, _, dones, extras = env.step(act(obs, finished < quota))
-            ids = torch.nonzero(dones).flatten().tolist()
-            for i in ids:
-                if finished[i] < quota[i]:
-                    rows.append({"home": names[i], "success": bool(extras["episode_stats"]["success"][i]),
-                                 "stopped": not bool(extras["time_outs"][i]), "target_px": int(px[i])})
-                    finished[i] += 1
-                    bar.update(1)
-            if ids:
-                reset(torch.as_tensor(ids))
-    bar.close()
+
+    def target_px(obs):  # the frame the last action was chosen from
+        return (obs["image"][:, channel] > 0).flatten(1).sum(1).cpu().numpy()
+
+    def episode_done(i, px, extras):
+        rows.append({"home": names[i], "success": bool(extras["episode_stats"]["success"][i]),
+                     "stopped": not bool(extras["time_outs"][i]), "target_px": int(px[i])})
+
+    run_episodes(env, act, reset, episodes, f"stop frames {skill}", progress, target_px, episode_done)
     return rows
 
 
