@@ -7,7 +7,8 @@ for each threshold of ``THRESHOLDS`` (a pixel below it is "unlabeled"): the pers
 recall, the share of person-free views that still show a person blob of at least
 ``PERSON_BLOB_PX`` pixels (FindPer would walk to it and stop), the pickable objects' pixel
 recall, and the object classes absent from a view that it shows with at least
-``OBJECT_BLOB_PX`` pixels, per view (FindObj's wrong goals). The skills keep every labelled
+``OBJECT_BLOB_PX`` pixels, per view (FindObj's wrong goals); with ``receptacle_classes``, the
+receptacles' pixel recall, precision and F1 too (FindObj looks for its goal on one). The skills keep every labelled
 pixel in their maps for the whole episode, so the false detections per view, not the IoU, set
 how often a skill stops at the wrong thing.
 """
