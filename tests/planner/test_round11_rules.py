@@ -18,6 +18,16 @@ def test_validation_runs_set_h_by_default_and_set_i_only_by_name(planner):
         assert len(fresh_probe_results(planner, which)) == count
 
 
+def test_an_unknown_fresh_set_is_one_line_and_exit_2(capsys):
+    from vilabot_warp.planner.validation import main
+
+    for sets in ("z", "a,zz", ","):
+        with pytest.raises(SystemExit) as stop:
+            main(["--fresh", "--sets", sets])
+        assert stop.value.code == 2
+        assert "--sets: no fresh set" in capsys.readouterr().err
+
+
 HOME = ("heating pad", "chess set", "lemonade", "stapler", "dice", "yarn")
 
 

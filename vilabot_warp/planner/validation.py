@@ -332,11 +332,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sets", default=",".join(FRESH_SETS),
                         help="with --fresh, which sets (default a-h; set i is held out, run it by name)")
     args = parser.parse_args(argv)
+    sets = [w.strip().lower() for w in args.sets.split(",") if w.strip()]
+    unknown = sorted(set(sets) - {*FRESH_SETS, "i"})
+    if args.fresh and (unknown or not sets):
+        parser.error(f"--sets: no fresh set {', '.join(unknown) or '(none named)'}; the sets are a-i")
     train, non_tasks = load_split("train"), load_non_tasks("train")
     planner = OfflinePlanner(train, OfflineConfig(), non_tasks=non_tasks)
     items = validation_records(train, non_tasks)
     if args.fresh:
-        for which in [w.strip().lower() for w in args.sets.split(",") if w.strip()]:
+        for which in sets:
             for row in fresh_probe_results(planner, which):
                 print(json.dumps({"set": which, **row}))
     elif args.dev:
