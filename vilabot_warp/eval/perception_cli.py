@@ -32,7 +32,7 @@ TRAIN_SEED, EVAL_SEED = 0, 1
 def register(subparsers) -> None:
     p = subparsers.add_parser("perception", help="train or score the learned segmenter (--seg pred)",
                               description="The segmenter behind --seg pred: RGB + depth -> class ids.")
-    sub = p.add_subparsers(dest="perception_command", required=True, metavar="{train,eval,confidence}")
+    sub = p.add_subparsers(dest="perception_command", required=True, metavar="{train,eval,confidence,segments}")
     t = sub.add_parser("train", help="render the training homes and train the segmenter",
                        description="Render views of the 38 training homes (cached) and train the compact U-Net.")
     t.add_argument("--out", default=None, metavar="DIR",
@@ -78,6 +78,20 @@ def register(subparsers) -> None:
                    help="the classes a view may be answered with: all, or its home's (default: the checkpoint's)")
     c.add_argument("--json", action="store_true", help="print the rows as one JSON object")
     c.set_defaults(func=run_confidence)
+    g = sub.add_parser("segments", help="train the segment classifier that relabels each object segment (held-out table)",
+                       description="Train the classifier that looks at each object segment of the segmenter's argmax "
+                                   "again (perception/segments.py) on the true object segments of the segmenter's "
+                                   "training views, choose its threshold on the views its training held out, and "
+                                   "write it into the checkpoint folder.")
+    g.add_argument("--checkpoint", default=None, metavar="DIR", help="segmenter folder (default checkpoints/perception)")
+    g.add_argument("--cache", default="out/perception", metavar="DIR", help="where the renders are cached")
+    g.add_argument("--steps", type=int, default=2000, help="optimiser steps (default 2000)")
+    g.add_argument("--weight", type=float, default=0.5,
+                   help="the classifier's log-probability weight beside the U-Net's (default 0.5)")
+    g.add_argument("--max-wall-s", type=float, default=None, help="stop once training has run this many seconds")
+    g.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    g.add_argument("--json", action="store_true", help="print the held-out table as one JSON object")
+    g.set_defaults(func=run_segments)
 
 
 def _homes(split: str, progress: bool = True):
@@ -147,7 +161,7 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
 
     folder = check_checkpoint(checkpoint)
-    segmenter = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0)  # the network's own argmax
+    segmenter = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, segments=False)  # the network's own argmax
     base_path = folder / "color_baseline.npy"
     if not base_path.is_file():
         raise UserError(f"{folder} has no color_baseline.npy; train the segmenter again")
@@ -162,6 +176,16 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
     # The same network, told each home's vocabulary (loaded once).
     told = NetSegmenter(segmenter.net, segmenter.config, segmenter.device, min_confidence=0.0, vocabulary="home")
     in_home = evaluate(told, data, CLASS_NAMES, goal, vocabulary=scene_vocabulary_masks(homes, CLASS_NAMES))
+    # And with the segment vote (perception/segments.py) where the checkpoint has its classifier:
+    # the home's vocabulary, every object segment relabelled by the vote, no threshold.
+    from vilabot_warp.perception.segments import load_segment_model
+
+    model = load_segment_model(folder, segmenter.config)
+    voted = None
+    if model is not None:
+        voter = NetSegmenter(segmenter.net, segmenter.config, segmenter.device, min_confidence=0.0,
+                             vocabulary="home", segments=model, min_confidence_segment=0.0)
+        voted = evaluate(voter, data, CLASS_NAMES, goal, vocabulary=scene_vocabulary_masks(homes, CLASS_NAMES))
     return {"split": split, "homes": len(data.homes), "views": len(data), "checkpoint": str(folder),
             "miou": ours["miou"], "goal_object_recall": ours["goal_object_recall"],
             "pixel_accuracy": ours["pixel_accuracy"], "color_baseline_miou": base["miou"],
@@ -171,7 +195,10 @@ def perception_eval(split: str, checkpoint=None, views_per_home: int = EVAL_VIEW
             "goal_pixels_to": ours["goal_pixels_to"],
             "per_class_iou": ours["per_class_iou"], "goal_confusions": ours["goal_confusions"],
             "home_vocabulary": {k: in_home[k] for k in ("miou", "goal_object_recall", "pixel_accuracy",
-                                                        "goal_pixels_to", "per_class_iou")}}
+                                                        "goal_pixels_to", "per_class_iou")},
+            "home_vocabulary_segment_vote": None if voted is None else {
+                k: voted[k] for k in ("miou", "goal_object_recall", "pixel_accuracy", "goal_pixels_to",
+                                      "per_class_iou")}}
 
 
 def run_eval(args) -> int:
@@ -221,6 +248,72 @@ def run_confidence(args) -> int:
         return 0
     print(f"{len(held_out)} held-out training views, vocabulary {seg.vocabulary}; "
           f"the rule chooses min_confidence {choose(rows)}")
+    for r in rows:
+        print("  ".join(f"{k} {v}" for k, v in r.items()))
+    return 0
+
+
+def run_segments(args) -> int:
+    _check_count("steps", args.steps)
+    if args.weight < 0:
+        raise UserError(f"--weight must be >= 0, got {args.weight}")
+    from vilabot_warp.perception.segmenter import check_checkpoint
+
+    folder = check_checkpoint(args.checkpoint)  # before torch or any home
+    import numpy as np
+    import torch
+
+    from vilabot_warp.perception.dataset import cached_set
+    from vilabot_warp.perception.segmenter import CONFIG, load_segmenter
+    from vilabot_warp.perception.segments import (
+        SEGMENT_WEIGHTS,
+        SegmentModel,
+        choose_segment_threshold,
+        fit_segment_classifier,
+        held_out_table,
+    )
+    from vilabot_warp.perception.train import TrainSettings, held_out_split, held_out_views
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+    from vilabot_warp.scene.catalog import CLASS_NAMES, OBJECT_BY_NAME
+
+    seg = load_segmenter(folder, CLASS_NAMES, min_confidence=0.0, segments=False)
+    config = seg.config
+    if "settings" not in config:
+        raise UserError(f"{folder}: its config does not say which views its training held out")
+    torch.set_num_threads(args.threads)
+    homes = _homes("train")
+    data = cached_set(homes, int(config.get("views_per_home", TRAIN_VIEWS_PER_HOME)),
+                      int(config.get("view_seed", TRAIN_SEED)), args.cache)
+    settings = TrainSettings(val_fraction=config["settings"]["val_fraction"], seed=config["settings"]["seed"])
+    _, train_idx = held_out_split(len(data), settings)
+    vocabulary = scene_vocabulary_masks(homes, CLASS_NAMES)
+    objects = tuple(OBJECT_BY_NAME)
+    net, mean, std, steps, wall, n_segments = fit_segment_classifier(
+        data, train_idx, CLASS_NAMES, objects, vocabulary, steps=args.steps, max_wall_s=args.max_wall_s,
+        hfov_deg=seg.hfov_deg)
+    model = SegmentModel(net=net, object_ids=np.array([CLASS_NAMES.index(o) for o in objects]),
+                         feature_mean=mean, feature_std=std, weight=args.weight)
+    rows = held_out_table(seg, model, held_out_views(data, settings),
+                          vocabulary if seg.uses_vocabulary else None)
+    pixel_threshold = float(config.get("min_confidence", 0.8)) or 0.8
+    chosen = choose_segment_threshold(rows, pixel_threshold)
+    torch.save({k: v.detach().clone() for k, v in net.state_dict().items()}, folder / SEGMENT_WEIGHTS)
+    config["segments"] = {"objects": list(objects), "weight": args.weight,
+                          "feature_mean": [round(float(v), 6) for v in mean],
+                          "feature_std": [round(float(v), 6) for v in std],
+                          "steps_done": steps, "train_wall_s": wall, "train_segments": n_segments,
+                          "command": "vilabot perception " + " ".join(sys.argv[2:]),
+                          "held_out": rows}
+    config["min_confidence_segment"] = chosen
+    (folder / CONFIG).write_text(json.dumps(config, indent=1) + "\n")
+    if args.json:
+        print(json.dumps({"train_segments": n_segments, "steps_done": steps, "train_wall_s": wall,
+                          "rows": rows, "chosen": chosen}))
+        return 0
+    print(f"segment classifier: {n_segments} true object segments, {steps} steps, {wall} s; "
+          f"written to {folder / SEGMENT_WEIGHTS}")
+    print(f"held-out views ({len(held_out_views(data, settings))}); min_confidence_segment {chosen} "
+          f"(false object classes per view no more than the pixel rule's at {pixel_threshold})")
     for r in rows:
         print("  ".join(f"{k} {v}" for k, v in r.items()))
     return 0

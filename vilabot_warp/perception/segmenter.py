@@ -8,7 +8,9 @@ the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated 
 calls it once per step on the whole batch, so a model batches over the envs.
 
 A checkpoint folder holds ``segmenter.pt`` (the network's state dict) and ``config.json`` (the
-class vocabulary, the network's width and inputs, the image size it was trained at).
+class vocabulary, the network's width and inputs, the image size it was trained at), and may hold
+``segments.pt``, the classifier that votes on each object segment again (``perception.segments``;
+named by the config's ``segments``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from vilabot_warp.errors import UserError
-from vilabot_warp.scene.catalog import RECEPTACLE_BY_NAME
+from vilabot_warp.scene.catalog import OBJECT_BY_NAME, RECEPTACLE_BY_NAME
 
 #: Where ``--seg pred`` finds its model when nothing else is said (the repository's own folder).
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "checkpoints" / "perception"
@@ -50,7 +52,8 @@ class NetSegmenter:
 
     def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0,
                  vocabulary: str | None = None, min_confidence_person: float | None = None,
-                 min_confidence_receptacle: float | None = None):
+                 min_confidence_receptacle: float | None = None, segments=None,
+                 min_confidence_segment: float | None = None):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
@@ -75,6 +78,13 @@ class NetSegmenter:
             if name in RECEPTACLE_BY_NAME:
                 thresholds[k] = self.min_confidence_receptacle
         self._thresholds = thresholds
+        # A ``segments.SegmentModel``, or None: each object segment of the argmax is classified
+        # again as a whole, and its pixels take the vote's class and confidence, held to
+        # ``min_confidence_segment`` (the vote's confidence is not a pixel's softmax).
+        self.segments = segments
+        self.min_confidence_segment = self.min_confidence if min_confidence_segment is None \
+            else float(min_confidence_segment)
+        self._is_object = np.array([name in OBJECT_BY_NAME for name in self.class_names])
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
@@ -106,6 +116,8 @@ class NetSegmenter:
                     raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
                                     f"expected {tuple(logits.shape[:2])}")
                 logits = restrict_logits(logits, allowed)
+            if self.segments is not None:
+                return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary)
             if self._thresholds.max() > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
                 bar = torch.from_numpy(self._thresholds).to(logits.device)[pred]
@@ -114,6 +126,30 @@ class NetSegmenter:
                 pred = logits.argmax(1).to(torch.int32)
         pred = pred.cpu().numpy()
         return np.where(np.asarray(depth) > 0, pred, 0)  # no return is class 0, as the caster says
+
+    def _with_segments(self, probs: np.ndarray, rgb, depth, pitch, vocabulary) -> np.ndarray:
+        """The labels with every object segment's pixels voted on as one (``perception.segments``)."""
+        import torch
+
+        from vilabot_warp.perception.segments import find_segments, vote
+        from vilabot_warp.perception.unet import height_above_floor
+
+        depth = np.asarray(depth, np.float32)
+        confidence, pred = probs.max(1), probs.argmax(1)
+        has_return = depth > 0
+        seg = find_segments(self._is_object[pred] & has_return, depth)
+        bar = self._thresholds[pred]
+        if seg.count:
+            height = height_above_floor(torch.from_numpy(depth), torch.as_tensor(np.asarray(pitch, np.float32)),
+                                        self.hfov_deg).numpy()
+            allowed = np.ones(probs.shape[:2], bool) if vocabulary is None else np.asarray(vocabulary, bool)
+            cls, score = vote(seg, probs, self.segments, rgb, depth, height, self.hfov_deg, allowed)
+            inside = seg.label > 0
+            k = seg.label[inside] - 1
+            pred[inside], confidence[inside] = cls[k], score[k]
+            bar = np.where(inside, self.min_confidence_segment, bar)
+        pred = np.where(confidence >= bar, pred, self.unlabeled_id).astype(np.int32)
+        return np.where(has_return, pred, 0)
 
 
 def check_checkpoint(path: str | Path | None = None) -> Path:
@@ -128,7 +164,8 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
     try:
         config = json.loads((folder / CONFIG).read_text())
         tuple(config["class_names"]), int(config["width"])
-        for key in ("min_confidence", "min_confidence_person", "min_confidence_receptacle"):
+        for key in ("min_confidence", "min_confidence_person", "min_confidence_receptacle",
+                    "min_confidence_segment"):
             if not 0.0 <= float(config.get(key, 0.0)) < 1.0:
                 raise ValueError(f"{key} must be in [0, 1), got {config[key]}")
         if config.get("vocabulary", "all") not in ("all", "home"):
@@ -140,14 +177,16 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
 
 def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] | None = None,
                    device: str = "cpu", min_confidence: float | None = None,
-                   vocabulary: str | None = None) -> NetSegmenter:
+                   vocabulary: str | None = None, segments: bool | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
     model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
     None takes the config's ``min_confidence``, ``min_confidence_person`` and
     ``min_confidence_receptacle`` (what the env's
     ``--seg pred`` uses; 0 when the config has none); a number is every class's threshold, and 0
     is the network's plain argmax (what ``perception eval`` scores).
-    ``vocabulary`` ("all" or "home") None takes the config's (default "all")."""
+    ``vocabulary`` ("all" or "home") None takes the config's (default "all"). ``segments`` None or
+    True applies the folder's segment classifier where its config names one
+    (``perception.segments``), False never."""
     import torch
 
     from vilabot_warp.perception.unet import CompactUNet
@@ -166,13 +205,18 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
         raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
                         f"({str(error).splitlines()[0][:120]})") from error
-    person = receptacle = None  # a threshold given here is every class's, the person's too
+    person = receptacle = segment = None  # a threshold given here is every class's, the person's too
     if min_confidence is None:
         min_confidence = float(config.get("min_confidence", 0.0))
         person = config.get("min_confidence_person")
         receptacle = config.get("min_confidence_receptacle")
+        segment = config.get("min_confidence_segment")
     if vocabulary not in (None, "all", "home"):
         raise UserError(f"segmenter vocabulary must be 'all' or 'home', got {vocabulary!r}")
+    from vilabot_warp.perception.segments import load_segment_model
+
+    segment_model = load_segment_model(folder, config) if segments is not False else None
     return NetSegmenter(net, config, device, min_confidence, vocabulary,
                         None if person is None else float(person),
-                        None if receptacle is None else float(receptacle))
+                        None if receptacle is None else float(receptacle),
+                        segment_model, None if segment is None else float(segment))
