@@ -247,3 +247,30 @@ def test_fitting_on_small_renders_gives_a_model_the_table_and_the_segmenter_run(
     out = seg(held.rgb, held.depth.astype(np.float32), pitch=held.pitch)
     assert out.shape == held.depth.shape and out.dtype == np.int32
     assert (out[held.depth == 0] == 0).all() and out.max() < len(CLASS_NAMES)
+
+
+def test_the_shipped_vote_finds_more_object_pixels_on_an_unseen_home():
+    """The committed segmenter and its segment classifier on a committed test home they never
+    saw: with the vote, more of the objects' pixels get their own class (0.664 -> 0.739 on the
+    660 test views, README "Perception"), in small."""
+    from pathlib import Path
+
+    from vilabot_warp.perception.dataset import render_set
+    from vilabot_warp.perception.segmenter import DEFAULT_CHECKPOINT, load_segmenter
+    from vilabot_warp.perception.train import evaluate
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+    from vilabot_warp.scene.catalog import OBJECT_BY_NAME
+    from vilabot_warp.scene.usd_loader import load_stage
+
+    home = load_stage(str(Path(__file__).resolve().parents[2] / "scenes_usd" / "homes" / "test_000.usda"))
+    data = render_set([home], 12, seed=1, progress=False)
+    vocabulary = scene_vocabulary_masks([home], CLASS_NAMES)
+    plain = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES, min_confidence=0.0, segments=False)
+    voted = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES, min_confidence=0.0)
+    assert plain.segments is None and voted.segments is not None
+    goal = tuple(OBJECT_BY_NAME)
+    a = evaluate(plain, data, CLASS_NAMES, goal, vocabulary=vocabulary)
+    b = evaluate(voted, data, CLASS_NAMES, goal, vocabulary=vocabulary)
+    assert b["goal_object_recall"] > a["goal_object_recall"], (a["goal_object_recall"], b["goal_object_recall"])
+    shipped = load_segmenter(DEFAULT_CHECKPOINT, CLASS_NAMES)  # what --seg pred runs
+    assert shipped.min_confidence_segment == 0.8 and shipped.segments.weight == 0.5
