@@ -12,7 +12,16 @@ every one of which is some episode's goal, labelled as their own class) and
 beside the model), and where the goal objects' pixels go (``goal_pixels_to``, ``goal_confusions``);
 ``home_vocabulary`` holds the same scores where each home's pixels may only be answered with the
 classes its object and receptacle lists allow (``perception.vocabulary``; what ``--seg pred``
-does when the checkpoint's config says ``"vocabulary": "home"``).
+does when the checkpoint's config says ``"vocabulary": "home"``), and
+``home_vocabulary_segment_vote`` the same with every object segment voted on again where the
+checkpoint has its segment classifier (``perception.segments``).
+
+    vilabot perception segments [--checkpoint DIR] [--steps N] [--weight W] [--json]
+
+trains that classifier on the true object segments of the checkpoint's training views, prints the
+objects' scores on the views its training held out, per pixel and with the vote, and writes
+``segments.pt``, ``segments`` and ``min_confidence_segment`` (its rule: no more false object
+classes per view than the per-pixel rule at ``min_confidence``) into the folder.
 """
 
 from __future__ import annotations
