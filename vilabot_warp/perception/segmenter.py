@@ -129,27 +129,15 @@ class NetSegmenter:
 
     def _with_segments(self, probs: np.ndarray, rgb, depth, pitch, vocabulary) -> np.ndarray:
         """The labels with every object segment's pixels voted on as one (``perception.segments``)."""
-        import torch
+        from vilabot_warp.perception.segments import relabel
 
-        from vilabot_warp.perception.segments import find_segments, vote
-        from vilabot_warp.perception.unet import height_above_floor
-
-        depth = np.asarray(depth, np.float32)
-        confidence, pred = probs.max(1), probs.argmax(1)
-        has_return = depth > 0
-        seg = find_segments(self._is_object[pred] & has_return, depth)
-        bar = self._thresholds[pred]
-        if seg.count:
-            height = height_above_floor(torch.from_numpy(depth), torch.as_tensor(np.asarray(pitch, np.float32)),
-                                        self.hfov_deg).numpy()
-            allowed = np.ones(probs.shape[:2], bool) if vocabulary is None else np.asarray(vocabulary, bool)
-            cls, score = vote(seg, probs, self.segments, rgb, depth, height, self.hfov_deg, allowed)
-            inside = seg.label > 0
-            k = seg.label[inside] - 1
-            pred[inside], confidence[inside] = cls[k], score[k]
-            bar = np.where(inside, self.min_confidence_segment, bar)
-        pred = np.where(confidence >= bar, pred, self.unlabeled_id).astype(np.int32)
-        return np.where(has_return, pred, 0)
+        allowed = np.ones(probs.shape[:2], bool) if vocabulary is None else np.asarray(vocabulary, bool)
+        label, confidence, inside = relabel(probs, rgb, depth, pitch, self.hfov_deg, allowed, self.segments,
+                                            self._is_object)
+        # Outside the segments the labels are the argmax's, so each keeps its class's threshold.
+        bar = np.where(inside, self.min_confidence_segment, self._thresholds[label])
+        label = np.where(confidence >= bar, label, self.unlabeled_id).astype(np.int32)
+        return np.where(np.asarray(depth) > 0, label, 0)
 
 
 def check_checkpoint(path: str | Path | None = None) -> Path:

@@ -258,6 +258,29 @@ def vote(seg: Segments, probs: np.ndarray, model: SegmentModel, rgb: np.ndarray,
     return ids[best].astype(np.int64), post[np.arange(seg.count), best].astype(np.float32)
 
 
+def relabel(probs: np.ndarray, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray, hfov_deg: float,
+            allowed: np.ndarray, model: SegmentModel, is_object: np.ndarray):
+    """The argmax of ``probs`` (N, C, H, W) and its softmax confidence, with every object segment's
+    pixels given the vote's class and confidence: (N, H, W) int64 labels, (N, H, W) float32
+    confidences and (N, H, W) bool, True inside a segment. ``is_object`` (C,) bool marks the
+    classes a segment is made of; ``allowed`` (N, C) bool is each image's vocabulary."""
+    import torch
+
+    from vilabot_warp.perception.unet import height_above_floor
+
+    depth = np.asarray(depth, np.float32)
+    confidence, label = probs.max(1), probs.argmax(1)
+    seg = find_segments(is_object[label] & (depth > 0), depth)
+    inside = seg.label > 0
+    if seg.count:
+        height = height_above_floor(torch.from_numpy(depth), torch.as_tensor(np.asarray(pitch, np.float32)),
+                                    hfov_deg).numpy()
+        cls, score = vote(seg, probs, model, rgb, depth, height, hfov_deg, allowed)
+        k = seg.label[inside] - 1
+        label[inside], confidence[inside] = cls[k], score[k]
+    return label, confidence, inside
+
+
 def load_segment_model(folder: Path, config: dict) -> SegmentModel | None:
     """The folder's segment classifier, or None where its config names none (a UserError where
     the file is missing or does not fit)."""
@@ -396,7 +419,7 @@ def held_out_table(segmenter, model: SegmentModel, data, vocabulary: np.ndarray 
     C) bool or None)."""
     import torch
 
-    from vilabot_warp.perception.unet import height_above_floor, to_input
+    from vilabot_warp.perception.unet import to_input
     from vilabot_warp.perception.vocabulary import restrict_logits
 
     object_ids = model.object_ids
@@ -414,20 +437,12 @@ def held_out_table(segmenter, model: SegmentModel, data, vocabulary: np.ndarray 
             x = to_input(torch.from_numpy(rgb), torch.from_numpy(depth), torch.from_numpy(pitch),
                          segmenter.use_depth, segmenter.hfov_deg)
             probs = restrict_logits(segmenter.net(x), torch.from_numpy(allowed)).softmax(1).numpy()
-        conf, arg = probs.max(1), probs.argmax(1)
-        arg = np.where(depth > 0, arg, 0)
-        pix_conf.append(conf)
-        pix_arg.append(arg)
-        seg = find_segments(is_obj[arg], depth)
-        height = height_above_floor(torch.from_numpy(depth), torch.from_numpy(pitch), segmenter.hfov_deg).numpy()
-        cls, score = vote(seg, probs, model, rgb, depth, height, segmenter.hfov_deg, allowed)
-        inside = seg.label > 0
-        s_arg = np.where(is_obj[arg] & ~inside, 0, arg)  # edge pixels of no segment: left out
-        s_conf = np.zeros_like(conf)
-        s_arg[inside] = cls[seg.label[inside] - 1]
-        s_conf[inside] = score[seg.label[inside] - 1]
-        seg_conf.append(s_conf)
-        seg_arg.append(s_arg)
+        pix_conf.append(probs.max(1))
+        pix_arg.append(np.where(depth > 0, probs.argmax(1), 0))
+        voted, confidence, inside = relabel(probs, rgb, depth, pitch, segmenter.hfov_deg, allowed, model, is_obj)
+        # An object pixel of no segment (at a depth jump) is left out of the vote's rows.
+        seg_arg.append(np.where(inside, voted, np.where(is_obj[voted], 0, voted)))
+        seg_conf.append(np.where(inside, confidence, 0.0))
     pix_conf, pix_arg = np.concatenate(pix_conf), np.concatenate(pix_arg)
     seg_conf, seg_arg = np.concatenate(seg_conf), np.concatenate(seg_arg)
     rows = []
