@@ -302,9 +302,11 @@ def run_segments(args) -> int:
         hfov_deg=seg.hfov_deg)
     model = SegmentModel(net=net, object_ids=np.array([CLASS_NAMES.index(o) for o in objects]),
                          feature_mean=mean, feature_std=std, weight=args.weight)
+    # The rule compares with the per-pixel threshold the config runs, so the table holds its row.
+    pixel_threshold = float(config.get("min_confidence", 0.8))
     rows = held_out_table(seg, model, held_out_views(data, settings),
-                          vocabulary if seg.uses_vocabulary else None)
-    pixel_threshold = float(config.get("min_confidence", 0.8)) or 0.8
+                          vocabulary if seg.uses_vocabulary else None,
+                          pixel_thresholds=tuple(sorted({0.7, 0.8, 0.9, pixel_threshold})))
     chosen = choose_segment_threshold(rows, pixel_threshold)
     torch.save({k: v.detach().clone() for k, v in net.state_dict().items()}, folder / SEGMENT_WEIGHTS)
     config["segments"] = {"objects": list(objects), "weight": args.weight,

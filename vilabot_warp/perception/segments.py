@@ -241,9 +241,11 @@ def vote(seg: Segments, probs: np.ndarray, model: SegmentModel, rgb: np.ndarray,
     ids = model.object_ids
     if seg.count == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.float32)
-    sel = seg.label.ravel() > 0
-    i = seg.label.ravel()[sel] - 1
-    p_obj = np.asarray(probs)[:, ids].transpose(0, 2, 3, 1).reshape(-1, len(ids))[sel]
+    # Only the segments' pixels and the objects' columns: the env calls this every step, and a
+    # copy of the whole (N, C, H, W) softmax cost more than the vote.
+    b, v, u = np.nonzero(seg.label)
+    i = seg.label[b, v, u] - 1
+    p_obj = np.asarray(probs)[b, :, v, u][:, ids]
     mean = np.zeros((seg.count, len(ids)), np.float64)
     np.add.at(mean, i, p_obj)
     mean /= seg.pixels[:, None]
@@ -269,7 +271,8 @@ def relabel(probs: np.ndarray, rgb: np.ndarray, depth: np.ndarray, pitch: np.nda
     from vilabot_warp.perception.unet import height_above_floor
 
     depth = np.asarray(depth, np.float32)
-    confidence, label = probs.max(1), probs.argmax(1)
+    # torch's max over the classes: numpy's max and argmax over axis 1 took ~6x as long.
+    confidence, label = (t.numpy() for t in torch.as_tensor(probs).max(1))
     seg = find_segments(is_object[label] & (depth > 0), depth)
     inside = seg.label > 0
     if seg.count:
