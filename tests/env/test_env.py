@@ -130,6 +130,26 @@ def test_predicted_segmentation_seam_uses_the_segmenter(world):
     np.testing.assert_array_equal(dropped, truth)
 
 
+def test_a_prompted_segmenter_is_told_each_episodes_classes(world):
+    """A segmenter that reads ``sought`` gets, with every frame, the classes each env's episode
+    looks for (its channels' class ids), as DETIC is prompted with the goal's names."""
+    seen = []
+
+    class Prompted:
+        uses_sought = True
+
+        def __call__(self, rgb, depth, sought=None):
+            seen.append(np.array(sought))
+            return np.zeros(depth.shape, np.int64)
+
+    env = make_env(EnvConfig(num_envs=2, scenes=("box_home",), segmentation="pred", skill="find_obj"),
+                   world=world, segmenter=Prompted())
+    env.step(torch.full((2,), env.action_names.index("turn_left"), dtype=torch.long))
+    assert seen and seen[-1].shape == (2, 2)
+    np.testing.assert_array_equal(seen[-1], env.episode.channel_class.numpy())
+    assert (seen[-1] >= 0).all()  # FindObj's goal object and start receptacle
+
+
 def test_rsl_train_smoke_run_and_its_checkpoint_acts(world, tmp_path):
     from train.rsl_train import main
     from vilabot_warp.env.vec_env import HomeVecEnv

@@ -342,3 +342,52 @@ def test_the_person_and_the_receptacles_have_thresholds_of_their_own(box_sets, t
         (out / "config.json").write_text(json.dumps({**saved, key: 1.5}))
         with pytest.raises(UserError, match=key):
             check_checkpoint(out)
+
+
+def test_the_sought_object_has_a_bar_of_its_own(tmp_path):
+    """``min_confidence_sought``: where an image's episode looks for a pickable object (``sought``),
+    that class's pixels are held to the lower bar, still as the argmax's class; the receptacle it
+    seeks keeps its own bar, and an image that seeks nothing (or a segmenter without the setting)
+    is as before. ``segment`` hands ``sought`` only to a segmenter that reads it."""
+    import torch
+
+    from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint, segment
+
+    n, h, w, c = 2, 6, 8, len(CLASS_NAMES)
+    cup, mug, counter, unlabeled = (CLASS_NAMES.index(k) for k in ("cup", "mug", "counter", "unlabeled"))
+    rng = np.random.default_rng(1)
+    logits = torch.from_numpy(rng.normal(size=(n, c, h, w)).astype(np.float32))
+    winner = rng.choice([cup, mug, counter], size=(n, h, w))
+    strength = torch.from_numpy(rng.uniform(0.0, 8.0, (n, h, w)).astype(np.float32))
+    for k in range(n):
+        for v in range(h):
+            for u in range(w):
+                logits[k, winner[k, v, u], v, u] += strength[k, v, u]
+
+    class Table(torch.nn.Module):
+        def forward(self, x):
+            return logits[: x.shape[0]]
+
+    conf, arg = (t.numpy() for t in logits.softmax(1).max(1))
+    rgb = np.zeros((n, h, w, 3), np.uint8)
+    depth = np.ones((n, h, w), np.float32)
+    config = {"class_names": list(CLASS_NAMES), "use_depth": False}
+    sought = np.array([[cup, counter], [-1, -1]])
+    seg = NetSegmenter(Table(), config, min_confidence=0.8, min_confidence_receptacle=0.6,
+                       min_confidence_sought=0.3)
+    got = segment(seg, rgb, depth, None, None, sought)
+    bar = np.select([arg == counter, (arg == cup) & (np.arange(n)[:, None, None] == 0)], [0.6, 0.3], 0.8)
+    np.testing.assert_array_equal(got, np.where(conf >= bar, arg, unlabeled))
+    assert ((arg == cup) & (conf >= 0.3) & (conf < 0.8))[0].any()  # a case that tells them apart
+    plain = NetSegmenter(Table(), config, min_confidence=0.8, min_confidence_receptacle=0.6)
+    assert not plain.uses_sought
+    expected = np.where(conf >= np.where(arg == counter, 0.6, 0.8), arg, unlabeled)
+    np.testing.assert_array_equal(segment(plain, rgb, depth, None, None, sought), expected)
+    np.testing.assert_array_equal(seg(rgb, depth), expected)  # nothing sought
+
+    out = tmp_path / "ckpt"
+    out.mkdir()
+    (out / "segmenter.pt").write_bytes(b"")
+    (out / "config.json").write_text(json.dumps({**config, "width": 4, "min_confidence_sought": 1.5}))
+    with pytest.raises(UserError, match="min_confidence_sought"):
+        check_checkpoint(out)

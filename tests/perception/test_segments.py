@@ -159,6 +159,12 @@ def test_the_segmenter_labels_every_pixel_of_a_segment_with_its_vote(monkeypatch
     strict = NetSegmenter(Table(), config, min_confidence=0.3, segments=model, min_confidence_segment=0.999)
     assert (strict(np.zeros((n, h, w, 3), np.uint8), depth, pitch=np.zeros(n, np.float32))[0, 3:7, 3:7]
             == UNLABELED).all()
+    # The episode looks for the apple: its segment is held to ``min_confidence_sought`` instead.
+    prompted = NetSegmenter(Table(), config, min_confidence=0.3, segments=model, min_confidence_segment=0.999,
+                            min_confidence_sought=0.5)
+    args = (np.zeros((n, h, w, 3), np.uint8), depth, np.zeros(n, np.float32))
+    assert (prompted(*args, sought=np.array([[APPLE, COUNTER]]))[0, 3:7, 3:7] == APPLE).all()
+    assert (prompted(*args, sought=np.array([[ORANGE, -1]]))[0, 3:7, 3:7] == UNLABELED).all()
 
 
 def test_object_scores_on_a_hand_made_case():

@@ -66,8 +66,11 @@ def render_batch(env, env_ids=None):
     images = env.world.caster.render(poses, dyn, rgb=predicted, lighting=episode_lighting(env) if predicted else None)
     depth = torch.from_numpy(images.depth).to(env.device)
     if predicted:
+        # The classes each episode looks for (its channels' classes; -1 none): a segmenter
+        # prompted with them may hold the goal to a bar of its own (``min_confidence_sought``).
+        sought = env.episode.channel_class.cpu().numpy()
         cls = np.asarray(segment(env.segmenter, images.rgb, images.depth, poses.pitch,
-                                 env.segmenter_vocabulary[poses.scene_index]))
+                                 env.segmenter_vocabulary[poses.scene_index], sought))
         if cls.shape != images.depth.shape:
             raise UserError(f"segmenter returned shape {cls.shape}, expected {images.depth.shape}")
     else:

@@ -3,7 +3,9 @@
 Protocol: rgb (N, H, W, 3) uint8 and depth (N, H, W) m -> class ids (N, H, W) int; a segmenter
 whose ``uses_pitch`` is True is also given ``pitch=`` (N,) rad, the camera's tilt (the robot knows
 its head joint); one whose ``uses_vocabulary`` is True is also given ``vocabulary=`` (N, C)
-bool, the classes each image's home may be answered with (``perception.vocabulary``). The ids index
+bool, the classes each image's home may be answered with (``perception.vocabulary``); one whose
+``uses_sought`` is True is also given ``sought=`` (N, K) int, the class ids each image's episode
+looks for (its semantic channels' classes, -1 none), as DETIC is prompted with a goal's name. The ids index
 the ray caster's ``class_names`` (the catalogue's ``CLASS_NAMES`` for generated homes). The env
 calls it once per step on the whole batch, so a model batches over the envs.
 
@@ -36,14 +38,17 @@ class Segmenter(Protocol):
 
 
 def segment(segmenter, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray,
-            vocabulary: np.ndarray | None = None) -> np.ndarray:
-    """Call ``segmenter`` with the pitch and the home vocabulary ((N, C) bool or None: every
-    class) where it reads them."""
+            vocabulary: np.ndarray | None = None, sought: np.ndarray | None = None) -> np.ndarray:
+    """Call ``segmenter`` with the pitch, the home vocabulary ((N, C) bool or None: every class)
+    and the classes each image's episode looks for ((N, K) int class ids, -1 for none) where it
+    reads them."""
     kw = {}
     if getattr(segmenter, "uses_pitch", False):
         kw["pitch"] = pitch
     if vocabulary is not None and getattr(segmenter, "uses_vocabulary", False):
         kw["vocabulary"] = vocabulary
+    if sought is not None and getattr(segmenter, "uses_sought", False):
+        kw["sought"] = sought
     return segmenter(rgb, depth, **kw)
 
 
@@ -53,7 +58,7 @@ class NetSegmenter:
     def __init__(self, net, config: dict, device: str = "cpu", min_confidence: float = 0.0,
                  vocabulary: str | None = None, min_confidence_person: float | None = None,
                  min_confidence_receptacle: float | None = None, segments=None,
-                 min_confidence_segment: float | None = None):
+                 min_confidence_segment: float | None = None, min_confidence_sought: float | None = None):
         self.net = net.to(device).eval()
         self.config = config
         self.device = device
@@ -85,6 +90,14 @@ class NetSegmenter:
         self.min_confidence_segment = self.min_confidence if min_confidence_segment is None \
             else float(min_confidence_segment)
         self._is_object = np.array([name in OBJECT_BY_NAME for name in self.class_names])
+        # The object an episode looks for may be labelled at a lower bar than the others, as
+        # DETIC is prompted with the goal's name: it still has to win the argmax (or the
+        # segment vote) against every class of the home, only its confidence bar is lower. At
+        # the shared bar the goal flickered in and out of the label from frame to frame (a book
+        # seen whole, 800-1,000 pixels, labelled in one frame and "unlabeled" in the next), and
+        # a stop's second look then struck the true goal off (README, "Perception"). None: off.
+        self.min_confidence_sought = None if min_confidence_sought is None else float(min_confidence_sought)
+        self.uses_sought = self.min_confidence_sought is not None
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
@@ -96,9 +109,11 @@ class NetSegmenter:
         self.hfov_deg = float(config.get("hfov_deg", 42.0))
 
     def __call__(self, rgb: np.ndarray, depth: np.ndarray, pitch: np.ndarray | None = None,
-                 vocabulary: np.ndarray | None = None) -> np.ndarray:
+                 vocabulary: np.ndarray | None = None, sought: np.ndarray | None = None) -> np.ndarray:
         """(N, H, W) int32 class ids; ``vocabulary`` (N, C) bool, where given, leaves each image
-        only its True classes (a class its home lacks gets no pixel, and no softmax share)."""
+        only its True classes (a class its home lacks gets no pixel, and no softmax share);
+        ``sought`` (N, K) int, where given, the classes each image's episode looks for (-1: none),
+        whose pickable objects are held to ``min_confidence_sought`` instead."""
         import torch
 
         from vilabot_warp.perception.unet import to_input
@@ -117,17 +132,33 @@ class NetSegmenter:
                                     f"expected {tuple(logits.shape[:2])}")
                 logits = restrict_logits(logits, allowed)
             if self.segments is not None:
-                return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary)
+                return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary, sought)
             if self._thresholds.max() > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
-                bar = torch.from_numpy(self._thresholds).to(logits.device)[pred]
-                pred = torch.where(confidence >= bar, pred, self.unlabeled_id).to(torch.int32)
+                bar = self._sought_bar(pred.cpu().numpy(), self._thresholds[pred.cpu().numpy()], sought)
+                pred = torch.where(confidence >= torch.from_numpy(bar).to(logits.device), pred,
+                                   self.unlabeled_id).to(torch.int32)
             else:
                 pred = logits.argmax(1).to(torch.int32)
         pred = pred.cpu().numpy()
         return np.where(np.asarray(depth) > 0, pred, 0)  # no return is class 0, as the caster says
 
-    def _with_segments(self, probs: np.ndarray, rgb, depth, pitch, vocabulary) -> np.ndarray:
+    def _sought_bar(self, label: np.ndarray, bar: np.ndarray, sought: np.ndarray | None) -> np.ndarray:
+        """``bar`` (N, H, W), lowered to ``min_confidence_sought`` where ``label`` (N, H, W) is a
+        pickable object of its image's ``sought`` (N, K) classes."""
+        if sought is None or self.min_confidence_sought is None:
+            return bar
+        sought = np.asarray(sought, np.int64).reshape(len(label), -1)
+        wanted = np.zeros((len(label), len(self.class_names) + 1), bool)
+        rows = np.repeat(np.arange(len(label)), sought.shape[1])
+        ids = sought.ravel()
+        ok = (ids >= 0) & (ids < len(self.class_names))
+        wanted[rows[ok], ids[ok]] = True
+        wanted[:, :-1] &= self._is_object  # the person and the receptacles keep their own bars
+        hit = np.take_along_axis(wanted, label.reshape(len(label), -1), axis=1).reshape(label.shape)
+        return np.where(hit, np.minimum(bar, self.min_confidence_sought), bar).astype(np.float32)
+
+    def _with_segments(self, probs: np.ndarray, rgb, depth, pitch, vocabulary, sought=None) -> np.ndarray:
         """The labels with every object segment's pixels voted on as one (``perception.segments``)."""
         from vilabot_warp.perception.segments import relabel
 
@@ -135,7 +166,7 @@ class NetSegmenter:
         label, confidence, inside = relabel(probs, rgb, depth, pitch, self.hfov_deg, allowed, self.segments,
                                             self._is_object)
         # Outside the segments the labels are the argmax's, so each keeps its class's threshold.
-        bar = np.where(inside, self.min_confidence_segment, self._thresholds[label])
+        bar = self._sought_bar(label, np.where(inside, self.min_confidence_segment, self._thresholds[label]), sought)
         label = np.where(confidence >= bar, label, self.unlabeled_id).astype(np.int32)
         return np.where(np.asarray(depth) > 0, label, 0)
 
@@ -153,7 +184,7 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
         config = json.loads((folder / CONFIG).read_text())
         tuple(config["class_names"]), int(config["width"])
         for key in ("min_confidence", "min_confidence_person", "min_confidence_receptacle",
-                    "min_confidence_segment"):
+                    "min_confidence_segment", "min_confidence_sought"):
             if not 0.0 <= float(config.get(key, 0.0)) < 1.0:
                 raise ValueError(f"{key} must be in [0, 1), got {config[key]}")
         if config.get("vocabulary", "all") not in ("all", "home"):
@@ -168,8 +199,8 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
                    vocabulary: str | None = None, segments: bool | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
     model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
-    None takes the config's ``min_confidence``, ``min_confidence_person`` and
-    ``min_confidence_receptacle`` (what the env's
+    None takes the config's ``min_confidence``, ``min_confidence_person``,
+    ``min_confidence_receptacle``, ``min_confidence_segment`` and ``min_confidence_sought`` (what the env's
     ``--seg pred`` uses; 0 when the config has none); a number is every class's threshold, and 0
     is the network's plain argmax (what ``perception eval`` scores).
     ``vocabulary`` ("all" or "home") None takes the config's (default "all"). ``segments`` None or
@@ -193,12 +224,13 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     except (RuntimeError, ValueError, KeyError, EOFError, OSError) as error:
         raise UserError(f"--seg pred: {folder / WEIGHTS} does not fit the network its config describes "
                         f"({str(error).splitlines()[0][:120]})") from error
-    person = receptacle = segment = None  # a threshold given here is every class's, the person's too
+    person = receptacle = segment = sought = None  # a threshold given here is every class's, the person's too
     if min_confidence is None:
         min_confidence = float(config.get("min_confidence", 0.0))
         person = config.get("min_confidence_person")
         receptacle = config.get("min_confidence_receptacle")
         segment = config.get("min_confidence_segment")
+        sought = config.get("min_confidence_sought")
     if vocabulary not in (None, "all", "home"):
         raise UserError(f"segmenter vocabulary must be 'all' or 'home', got {vocabulary!r}")
     from vilabot_warp.perception.segments import load_segment_model
@@ -207,4 +239,5 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     return NetSegmenter(net, config, device, min_confidence, vocabulary,
                         None if person is None else float(person),
                         None if receptacle is None else float(receptacle),
-                        segment_model, None if segment is None else float(segment))
+                        segment_model, None if segment is None else float(segment),
+                        None if sought is None else float(sought))
