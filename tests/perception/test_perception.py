@@ -287,21 +287,16 @@ def test_min_confidence_relabels_only_the_unsure_pixels_and_the_sweep_is_monoton
         check_checkpoint(out)
 
 
-def test_the_person_and_the_receptacles_have_thresholds_of_their_own(box_sets, tmp_path):
-    """``min_confidence_person`` and ``min_confidence_receptacle`` in a config bar the person's
-    and every receptacle class's pixels at their own thresholds and every other class at
-    ``min_confidence``; a threshold passed to the loader is every class's. The network is a
-    fixed table of logits, so each pixel's class and confidence are known."""
+def _logit_table(winners, seed: int, shape):
+    """A network that is a fixed table of logits of ``shape`` (n, h, w) images: each pixel's
+    class is drawn from ``winners`` and leads by a random margin, so its class and confidence
+    are known. Returns (the network's class, the (n, h, w) confidences, the argmax)."""
     import torch
 
-    from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint
-    from vilabot_warp.perception.train import TrainSettings, train_segmenter
-
-    n, h, w, c = 2, 6, 8, len(CLASS_NAMES)
-    person, cup, counter, unlabeled = (CLASS_NAMES.index(k) for k in ("person", "cup", "counter", "unlabeled"))
-    rng = np.random.default_rng(0)
-    logits = torch.from_numpy(rng.normal(size=(n, c, h, w)).astype(np.float32))
-    winner = rng.choice([person, cup, counter], size=(n, h, w))
+    n, h, w = shape
+    rng = np.random.default_rng(seed)
+    logits = torch.from_numpy(rng.normal(size=(n, len(CLASS_NAMES), h, w)).astype(np.float32))
+    winner = rng.choice(winners, size=(n, h, w))
     strength = torch.from_numpy(rng.uniform(0.0, 8.0, (n, h, w)).astype(np.float32))
     for k in range(n):
         for v in range(h):
@@ -313,6 +308,21 @@ def test_the_person_and_the_receptacles_have_thresholds_of_their_own(box_sets, t
             return logits[: x.shape[0]]
 
     conf, arg = (t.numpy() for t in logits.softmax(1).max(1))
+    return Table, conf, arg
+
+
+def test_the_person_and_the_receptacles_have_thresholds_of_their_own(box_sets, tmp_path):
+    """``min_confidence_person`` and ``min_confidence_receptacle`` in a config bar the person's
+    and every receptacle class's pixels at their own thresholds and every other class at
+    ``min_confidence``; a threshold passed to the loader is every class's. The network is a
+    fixed table of logits, so each pixel's class and confidence are known."""
+
+    from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint
+    from vilabot_warp.perception.train import TrainSettings, train_segmenter
+
+    n, h, w = 2, 6, 8
+    person, cup, counter, unlabeled = (CLASS_NAMES.index(k) for k in ("person", "cup", "counter", "unlabeled"))
+    Table, conf, arg = _logit_table([person, cup, counter], 0, (n, h, w))
     rgb = np.zeros((n, h, w, 3), np.uint8)
     depth = np.ones((n, h, w), np.float32)
     config = {"class_names": list(CLASS_NAMES), "use_depth": False}
@@ -349,26 +359,12 @@ def test_the_sought_object_has_a_bar_of_its_own(tmp_path):
     that class's pixels are held to the lower bar, still as the argmax's class; the receptacle it
     seeks keeps its own bar, and an image that seeks nothing (or a segmenter without the setting)
     is as before. ``segment`` hands ``sought`` only to a segmenter that reads it."""
-    import torch
 
     from vilabot_warp.perception.segmenter import NetSegmenter, check_checkpoint, segment
 
-    n, h, w, c = 2, 6, 8, len(CLASS_NAMES)
+    n, h, w = 2, 6, 8
     cup, mug, counter, unlabeled = (CLASS_NAMES.index(k) for k in ("cup", "mug", "counter", "unlabeled"))
-    rng = np.random.default_rng(1)
-    logits = torch.from_numpy(rng.normal(size=(n, c, h, w)).astype(np.float32))
-    winner = rng.choice([cup, mug, counter], size=(n, h, w))
-    strength = torch.from_numpy(rng.uniform(0.0, 8.0, (n, h, w)).astype(np.float32))
-    for k in range(n):
-        for v in range(h):
-            for u in range(w):
-                logits[k, winner[k, v, u], v, u] += strength[k, v, u]
-
-    class Table(torch.nn.Module):
-        def forward(self, x):
-            return logits[: x.shape[0]]
-
-    conf, arg = (t.numpy() for t in logits.softmax(1).max(1))
+    Table, conf, arg = _logit_table([cup, mug, counter], 1, (n, h, w))
     rgb = np.zeros((n, h, w, 3), np.uint8)
     depth = np.ones((n, h, w), np.float32)
     config = {"class_names": list(CLASS_NAMES), "use_depth": False}
