@@ -94,7 +94,7 @@ class NetSegmenter:
         # DETIC is prompted with the goal's name: it still has to win the argmax (or the
         # segment vote) against every class of the home, only its confidence bar is lower. At
         # the shared bar the goal flickered in and out of the label from frame to frame (a book
-        # seen whole, 800-1,000 pixels, labelled in one frame and "unlabeled" in the next), and
+        # seen whole, 400-1,500 pixels, labelled in one frame and "unlabeled" in the next), and
         # a stop's second look then struck the true goal off (README, "Perception"). None: off.
         self.min_confidence_sought = None if min_confidence_sought is None else float(min_confidence_sought)
         self.uses_sought = self.min_confidence_sought is not None
@@ -135,7 +135,8 @@ class NetSegmenter:
                 return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary, sought)
             if self._thresholds.max() > 0.0:
                 confidence, pred = logits.softmax(1).max(1)
-                bar = self._sought_bar(pred.cpu().numpy(), self._thresholds[pred.cpu().numpy()], sought)
+                label = pred.cpu().numpy()
+                bar = self._sought_bar(label, self._thresholds[label], sought)
                 pred = torch.where(confidence >= torch.from_numpy(bar).to(logits.device), pred,
                                    self.unlabeled_id).to(torch.int32)
             else:
@@ -149,12 +150,12 @@ class NetSegmenter:
         if sought is None or self.min_confidence_sought is None:
             return bar
         sought = np.asarray(sought, np.int64).reshape(len(label), -1)
-        wanted = np.zeros((len(label), len(self.class_names) + 1), bool)
+        wanted = np.zeros((len(label), len(self.class_names)), bool)  # (N, C): image n seeks class c
         rows = np.repeat(np.arange(len(label)), sought.shape[1])
         ids = sought.ravel()
-        ok = (ids >= 0) & (ids < len(self.class_names))
+        ok = (ids >= 0) & (ids < len(self.class_names))  # -1: none; -2: any receptacle
         wanted[rows[ok], ids[ok]] = True
-        wanted[:, :-1] &= self._is_object  # the person and the receptacles keep their own bars
+        wanted &= self._is_object  # the person and the receptacles keep their own bars
         hit = np.take_along_axis(wanted, label.reshape(len(label), -1), axis=1).reshape(label.shape)
         return np.where(hit, np.minimum(bar, self.min_confidence_sought), bar).astype(np.float32)
 
