@@ -165,16 +165,18 @@ def segment_crops(seg: Segments, rgb: np.ndarray, depth: np.ndarray, height: np.
         side = round(max(rows.stop - rows.start, cols.stop - cols.start) * (1 + CROP_MARGIN) + 4)
         r0 = round(0.5 * (rows.start + rows.stop) - 0.5 * side)
         c0 = round(0.5 * (cols.start + cols.stop) - 0.5 * side)
-        mask = seg.label[b] == k + 1
-        d = np.asarray(depth[b], np.float32)
-        rel = np.where(d > 0, np.clip((d - np.median(d[mask])) / 0.5, -1.0, 1.0), 0.0)
-        planes = np.concatenate([np.asarray(rgb[b], np.float32).transpose(2, 0, 1) / 255.0, mask[None],
-                                 np.asarray(height[b], np.float32)[None] / 2.0, rel[None]], 0)
-        window = np.zeros((6, side, side), np.float32)
-        h, w = d.shape
+        h, w = seg.label.shape[1:]
         rs, cs = max(r0, 0), max(c0, 0)
         re, ce = min(r0 + side, h), min(c0 + side, w)
-        window[:, rs - r0:re - r0, cs - c0:ce - c0] = planes[:, rs:re, cs:ce]
+        # Only the part of the image the window covers (it holds the whole segment's box): the
+        # env runs this for every segment of every frame.
+        mask = seg.label[b, rs:re, cs:ce] == k + 1
+        d = np.asarray(depth[b, rs:re, cs:ce], np.float32)
+        rel = np.where(d > 0, np.clip((d - np.median(d[mask])) / 0.5, -1.0, 1.0), 0.0)
+        window = np.zeros((6, side, side), np.float32)
+        inner = window[:, rs - r0:re - r0, cs - c0:ce - c0]
+        inner[:3] = np.asarray(rgb[b, rs:re, cs:ce], np.float32).transpose(2, 0, 1) / 255.0
+        inner[3], inner[4], inner[5] = mask, np.asarray(height[b, rs:re, cs:ce], np.float32) / 2.0, rel
         out[k] = F.interpolate(torch.from_numpy(window)[None], size=(CROP_PX, CROP_PX), mode="bilinear",
                                align_corners=False)[0].numpy()
     return out
