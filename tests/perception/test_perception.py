@@ -141,6 +141,11 @@ def test_tiny_training_round_trip_and_bad_checkpoints(box_sets, tmp_path):
         check_checkpoint(tmp_path / "nothing")
     with pytest.raises(UserError, match="trained on"):
         load_segmenter(out, CLASS_NAMES[:-1])
+    with pytest.raises(UserError, match="trained on"):
+        load_segmenter(out, ("horizontal shelving",) + CLASS_NAMES)
+    # A home from outside adds its own labels after the catalogue's: the same model, the same answers.
+    extended = load_segmenter(out, CLASS_NAMES + ("horizontal shelving", "woman"))
+    np.testing.assert_array_equal(pred, extended(test.rgb[:3], test.depth[:3], test.pitch[:3]))
     bad = tmp_path / "bad"
     bad.mkdir()
     (bad / "config.json").write_text(json.dumps({**config, "width": 8}))

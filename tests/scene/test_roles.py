@@ -37,11 +37,13 @@ def test_labels_not_ours_get_roles_and_catalogue_classes(room):
     remote = inst[f"{ROOM}/RemoteControl"]
     assert remote.class_name in OBJECT_BY_NAME and remote.attributes["role"] == "object"
     assert remote.attributes["on_receptacle"] == f"{ROOM}/Couch"
-    # People by their labels; walls and the floor keep their labels and no role.
+    # People by their labels; structure that spells our own class in other words is that class
+    # ("Floor": floor), and keeps no role of a thing to find.
     person = inst[f"{ROOM}/Person"]
     assert (person.class_name, person.attributes["label"]) == ("person", "woman")
-    for prim in (f"{ROOM}/Floor", f"{ROOM}/Wall_N"):
-        assert "role" not in inst[prim].attributes and inst[prim].class_name in ("Floor", "wall")
+    floor, wall = inst[f"{ROOM}/Floor"], inst[f"{ROOM}/Wall_N"]
+    assert (floor.class_name, floor.attributes) == ("floor", {"label": "Floor", "role": "structure"})
+    assert (wall.class_name, wall.attributes) == ("wall", {})
     # Every triangle carries its instance's (new) class id.
     for i in room.instances:
         assert (room.face_class[room.face_instance == i.id] == i.class_id).all()
@@ -94,3 +96,25 @@ def test_a_home_of_ours_loads_unchanged():
         assert (a.class_name, a.attributes.keys()) == (b.class_name, b.attributes.keys())
         np.testing.assert_array_equal(a.viewpoints_w, b.viewpoints_w)
     np.testing.assert_array_equal(with_roles.face_class, without.face_class)
+
+
+def test_the_shipped_segmenter_runs_there(tmp_path):
+    """``--seg pred`` in a home from outside: its own labels come after the catalogue's classes,
+    so the shipped segmenter (trained on the catalogue's) segments it in its own class ids."""
+    import torch
+
+    from vilabot_warp.env.config import EnvConfig
+    from vilabot_warp.skills import make_env
+
+    path = write_outside_living_room(tmp_path)
+    env = make_env(EnvConfig(num_envs=1, scenes=(path.stem,), scenes_dir=str(tmp_path), segmentation="pred",
+                             skill="find_obj"))
+    names = env.segmenter.class_names
+    assert len(env.world.caster.class_names) > len(names)
+    assert env.world.caster.class_names[:len(names)] == names
+    assert env.segmenter_vocabulary.shape == (1, len(names))
+    for _ in range(3):
+        env.step(torch.full((1,), env.action_names.index("turn_left"), dtype=torch.long))
+        labels = env.class_image.numpy()
+        assert labels.min() >= 0 and labels.max() < len(names)
+        assert (labels[env.depth.numpy() > 0] > 0).any()  # it answers, not only "none"

@@ -106,7 +106,8 @@ class HomeEnv:
         self.segmenter_vocabulary = None
         if cfg.segmentation == "pred":
             from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
-            names = tuple(getattr(world.caster, "class_names", CLASS_NAMES))
+            # Over the segmenter's classes: a home from outside may have more (its own labels).
+            names = tuple(getattr(segmenter, "class_names", None) or getattr(world.caster, "class_names", CLASS_NAMES))
             self.segmenter_vocabulary = scene_vocabulary_masks(world.scenes, names)
         self.device = cfg.device
         self.num_envs = n = int(cfg.num_envs)

@@ -199,7 +199,7 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
                    device: str = "cpu", min_confidence: float | None = None,
                    vocabulary: str | None = None, segments: bool | None = None) -> NetSegmenter:
     """The segmenter of checkpoint folder ``path``; ``class_names`` given, it must be the one the
-    model was trained on (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
+    model was trained on, or begin with it (a mismatch is a UserError, not a silent relabelling). ``min_confidence``
     None takes the config's ``min_confidence``, ``min_confidence_person``,
     ``min_confidence_receptacle``, ``min_confidence_segment`` and ``min_confidence_sought`` (what the env's
     ``--seg pred`` uses; 0 when the config has none); a number is every class's threshold, and 0
@@ -214,7 +214,11 @@ def load_segmenter(path: str | Path | None = None, class_names: tuple[str, ...] 
     folder = check_checkpoint(path)
     config = json.loads((folder / CONFIG).read_text())
     names = tuple(config["class_names"])
-    if class_names is not None and tuple(class_names) != names:
+    # A home from outside adds its own labels after the catalogue's classes (``scene.roles``
+    # gives its faces catalogue classes where it can): the segmenter's ids are then the homes'
+    # first ids, the same classes, and it answers none of the added ones, as DETIC answers only
+    # its vocabulary. Any other difference is a mismatch, never a silent relabelling.
+    if class_names is not None and tuple(class_names)[:len(names)] != names:
         raise UserError(f"--seg pred: the segmenter at {folder} was trained on {len(names)} classes that are not "
                         f"these homes' {len(class_names)}; retrain it with `vilabot perception train`")
     net = CompactUNet(len(names), int(config["width"]), 5 if config.get("use_depth", True) else 3,

@@ -14,7 +14,9 @@ home what the skills need to draw episodes in it:
 - an **object** where a prim is small (no side over ``object_max_size_m``) and rests on a
   receptacle's surface (its bottom within ``rest_gap_m`` of that surface, its centre over it):
   ``on_receptacle`` is set to that receptacle's prim;
-- structure (walls, floors, doors, ...) and everything else keeps its label and no role.
+- structure that spells one of our structure classes ("Floor", "Walls") -> that class, role
+  ``structure``; other structure (doors, windows, ...) and everything else keeps its label and
+  no role.
 
 A prim that gets a role under a label the catalogue does not know takes the catalogue class of
 that role nearest in meaning (the sentence model's cosine of the label to the class's words;
@@ -148,6 +150,10 @@ def assign_roles(scene: SceneGeometry, cfg: RoleConfig = RoleConfig()) -> SceneG
         spelled = catalogue_spelling(inst.class_name)
         if role == PERSON:
             renamed[inst.id] = (PERSON_CLASS, PERSON)
+        elif spelled in STRUCTURE_CLASSES:
+            # "Floor", "Walls": our own structure class in other words, so that what keys on it
+            # (the floor's height, the materials of the rendered RGB, a segmenter's answers) finds it.
+            renamed[inst.id] = (spelled, "structure")
         elif spelled is not None and role != "structure":
             renamed[inst.id] = (spelled, RECEPTACLE if spelled in RECEPTACLE_BY_NAME else
                                 OBJECT if spelled in OBJECT_BY_NAME else "furniture")
