@@ -50,3 +50,38 @@ def test_render_bad_input_exits_2(tmp_path, capsys):
                  "--out", str(tmp_path / "a.npz")]) == 2
     assert main(["render", str(tmp_path / "missing.usda"), "--eye", "0", "0", "1", "--out", str(tmp_path / "a.npz")]) == 2
     assert main(["render", str(scene), "--eye", "nan", "0", "1", "--out", str(tmp_path / "a.npz")]) == 2
+
+
+def test_render_seg_pred_draws_the_segmenters_classes_beside_the_truth(tmp_path, capsys):
+    """`--seg pred` segments the rendered RGB with the shipped segmenter, as the env's `--seg pred`
+    does: the same classes every run, none where the ray hit nothing, and the near wall a wall."""
+    scene = tmp_path / "two_boxes.usda"
+    write_stage(scene)
+    runs = []
+    for k in range(2):
+        out, png = tmp_path / f"view{k}.npz", tmp_path / f"view{k}.png"
+        assert main(["render", str(scene), "--eye", "0", "0", "1.5", "--seg", "pred", "--out", str(out),
+                     "--png", str(png)]) == 0
+        assert png.stat().st_size > 1000
+        runs.append(np.load(out))
+    assert "predicted classes agree" in capsys.readouterr().out
+    data = runs[0]
+    pred, names = data["pred_class_id"], list(data["class_names"])
+    assert pred.shape == data["depth"].shape == (120, 160)
+    np.testing.assert_array_equal(pred, runs[1]["pred_class_id"])
+    assert (pred[data["depth"] == 0] == 0).all() and pred.max() < len(CLASS_NAMES)
+    wall = data["class_id"] == names.index("wall")
+    assert (pred[wall] == names.index("wall")).mean() > 0.5
+
+
+def test_render_seg_pred_bad_input_exits_2(tmp_path, capsys):
+    scene = tmp_path / "s.usda"
+    write_stage(scene)
+    out = str(tmp_path / "a.npz")
+    assert main(["render", str(scene), "--eye", "0", "0", "1", "--seg", "pred", "--width", "64", "--out", out]) == 2
+    assert "160x120" in capsys.readouterr().err
+    assert main(["render", str(scene), "--eye", "0", "0", "1", "--segmenter", str(tmp_path), "--out", out]) == 2
+    assert "only with --seg pred" in capsys.readouterr().err
+    assert main(["render", str(scene), "--eye", "0", "0", "1", "--seg", "pred", "--segmenter", str(tmp_path),
+                 "--out", out]) == 2
+    assert "no segmenter checkpoint" in capsys.readouterr().err

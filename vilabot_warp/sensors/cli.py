@@ -43,6 +43,11 @@ def register(subparsers) -> None:
                         help="depth, class_id, instance_id, rgb, class_names (its folder must exist)")
     render.add_argument("--png", type=Path, default=None, metavar="FILE.png",
                         help="also a picture: depth | classes | rgb (its folder must exist)")
+    render.add_argument("--seg", default="gt", choices=("gt", "pred"),
+                        help="pred: also segment the RGB with the learned segmenter (what `--seg pred` "
+                             "runs), written as pred_class_id and drawn beside the true classes")
+    render.add_argument("--segmenter", default=None, metavar="DIR",
+                        help="with --seg pred: the checkpoint folder (default: checkpoints/perception)")
     render.set_defaults(func=_render)
 
 
@@ -63,6 +68,10 @@ def _render(args) -> int:
     intrinsics = CameraIntrinsics(width=args.width, height=args.height, hfov_deg=args.hfov,
                                   max_range_m=args.max_range)
     validate_intrinsics(intrinsics)
+    if args.segmenter is not None and args.seg != "pred":
+        raise UserError("--segmenter is read only with --seg pred")
+    if args.seg == "pred":
+        _check_segmenter_camera(args)
     yaw_deg = math.remainder(args.yaw, 360.0)  # any finite angle is a direction; no float32 overflow
 
     from vilabot_warp.scene.usd_loader import load_stage
@@ -80,17 +89,56 @@ def _render(args) -> int:
                         pitch=np.array([np.deg2rad(args.pitch)], np.float32),
                         scene_index=np.zeros(1, np.int32))
     images = caster.render(poses, rgb=True)
+    extra = {}
+    if args.seg == "pred":
+        extra["pred_class_id"] = predicted_classes(args.segmenter, scene, caster.class_names, images.rgb,
+                                                   images.depth, poses.pitch)[0]
     np.savez_compressed(args.out, depth=images.depth[0], class_id=images.class_id[0],
                         instance_id=images.instance_id[0], rgb=images.rgb[0],
-                        class_names=np.array(caster.class_names))
+                        class_names=np.array(caster.class_names), **extra)
     where = " (the camera is outside the scene's bounds)" if gap > 0 else ""
     print(f"{args.out}: {args.width}x{args.height}, backend {caster.backend}, "
           f"{(images.depth[0] > 0).mean():.0%} of pixels hit{where}")
+    if "pred_class_id" in extra:
+        pred, true, hit = extra["pred_class_id"], images.class_id[0], images.depth[0] > 0
+        names = tuple(caster.class_names)
+        unlabeled = (pred == names.index("unlabeled")) & hit if "unlabeled" in names else np.zeros_like(hit)
+        print(f"{args.out}: predicted classes agree with the true ones on {(pred == true)[hit].mean():.0%} "
+              f"of the pixels hit, {unlabeled.mean():.0%} left unlabeled (below the segmenter's bar)")
     if args.png is not None:
         save_panel(args.png, images.depth[0], images.class_id[0], images.rgb[0], caster.class_names,
-                   args.max_range)
-        print(f"{args.png}: depth | classes | rgb")
+                   args.max_range, extra.get("pred_class_id"))
+        print(f"{args.png}: depth | classes | rgb" + (" | predicted classes" if extra else ""))
     return 0
+
+
+def _check_segmenter_camera(args) -> None:
+    """The learned segmenter sees the image it was trained on (its size and field of view set
+    the scale of everything in it, and its height channel reads the hfov): anything else is
+    UserError, before the stage loads."""
+    import json
+
+    from vilabot_warp.perception.segmenter import CONFIG, check_checkpoint
+
+    config = json.loads((check_checkpoint(args.segmenter) / CONFIG).read_text())
+    want = (int(config.get("image_width", 160)), int(config.get("image_height", 120)),
+            float(config.get("hfov_deg", 42.0)))
+    if (args.width, args.height) != want[:2] or abs(args.hfov - want[2]) > 1e-6:
+        raise UserError(f"--seg pred: the segmenter was trained on {want[0]}x{want[1]} images with a "
+                        f"{want[2]:g} deg field of view; render with --width {want[0]} --height {want[1]} "
+                        f"--hfov {want[2]:g}")
+
+
+def predicted_classes(folder, scene, class_names, rgb, depth, pitch) -> np.ndarray:
+    """(N, H, W) int32: the learned segmenter's classes of the N images of ``scene``, as the
+    env's ``--seg pred`` gets them (the checkpoint's thresholds and the home's vocabulary where its
+    config says so; no episode, so nothing is sought)."""
+    from vilabot_warp.perception.segmenter import load_segmenter, segment
+    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
+
+    segmenter = load_segmenter(folder, tuple(class_names))
+    vocabulary = np.repeat(scene_vocabulary_masks([scene], segmenter.class_names), len(rgb), axis=0)
+    return np.asarray(segment(segmenter, rgb, depth, pitch, vocabulary), np.int32)
 
 
 def _vec(v) -> str:
@@ -98,8 +146,9 @@ def _vec(v) -> str:
 
 
 def save_panel(path: Path, depth: np.ndarray, class_id: np.ndarray, rgb: np.ndarray,
-               class_names: tuple[str, ...], max_range: float) -> None:
-    """A PNG of depth, classes (catalogue colours, legend of the visible ones) and RGB."""
+               class_names: tuple[str, ...], max_range: float, pred_class_id: np.ndarray | None = None) -> None:
+    """A PNG of depth, classes (catalogue colours, legend of the visible ones) and RGB, and the
+    predicted classes beside them where given (the same colours, "unlabeled" black)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -110,15 +159,23 @@ def save_panel(path: Path, depth: np.ndarray, class_id: np.ndarray, rgb: np.ndar
 
     colors = np.array([class_color(n) for n in class_names], np.float32)
     colors[0] = 0.0
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    if "unlabeled" in class_names:
+        colors[class_names.index("unlabeled")] = 0.0
+    panels = [("depth", None), ("classes", class_id), ("rgb", None)]
+    if pred_class_id is not None:
+        panels.append(("predicted classes", pred_class_id))
+    fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 3.6))
     shown = axes[0].imshow(np.where(depth > 0, depth, np.nan), cmap="viridis", vmin=0, vmax=max_range)
     fig.colorbar(shown, ax=axes[0], fraction=0.035, label="z-depth, m")
-    axes[1].imshow(colors[class_id])
-    visible = [c for c in np.unique(class_id) if c > 0][:12]
-    axes[1].legend(handles=[Patch(color=colors[c], label=class_names[c]) for c in visible], fontsize=6,
-                   loc="upper right", framealpha=0.7)
+    for ax, (_, classes) in zip(axes, panels):
+        if classes is None:
+            continue
+        ax.imshow(colors[classes])
+        visible = [c for c in np.unique(classes) if c > 0][:12]
+        ax.legend(handles=[Patch(color=colors[c], label=class_names[c]) for c in visible], fontsize=6,
+                  loc="upper right", framealpha=0.7)
     axes[2].imshow(rgb)
-    for ax, title in zip(axes, ("depth", "classes", "rgb")):
+    for ax, (title, _) in zip(axes, panels):
         ax.set_title(title)
         ax.axis("off")
     fig.tight_layout()
