@@ -361,3 +361,18 @@ def test_val_split_is_the_last_train_homes_and_training_leaves_it_out():
     assert len(training_homes(64)) == len(train) - VALIDATION_HOMES
     assert not set(training_homes(64)) & set(val)
     assert training_homes(0) == train[:1]
+
+
+def test_holdout_split_is_homes_of_no_split_from_the_same_seed():
+    from vilabot_warp.eval.homes import HOLDOUT_HOMES, split_scenes
+
+    train, seed = split_scenes("train")
+    test, _ = split_scenes("test")
+    holdout, holdout_seed = split_scenes("holdout")
+    assert len(holdout) == HOLDOUT_HOMES == len(set(holdout)) and holdout_seed == seed
+    assert not set(holdout) & (set(train) | set(test))
+    # Generated homes of their own: the first is no train or test home's layout.
+    from vilabot_warp.scene.generator import generate_home
+
+    first = generate_home(holdout[0], seed)
+    assert first.num_triangles > 0 and first.name == holdout[0]

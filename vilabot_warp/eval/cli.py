@@ -24,7 +24,8 @@ def register(subparsers) -> None:
                         "learned policy's own memory) or an rsl-rl checkpoint (.pt or its folder)")
     p.add_argument("--split", default="test",
                    help="which homes (default: test, the 11 unseen homes; val: the 6 train homes the training "
-                        "scripts leave out by default, to choose a checkpoint on)")
+                        "scripts leave out by default, to choose a checkpoint on; holdout: 12 homes of no split, "
+                        "that the segmenter never saw either, to choose a --seg pred setting on)")
     p.add_argument("--episodes", type=int, default=110, help="episodes in all, spread over the homes (default 110)")
     p.add_argument("--num-envs", type=int, default=None, help="robots stepped at once (default: one per home)")
     p.add_argument("--seg", default="gt", metavar="{gt,pred}",

@@ -26,6 +26,13 @@ from vilabot_warp.paths import cache_dir  # where built homes are kept (VILABOT_
 #: without looking at the test homes.
 VALIDATION_HOMES = 6
 
+#: The ``holdout`` split: this many homes that no split names (``holdout_000`` ...), generated from
+#: the splits' seed. Neither the skills nor the segmenter train on them, nor are they the test
+#: homes, so a ``--seg pred`` setting can be chosen on them: the ``val`` homes are train homes
+#: the segmenter saw, where it knows each instance's material, and they overrate it (FindObj
+#: with pred failed by time-outs there, by wrong stops in unseen homes; README "Perception").
+HOLDOUT_HOMES = 12
+
 
 def training_homes(count: int) -> tuple[str, ...]:
     """The first ``count`` train homes outside the ``val`` split (at least 1): the training
@@ -38,7 +45,8 @@ def training_homes(count: int) -> tuple[str, ...]:
 def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, ...], int | None]:
     """The home names of ``split`` and the seed they are generated from.
 
-    ``val`` is the last ``VALIDATION_HOMES`` train homes (generated as they are in ``train``).
+    ``val`` is the last ``VALIDATION_HOMES`` train homes (generated as they are in ``train``);
+    ``holdout`` is ``HOLDOUT_HOMES`` homes of no split (``holdout_000`` ...), from the same seed.
 
     With ``--scenes DIR`` (``.usda`` homes): the stems of the files whose name starts with the
     split (all files when none does), seed None (loaded, not generated). Otherwise the authoring
@@ -60,8 +68,14 @@ def split_scenes(split: str, scenes_dir: str | None = None) -> tuple[tuple[str, 
     if split == "val" and "val" not in splits:
         names, seed = split_scenes("train")
         return names[-VALIDATION_HOMES:], seed
+    if split == "holdout" and "holdout" not in splits:
+        named = {n for v in splits.values() if isinstance(v, list) for n in v}
+        names = tuple(f"holdout_{k:03d}" for k in range(HOLDOUT_HOMES))
+        if named & set(names):
+            raise UserError(f"the splits file names {sorted(named & set(names))[0]}, a holdout home")
+        return names, int(splits.get("seed", DEFAULT_SEED))
     if split not in splits or not isinstance(splits[split], list):
-        names = [k for k, v in splits.items() if isinstance(v, list)] + ["val"]
+        names = [k for k, v in splits.items() if isinstance(v, list)] + ["val", "holdout"]
         raise UserError(f"unknown split {split!r}; choose one of {', '.join(names)}")
     return tuple(splits[split]), int(splits.get("seed", DEFAULT_SEED))
 
