@@ -97,8 +97,7 @@ class NetSegmenter:
         # seen whole, 400-1,500 pixels, labelled in one frame and "unlabeled" in the next), and
         # a stop's second look then struck the true goal off (README, "Perception"). None: off.
         self.min_confidence_sought = None if min_confidence_sought is None else float(min_confidence_sought)
-        self.sought_logit_bias = float(config.get("sought_logit_bias", 0.0))
-        self.uses_sought = self.min_confidence_sought is not None or self.sought_logit_bias != 0.0
+        self.uses_sought = self.min_confidence_sought is not None
         self.unlabeled_id = self.class_names.index("unlabeled") if "unlabeled" in self.class_names else 0
         self.use_depth = bool(config.get("use_depth", True))
         self.uses_pitch = self.use_depth  # depth comes with the height above the floor
@@ -132,11 +131,6 @@ class NetSegmenter:
                     raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
                                     f"expected {tuple(logits.shape[:2])}")
                 logits = restrict_logits(logits, allowed)
-            if sought is not None and self.sought_logit_bias:
-                # A prompt as a prior: the sought object's odds against every other class times
-                # exp(bias), before the argmax, the softmax and the segment vote.
-                bias = self._wanted(sought, len(logits)) * np.float32(self.sought_logit_bias)
-                logits = logits + torch.from_numpy(bias).to(logits.device)[:, :, None, None]
             if self.segments is not None:
                 return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary, sought)
             if self._thresholds.max() > 0.0:
@@ -199,9 +193,6 @@ def check_checkpoint(path: str | Path | None = None) -> Path:
                     "min_confidence_segment", "min_confidence_sought"):
             if not 0.0 <= float(config.get(key, 0.0)) < 1.0:
                 raise ValueError(f"{key} must be in [0, 1), got {config[key]}")
-        bias = float(config.get("sought_logit_bias", 0.0))
-        if not 0.0 <= bias <= 10.0:
-            raise ValueError(f"sought_logit_bias must be in [0, 10], got {config['sought_logit_bias']}")
         if config.get("vocabulary", "all") not in ("all", "home"):
             raise ValueError(f"vocabulary must be 'all' or 'home', got {config['vocabulary']!r}")
     except (ValueError, KeyError, TypeError) as error:
