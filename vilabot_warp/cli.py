@@ -22,7 +22,7 @@ from vilabot_warp.runtime import configure_process
 
 COMMAND_MODULES = (
     "vilabot_warp.scene.authoring_cli",  # scenes build|samples|show|info (alias: scene)
-    "vilabot_warp.sensors.cli",
+    "vilabot_warp.perception.render_cli",  # render (the sensors' command, with --seg pred)
     "vilabot_warp.planner.cli",
     "vilabot_warp.eval.cli",
     "vilabot_warp.eval.perception_cli",
@@ -33,7 +33,7 @@ COMMAND_MODULES = (
 COMMANDS = {
     "scenes": "vilabot_warp.scene.authoring_cli",
     "scene": "vilabot_warp.scene.authoring_cli",
-    "render": "vilabot_warp.sensors.cli",
+    "render": "vilabot_warp.perception.render_cli",
     "plan": "vilabot_warp.planner.cli",
     "plan-eval": "vilabot_warp.planner.cli",
     "skill-eval": "vilabot_warp.eval.cli",

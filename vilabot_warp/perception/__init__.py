@@ -5,8 +5,9 @@ segmenter's loader; ``unet`` the network; ``views`` and ``dataset`` the rendered
 test images; ``train`` the training loop and scoring; ``color_baseline`` the colour-only
 classifier it is measured against; ``metrics`` the scores; ``confidence`` the sweep that chose
 the per-pixel confidence threshold ``--seg pred`` applies; ``vocabulary`` the classes a home's
-object and receptacle lists leave the segmenter there. ``vilabot perception train|eval``
-(``eval/perception_cli.py``) drives them.
+object and receptacle lists leave the segmenter there; ``render_cli`` the ``vilabot render``
+command with ``--seg pred``. ``vilabot perception train|eval`` (``eval/perception_cli.py``)
+drives them.
 """
 
 from vilabot_warp.perception.segmenter import Segmenter

@@ -17,6 +17,13 @@ BACKENDS = ("auto", "warp", "taichi")
 
 
 def register(subparsers) -> None:
+    """``vilabot render``, ground truth only (``perception.render_cli`` registers it with
+    ``--seg pred`` for the ``vilabot`` command)."""
+    add_render_parser(subparsers).set_defaults(func=render)
+
+
+def add_render_parser(subparsers):
+    """The ``render`` subparser and its camera, scene and output arguments."""
     render = subparsers.add_parser(
         "render",
         help="ray-cast one camera in a USD scene: depth, class, instance and RGB images",
@@ -43,15 +50,13 @@ def register(subparsers) -> None:
                         help="depth, class_id, instance_id, rgb, class_names (its folder must exist)")
     render.add_argument("--png", type=Path, default=None, metavar="FILE.png",
                         help="also a picture: depth | classes | rgb (its folder must exist)")
-    render.add_argument("--seg", default="gt", choices=("gt", "pred"),
-                        help="pred: also segment the RGB with the learned segmenter (what `--seg pred` "
-                             "runs), written as pred_class_id and drawn beside the true classes")
-    render.add_argument("--segmenter", default=None, metavar="DIR",
-                        help="with --seg pred: the checkpoint folder (default: checkpoints/perception)")
-    render.set_defaults(func=_render)
+    return render
 
 
-def _render(args) -> int:
+def render(args, segment=None) -> int:
+    """Cast the camera of ``args`` and write what it saw. ``segment``, where given, also labels
+    the RGB: ``segment.check(args)`` runs with the other input checks (before the stage loads),
+    ``segment.classes(args, scene, class_names, rgb, depth, pitch)`` gives (N, H, W) class ids."""
     # Everything that can be checked without the stage is checked first, so bad input is
     # answered at once and no file is written.
     scene_path = check_usd_file(args.scene)
@@ -68,10 +73,8 @@ def _render(args) -> int:
     intrinsics = CameraIntrinsics(width=args.width, height=args.height, hfov_deg=args.hfov,
                                   max_range_m=args.max_range)
     validate_intrinsics(intrinsics)
-    if args.segmenter is not None and args.seg != "pred":
-        raise UserError("--segmenter is read only with --seg pred")
-    if args.seg == "pred":
-        _check_segmenter_camera(args)
+    if segment is not None:
+        segment.check(args)
     yaw_deg = math.remainder(args.yaw, 360.0)  # any finite angle is a direction; no float32 overflow
 
     from vilabot_warp.scene.usd_loader import load_stage
@@ -90,9 +93,9 @@ def _render(args) -> int:
                         scene_index=np.zeros(1, np.int32))
     images = caster.render(poses, rgb=True)
     extra = {}
-    if args.seg == "pred":
-        extra["pred_class_id"] = predicted_classes(args.segmenter, scene, caster.class_names, images.rgb,
-                                                   images.depth, poses.pitch)[0]
+    if segment is not None:
+        extra["pred_class_id"] = np.asarray(segment.classes(args, scene, caster.class_names, images.rgb,
+                                                            images.depth, poses.pitch), np.int32)[0]
     np.savez_compressed(args.out, depth=images.depth[0], class_id=images.class_id[0],
                         instance_id=images.instance_id[0], rgb=images.rgb[0],
                         class_names=np.array(caster.class_names), **extra)
@@ -110,35 +113,6 @@ def _render(args) -> int:
                    args.max_range, extra.get("pred_class_id"))
         print(f"{args.png}: depth | classes | rgb" + (" | predicted classes" if extra else ""))
     return 0
-
-
-def _check_segmenter_camera(args) -> None:
-    """The learned segmenter sees the image it was trained on (its size and field of view set
-    the scale of everything in it, and its height channel reads the hfov): anything else is
-    UserError, before the stage loads."""
-    import json
-
-    from vilabot_warp.perception.segmenter import CONFIG, check_checkpoint
-
-    config = json.loads((check_checkpoint(args.segmenter) / CONFIG).read_text())
-    want = (int(config.get("image_width", 160)), int(config.get("image_height", 120)),
-            float(config.get("hfov_deg", 42.0)))
-    if (args.width, args.height) != want[:2] or abs(args.hfov - want[2]) > 1e-6:
-        raise UserError(f"--seg pred: the segmenter was trained on {want[0]}x{want[1]} images with a "
-                        f"{want[2]:g} deg field of view; render with --width {want[0]} --height {want[1]} "
-                        f"--hfov {want[2]:g}")
-
-
-def predicted_classes(folder, scene, class_names, rgb, depth, pitch) -> np.ndarray:
-    """(N, H, W) int32: the learned segmenter's classes of the N images of ``scene``, as the
-    env's ``--seg pred`` gets them (the checkpoint's thresholds and the home's vocabulary where its
-    config says so; no episode, so nothing is sought)."""
-    from vilabot_warp.perception.segmenter import load_segmenter, segment
-    from vilabot_warp.perception.vocabulary import scene_vocabulary_masks
-
-    segmenter = load_segmenter(folder, tuple(class_names))
-    vocabulary = np.repeat(scene_vocabulary_masks([scene], segmenter.class_names), len(rgb), axis=0)
-    return np.asarray(segment(segmenter, rgb, depth, pitch, vocabulary), np.int32)
 
 
 def _vec(v) -> str:
