@@ -128,3 +128,26 @@ def test_a_home_vocabulary_training_writes_a_model_that_runs_with_it(tmp_path):
                             TrainSettings(steps=1000, batch=2, width=4, val_fraction=0.0, max_wall_s=1e-6),
                             progress=False)
     assert quick["steps_done"] < 1000
+
+
+def test_masking_before_the_upsampling_gives_the_same_softmax_bit_for_bit():
+    """``restricted_logits`` lays the vocabulary's mask on the U-Net's logits before their
+    upsampling: the softmax and the argmax equal the full-size mask's exactly (random weights,
+    random vocabularies, an odd image size whose edges weigh 0 in the upsampling)."""
+    import torch
+
+    from vilabot_warp.perception.unet import CompactUNet
+    from vilabot_warp.perception.vocabulary import restrict_logits, restricted_logits
+
+    torch.manual_seed(0)
+    net = CompactUNet(len(CLASS_NAMES), width=4).eval()
+    x = torch.randn(3, 5, 31, 42) * 3.0
+    allowed = torch.rand(3, len(CLASS_NAMES)) < 0.5
+    allowed[:, 0] = True
+    with torch.inference_mode():
+        full = restrict_logits(net(x), allowed)
+        early = restricted_logits(net, x, allowed)
+    assert torch.isfinite(early).all() and not torch.isfinite(full).all()
+    assert torch.equal(full.softmax(1), early.softmax(1))
+    assert torch.equal(full.argmax(1), early.argmax(1))
+    assert torch.equal(early[allowed[:, :, None, None].expand_as(early)], full[allowed[:, :, None, None].expand_as(full)])

@@ -117,20 +117,21 @@ class NetSegmenter:
         import torch
 
         from vilabot_warp.perception.unet import to_input
-        from vilabot_warp.perception.vocabulary import restrict_logits
+        from vilabot_warp.perception.vocabulary import restricted_logits
 
         with torch.inference_mode():
             x = to_input(torch.from_numpy(np.ascontiguousarray(rgb)).to(self.device),
                          torch.from_numpy(np.ascontiguousarray(depth, np.float32)).to(self.device),
                          None if pitch is None else torch.as_tensor(np.asarray(pitch, np.float32)).to(self.device),
                          self.use_depth, self.hfov_deg)
-            logits = self.net(x)
             if vocabulary is not None:
-                allowed = torch.as_tensor(np.asarray(vocabulary, bool), device=logits.device)
-                if allowed.shape != logits.shape[:2]:
+                allowed = torch.as_tensor(np.asarray(vocabulary, bool), device=x.device)
+                if allowed.shape != (len(x), len(self.class_names)):
                     raise UserError(f"segmenter vocabulary has shape {tuple(allowed.shape)}, "
-                                    f"expected {tuple(logits.shape[:2])}")
-                logits = restrict_logits(logits, allowed)
+                                    f"expected {(len(x), len(self.class_names))}")
+                logits = restricted_logits(self.net, x, allowed)
+            else:
+                logits = self.net(x)
             if self.segments is not None:
                 return self._with_segments(logits.softmax(1).cpu().numpy(), rgb, depth, pitch, vocabulary, sought)
             if self._thresholds.max() > 0.0:

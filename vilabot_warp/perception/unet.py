@@ -53,6 +53,11 @@ class CompactUNet(nn.Module):
         return F.interpolate(x, size=like.shape[-2:], mode="bilinear", align_corners=False)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self._up(self.low_logits(x), x)
+
+    def low_logits(self, x: torch.Tensor) -> torch.Tensor:
+        """The logits before their upsampling to the input's size: at the first block's resolution
+        (a quarter of the pixels with ``stem_stride`` 2)."""
         e1 = self.enc1(x)
         e2 = self.enc2(F.max_pool2d(e1, 2, ceil_mode=True))
         e3 = self.enc3(F.max_pool2d(e2, 2, ceil_mode=True))
@@ -60,7 +65,7 @@ class CompactUNet(nn.Module):
         d3 = self.dec3(torch.cat([self._up(m, e3), e3], 1))
         d2 = self.dec2(torch.cat([self._up(d3, e2), e2], 1))
         d1 = self.dec1(torch.cat([self._up(d2, e1), e1], 1))
-        return self._up(self.head(d1), x)
+        return self.head(d1)
 
 
 def height_above_floor(depth: torch.Tensor, pitch: torch.Tensor, hfov_deg: float) -> torch.Tensor:

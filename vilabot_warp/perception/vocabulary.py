@@ -47,3 +47,21 @@ def restrict_logits(logits, allowed):
     """(N, C, H, W) torch logits with every class ``allowed`` ((N, C) bool tensor) leaves out of
     image n at -inf: it gets no pixel of the argmax and no share of the softmax."""
     return logits.masked_fill(~allowed[:, :, None, None], float("-inf"))
+
+
+#: What a class the vocabulary leaves out scores in ``restricted_logits``: finite, since the
+#: bilinear upsampling would make NaN of -inf where a weight is 0 (at the image's edge), and so
+#: low that its softmax share underflows to exactly 0, as -inf's does.
+LEFT_OUT_LOGIT = -1e30
+
+
+def restricted_logits(net, x, allowed):
+    """``restrict_logits(net(x), allowed)`` for a ``CompactUNet``, with the mask laid on the
+    network's logits before their upsampling (a quarter of the pixels; the mask and the
+    upsampling of the full-size logits were a fifth of the env's segmenter call): every class's
+    upsampled logits are the same, a left-out class's are ``LEFT_OUT_LOGIT``, so the softmax and
+    the argmax are the same bit for bit (``tests/perception/test_vocabulary.py``)."""
+    if not hasattr(net, "low_logits"):  # any other network: masked at full size
+        return restrict_logits(net(x), allowed)
+    low = net.low_logits(x).masked_fill(~allowed[:, :, None, None], LEFT_OUT_LOGIT)
+    return net._up(low, x)
