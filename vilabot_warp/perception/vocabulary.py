@@ -57,8 +57,8 @@ LEFT_OUT_LOGIT = -1e30
 
 def restricted_logits(net, x, allowed):
     """``restrict_logits(net(x), allowed)`` for a ``CompactUNet``, with the mask laid on the
-    network's logits before their upsampling (a quarter of the pixels; the mask and the
-    upsampling of the full-size logits were a fifth of the env's segmenter call): every class's
+    network's logits before their upsampling (a quarter of the pixels; with it the segmenter's
+    call on 16 views took about a sixth less, README "Perception"): every class's
     upsampled logits are the same, a left-out class's are ``LEFT_OUT_LOGIT``, so the softmax and
     the argmax are the same bit for bit (``tests/perception/test_vocabulary.py``)."""
     if not hasattr(net, "low_logits"):  # any other network: masked at full size
