@@ -392,3 +392,26 @@ def test_the_sought_object_has_a_bar_of_its_own(tmp_path):
     (out / "config.json").write_text(json.dumps({**config, "width": 4, "min_confidence_sought": 1.5}))
     with pytest.raises(UserError, match="min_confidence_sought"):
         check_checkpoint(out)
+
+
+def test_the_views_cache_is_keyed_by_the_homes_content_not_their_names(tmp_path):
+    """``cached_set`` serves a home's cached views only while the home is the same: a home of the
+    same name whose geometry changed (the catalogue's meshes, the generator's seed) is rendered
+    again, not served the old home's views."""
+    import dataclasses
+
+    from vilabot_warp.env.box_home import box_home
+    from vilabot_warp.perception.dataset import cache_key, cached_set
+
+    home = box_home("box_home_1")
+    moved = dataclasses.replace(home, vertices_w=home.vertices_w + np.float32(0.01))
+    key = cache_key([home], 4, 0, 40, 30)
+    assert cache_key([box_home("box_home_1")], 4, 0, 40, 30) == key  # built again: the same home
+    assert cache_key([moved], 4, 0, 40, 30) != key
+    assert cache_key([home], 4, 1, 40, 30) != key  # another view seed
+    first = cached_set([home], 4, 0, tmp_path, 40, 30, progress=False)
+    assert len(list(tmp_path.glob("views-*.npz"))) == 1
+    again = cached_set([home], 4, 0, tmp_path, 40, 30, progress=False)
+    assert np.array_equal(first.depth, again.depth) and len(list(tmp_path.glob("views-*.npz"))) == 1
+    other = cached_set([moved], 4, 0, tmp_path, 40, 30, progress=False)
+    assert len(list(tmp_path.glob("views-*.npz"))) == 2 and not np.array_equal(first.depth, other.depth)

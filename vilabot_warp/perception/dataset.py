@@ -9,6 +9,7 @@ shading and the view sampler), so a change to either never serves a stale set.
 from __future__ import annotations
 
 import hashlib
+import pickle
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,18 +49,30 @@ class SegmentationSet:
 
 
 def _source_hash() -> str:
+    """sha256 of what turns a home into views: the view sampler, this module and the sensors
+    package (the ray caster's depth and labels, the shading's RGB)."""
+    import vilabot_warp.sensors as sensors_pkg
     from vilabot_warp.perception import views
-    from vilabot_warp.sensors import shading
 
     h = hashlib.sha256()
-    for mod in (views, shading, sys.modules[__name__]):
+    for mod in (views, sys.modules[__name__]):
         h.update(Path(mod.__file__).read_bytes())
+    root = Path(sensors_pkg.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
     return h.hexdigest()[:12]
 
 
-def cache_key(homes, views_per_home: int, seed: int, width: int, height: int) -> str:
-    text = f"{','.join(homes)}|{views_per_home}|{seed}|{width}x{height}|{_source_hash()}"
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+def cache_key(scenes, views_per_home: int, seed: int, width: int, height: int) -> str:
+    """The views' cache key: the homes' content (their ``SceneGeometry``, pickled), not only their
+    names, since a home's name says nothing of the generator's code or seed that built it (a
+    change to the catalogue's meshes kept serving renders of the old homes)."""
+    h = hashlib.sha256(f"{views_per_home}|{seed}|{width}x{height}|{_source_hash()}".encode())
+    for scene in scenes:
+        h.update(scene.name.encode())
+        h.update(hashlib.sha256(pickle.dumps(scene, protocol=5)).digest())
+    return h.hexdigest()[:16]
 
 
 def render_set(scenes, views_per_home: int, seed: int, width: int = 160, height: int = 120,
@@ -103,7 +116,7 @@ def cached_set(scenes, views_per_home: int, seed: int, cache_dir: str | Path = "
                width: int = 160, height: int = 120, progress: bool = True) -> SegmentationSet:
     """``render_set``, read from (or written to) ``cache_dir`` when it was rendered before."""
     names = tuple(s.name for s in scenes)
-    path = Path(cache_dir) / f"views-{cache_key(names, views_per_home, seed, width, height)}.npz"
+    path = Path(cache_dir) / f"views-{cache_key(scenes, views_per_home, seed, width, height)}.npz"
     if path.is_file():
         with np.load(path) as z:
             return SegmentationSet(rgb=z["rgb"], depth=z["depth"], label=z["label"], pitch=z["pitch"],
