@@ -2,8 +2,8 @@
 
 Each image is drawn from ``views.draw_views`` and lit by its own ``shading.draw_lighting`` (as
 one episode is), with the env's sensor noise. The arrays are cached under ``out/perception/`` in
-a file keyed by everything they depend on (homes, counts, seed, size, and the source of the
-shading and the view sampler), so a change to either never serves a stale set.
+a file keyed by everything they depend on (the homes' content, counts, seed, size, and the source
+of the sensors package and the view sampler), so a change to any of them never serves a stale set.
 """
 
 from __future__ import annotations
