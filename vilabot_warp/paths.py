@@ -8,11 +8,13 @@ command writes.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from pathlib import Path
 
 from vilabot_warp.errors import UserError
+
 
 def cache_dir() -> Path:
     """Where built things are kept between runs (homes, and their BVHs under ``bvh/``):
@@ -20,6 +22,17 @@ def cache_dir() -> Path:
     each call, so a test or a user can point it elsewhere at any time."""
     default = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "vilabot_warp" / "homes"
     return Path(os.environ.get("VILABOT_CACHE", default))
+
+
+def package_source_hash(package) -> str:
+    """sha256 (hex) of a package's Python source files, their paths within it and their bytes:
+    what a cache of things built by that code is keyed by."""
+    h = hashlib.sha256()
+    root = Path(package.__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        h.update(path.relative_to(root).as_posix().encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
 
 
 #: What ``scene.usd_loader`` opens (kept here so that checking a name does not import pxr).

@@ -9,7 +9,6 @@ the generated one.
 
 from __future__ import annotations
 
-import hashlib
 import os
 import pickle
 import sys
@@ -18,8 +17,9 @@ from pathlib import Path
 from tqdm import tqdm
 
 from vilabot_warp.errors import UserError
-from vilabot_warp.paths import cache_dir  # where built homes are kept (VILABOT_CACHE; --no-home-cache skips it)
 
+# cache_dir: where built homes are kept (VILABOT_CACHE; --no-home-cache skips it)
+from vilabot_warp.paths import cache_dir, package_source_hash
 
 #: The last this many train homes form the ``val`` split: the training scripts leave them out of
 #: their default homes (``training_homes``), so a checkpoint can be chosen on homes it never saw
@@ -84,12 +84,7 @@ def _generator_hash() -> str:
     """sha256 of the scene package's source files (what a generated home depends on)."""
     import vilabot_warp.scene as scene_pkg
 
-    h = hashlib.sha256()
-    root = Path(scene_pkg.__file__).parent
-    for path in sorted(root.rglob("*.py")):
-        h.update(path.relative_to(root).as_posix().encode())
-        h.update(path.read_bytes())
-    return h.hexdigest()[:16]
+    return package_source_hash(scene_pkg)[:16]
 
 
 def generated_homes(names, seed: int, use_cache: bool = True, progress: bool = True) -> list:

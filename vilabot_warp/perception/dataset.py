@@ -18,6 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from vilabot_warp.conventions import rng_for
+from vilabot_warp.paths import package_source_hash
 
 #: Additive sensor noise of the renders and of the env's RGB (std, sRGB units in [0, 1]).
 SENSOR_NOISE_STD = 0.02
@@ -54,13 +55,9 @@ def _source_hash() -> str:
     import vilabot_warp.sensors as sensors_pkg
     from vilabot_warp.perception import views
 
-    h = hashlib.sha256()
+    h = hashlib.sha256(package_source_hash(sensors_pkg).encode())
     for mod in (views, sys.modules[__name__]):
         h.update(Path(mod.__file__).read_bytes())
-    root = Path(sensors_pkg.__file__).parent
-    for path in sorted(root.rglob("*.py")):
-        h.update(path.relative_to(root).as_posix().encode())
-        h.update(path.read_bytes())
     return h.hexdigest()[:12]
 
 
