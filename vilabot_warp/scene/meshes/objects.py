@@ -120,7 +120,7 @@ def _soap():
 
 def _keys():
     blades = [box((0.0, -0.5, 0.0), (0.5, -0.2, 0.6)), box((0.0, 0.15, 0.0), (0.45, 0.4, 0.6))]
-    return [_torus(0.2, 0.08, 0.5).apply_translation((-0.25, 0.0, 0.0)).apply_scale((1.0, 1.0, 1.0)), *blades]
+    return [_torus(0.2, 0.08, 0.5).apply_translation((-0.25, 0.0, 0.0)), *blades]
 
 
 def _bottle_opener():
