@@ -5,7 +5,7 @@ import pytest
 
 from vilabot_warp.env.config import EnvConfig
 from vilabot_warp.env.world import build_world
-from vilabot_warp.eval.skill_eval import PRED_VERIFY_STOP_PX, make_policy
+from vilabot_warp.eval.skill_eval import PRED_MIN_LABEL_SHARE, PRED_VERIFY_STOP_PX, make_policy
 from vilabot_warp.eval.stop_frames import verify_threshold
 from vilabot_warp.skills import make_env
 
@@ -22,6 +22,9 @@ def test_the_threshold_is_a_tenth_of_the_fewest_pixels_a_right_stop_shows():
 
 @pytest.mark.parametrize("skill", sorted(PRED_VERIFY_STOP_PX))
 def test_each_find_skill_looks_again_with_its_own_threshold_only_with_pred(skill):
+    """With pred only, each Find skill looks again with its own threshold and keeps only the cells
+    enough of whose views labelled them where ``PRED_MIN_LABEL_SHARE`` names it (its map then counts
+    labels)."""
     world = build_world(EnvConfig(num_envs=1, scenes=("box_home",)))
 
     def floor(rgb, depth):
@@ -31,4 +34,7 @@ def test_each_find_skill_looks_again_with_its_own_threshold_only_with_pred(skill
         env = make_env(EnvConfig(num_envs=1, scenes=("box_home",), skill=skill, segmentation=seg), world=world,
                        segmenter=floor if seg == "pred" else None)
         act, _ = make_policy("heuristic", env)
-        assert act.__self__.config.verify_stop_px == expected
+        ctrl = act.__self__
+        assert ctrl.config.verify_stop_px == expected
+        share = PRED_MIN_LABEL_SHARE.get(skill, 0.0) if seg == "pred" else 0.0
+        assert ctrl.config.min_label_share == share and ctrl.map.config.count_labels == (share > 0)

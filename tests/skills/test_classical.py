@@ -7,6 +7,7 @@ import pytest
 import torch
 import warp as wp
 
+from vilabot_warp.errors import UserError
 from vilabot_warp.sensors.camera import focal_px
 from vilabot_warp.sensors.types import CameraIntrinsics
 from vilabot_warp.skills.classical import path_planning as pp
@@ -98,6 +99,63 @@ def test_map_matches_numpy_reference():
         ref = np.zeros((200, 200), bool)
         ref[rc[sel][:, 0], rc[sel][:, 1]] = True
         assert np.array_equal(smap.semantic.numpy()[0, ch].astype(bool), ref)
+
+
+def test_label_counts_match_a_numpy_reference_over_two_frames():
+    """With ``count_labels`` every cell counts its points and each channel's labelled points over
+    the frames (a brute-force histogram of the same unprojection, twice with two random masks);
+    the bool layer is the counts' support, and ``reset`` clears the counts too."""
+    cfg = MapConfig(size_cells=200, count_labels=True)
+    eye = np.array([0.3, -0.2, 1.31])
+    yaw, pitch = 0.35, -0.5
+    depth, rays = render_wall_and_floor(eye, yaw, pitch, 2.52)
+    rng = np.random.default_rng(3)
+    smap = SemanticMap(1, 2, INTR, cfg)
+    pts = eye + depth[..., None] * rays
+    valid = (depth > 0) & (depth <= cfg.max_depth_m)
+    rc = smap.world_to_cell(pts[..., :2])
+    ref_points = np.zeros((200, 200), np.int64)
+    ref_labels = np.zeros((2, 200, 200), np.int64)
+    for _ in range(2):
+        masks = (rng.random((1, 2, INTR.height, INTR.width)) < 0.4).astype(np.uint8)
+        smap.update(depth[None], masks, np.array([[*eye, yaw, pitch]], np.float32))
+        np.add.at(ref_points, (rc[valid][:, 0], rc[valid][:, 1]), 1)
+        for ch in range(2):
+            sel = valid & masks[0, ch].astype(bool)
+            np.add.at(ref_labels[ch], (rc[sel][:, 0], rc[sel][:, 1]), 1)
+    assert ref_points.max() > 10
+    assert np.array_equal(smap.point_hits.numpy()[0], ref_points)
+    assert np.array_equal(smap.label_hits.numpy()[0], ref_labels)
+    assert np.array_equal(smap.semantic.numpy()[0].astype(bool), ref_labels > 0)
+    smap.reset([0])
+    assert not smap.point_hits.numpy().any() and not smap.label_hits.numpy().any()
+
+
+def test_a_cell_few_views_labelled_is_no_target_with_min_label_share():
+    """A target cell 0.4 m ahead that 1 of the 4 points in it labelled: the controller stops at it
+    by default, and with ``min_label_share`` 0.5 it is no target (the search turns on), unless
+    ``label_share_channels`` leaves its channel out."""
+    from vilabot_warp.skills.classical.find_target import FindTargetController
+    from vilabot_warp.skills.classical.nav import NavConfig
+
+    channels, names = ("target_receptacle",), ("stop", "move_forward", "turn_left", "turn_right")
+    g, half = 96, 48
+    for share, held, want_stop in ((0.0, None, True), (0.5, None, False), (0.25, None, True), (0.5, (), True)):
+        cfg = NavConfig(map=MapConfig(size_cells=g), initial_spin_steps=0, min_label_share=share,
+                        label_share_channels=held)
+        ctrl = FindTargetController(1, channels, names, INTR, cfg)
+        ctrl.reset([0])
+        semantic = np.zeros((1, 1, g, g), np.uint8)
+        semantic[0, 0, half - 1:half + 2, half + 8:half + 10] = 1
+        ctrl.map.semantic.assign(semantic)
+        ctrl.map.explored.assign(np.ones((1, g, g), np.uint8))
+        if share > 0:
+            ctrl.map.label_hits.assign(semantic.astype(np.int32))
+            ctrl.map.point_hits.assign(4 * semantic[:, 0].astype(np.int32))
+        act = names[int(ctrl.act(_still_obs(1, INTR))[0])]
+        assert (act == "stop") == want_stop, (share, held, act)
+    with pytest.raises(UserError, match="person"):  # a channel the controller does not map
+        FindTargetController(1, channels, names, INTR, NavConfig(min_label_share=0.5, label_share_channels=("person",)))
 
 
 def test_unprojection_round_trip():

@@ -86,6 +86,14 @@ def make_eval_env(skill, scenes, num_envs, segmentation="gt", scenes_dir=None, m
 #: episodes each, 2026-12-22: the person 3,180, the goal object 76, the target receptacle 2,713).
 PRED_VERIFY_STOP_PX = {"find_per": 318, "find_obj": 7, "find_tar": 271}
 
+#: ``NavConfig.min_label_share`` of the classical Find skills with ``--seg pred``: a map cell is
+#: the target only where at least this share of its points were labelled so over the episode.
+#: Chosen on the 12 holdout homes, never the test homes (``vilabot skill-eval --skill find_tar
+#: --seg pred --split holdout --episodes 48``, 2026-12-25): FindTar 47.9% -> 68.8% at 0.5, as the
+#: twin a segmenter split a piece of furniture with no longer stays a target for good; FindObj,
+#: whose goal's label flickers from frame to frame, keeps every labelled cell (README, "Perception").
+PRED_MIN_LABEL_SHARE = {"find_tar": 0.5}
+
 
 def make_policy(policy, env, skill: str | None = None):
     """(act(obs[, active]) -> actions, reset(env_ids)) for a named policy or a (checked) checkpoint."""
@@ -97,8 +105,10 @@ def make_policy(policy, env, skill: str | None = None):
         from vilabot_warp.skills.classical import make_controller
 
         # With a segmenter a stop is looked at again (``NavConfig.verify_stop_px``); gt labels do not err.
-        nav = {"verify_stop_px": PRED_VERIFY_STOP_PX[task.name]} \
-            if env.cfg.segmentation == "pred" and task.name in PRED_VERIFY_STOP_PX else None
+        nav = None
+        if env.cfg.segmentation == "pred" and task.name in PRED_VERIFY_STOP_PX:
+            nav = {"verify_stop_px": PRED_VERIFY_STOP_PX[task.name],
+                   "min_label_share": PRED_MIN_LABEL_SHARE.get(task.name, 0.0)}
         ctrl = make_controller(task.name, env.num_envs, task.channels, task.action_names,
                                intrinsics_of(env.cfg), terminal_action=task.terminal_action, nav_overrides=nav)
         return ctrl.act, ctrl.reset

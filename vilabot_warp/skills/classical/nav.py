@@ -9,6 +9,7 @@ target. It reads only the observation (``Observation``): no privileged map or go
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -84,6 +85,12 @@ class NavConfig:
         often gone (FindPer with pred: 27.3% -> 54.5% at 10 px, 63.6% at 318 px, README
         "Perception"). ``skill_eval.make_policy`` sets it with ``--seg pred`` only (gt labels do
         not err), per skill (``skill_eval.PRED_VERIFY_STOP_PX``, ``eval.stop_frames``).
+    min_label_share: 0, or a mapped cell counts as its channel's only where at least this share
+        of the points that fell in it over the episode were labelled so (``MapConfig.count_labels``,
+        switched on with it). The map otherwise keeps any cell one frame labelled: with a
+        segmenter that splits a piece of furniture between near twins from view to view, the
+        twin it labelled the target in a few views was a target for good.
+    label_share_channels: the mapped channels ``min_label_share`` holds to (None: all of them).
     """
 
     map: MapConfig = field(default_factory=MapConfig)
@@ -112,6 +119,8 @@ class NavConfig:
     recover_radius_m: float = 1.5
     verify_stop_px: int = 0
     verify_reject_m: float = 1.5
+    min_label_share: float = 0.0
+    label_share_channels: tuple[str, ...] | None = None
 
 
 class NavController:
@@ -137,13 +146,17 @@ class NavController:
         self.num_envs = num_envs
         self.channels = tuple(channels)
         self.channel_index = {c: self.mapped_channels.index(c) for c in self.mapped_channels}
+        held = self.mapped_channels if config.label_share_channels is None else config.label_share_channels
+        require_channels(type(self).__name__, tuple(held), self.mapped_channels)
+        self._share_rows = np.array([self.channel_index[c] for c in held], np.int64)  # held to min_label_share
         self.action_index = np.array([actions[a] for a in NAV_NAMES], np.int64)
         # Skill action index -> path_planning code (-1: an action the controller never takes).
         self.code_of = np.full(len(action_names), -1, np.int64)
         self.code_of[self.action_index] = np.arange(len(NAV_NAMES))
         self.intrinsics = intrinsics
         self.config = config
-        self.map = SemanticMap(num_envs, len(self.mapped_channels), intrinsics, config.map)
+        map_config = dataclasses.replace(config.map, count_labels=True) if config.min_label_share > 0 else config.map
+        self.map = SemanticMap(num_envs, len(self.mapped_channels), intrinsics, map_config)
         g = config.map.size_cells
         self.bumps = np.zeros((num_envs, g, g), bool)
         self.visited = np.zeros((num_envs, g, g), bool)
@@ -211,6 +224,9 @@ class NavController:
         obstacle = self.map.obstacle.numpy().view(np.bool_)
         explored = self.map.explored.numpy().view(np.bool_)
         semantic = self.map.semantic.numpy().view(np.bool_)
+        share = self.config.min_label_share
+        if share > 0:
+            point_hits, label_hits = self.map.point_hits.numpy(), self.map.label_hits.numpy()
         actions = np.full(n, pp.TURN_LEFT, np.int64)
         g = self.config.map.size_cells
         for e in (int(i) for i in np.flatnonzero(active)):
@@ -220,7 +236,12 @@ class NavController:
             rows, cols = crop_box([explored[e]], [robot_rc], self.config.plan_margin_cells, (g, g))
             win = _Window(rows, cols, self.map)
             blocked = (obstacle[e] | self.bumps[e])[rows, cols]
-            actions[e] = self._decide(e, win, blocked, explored[e][rows, cols], semantic[e][:, rows, cols],
+            labelled = semantic[e][:, rows, cols]
+            if share > 0:  # only the cells enough of whose views labelled them
+                k = self._share_rows
+                labelled = labelled.copy()
+                labelled[k] &= label_hits[e][k][:, rows, cols] >= share * point_hits[e][None, rows, cols]
+            actions[e] = self._decide(e, win, blocked, explored[e][rows, cols], labelled,
                                       ob.xy[e], ob.cam_yaw[e], ob.yaw[e])
         self.memory.record(actions, ob.xy, active)
         self.steps[active] += 1

@@ -16,6 +16,10 @@ Per env the map holds three uint8 layers (0/1):
              free ray (from the camera up to the column's nearest non-floor point), or the
              robot's own footprint;
   semantic   per mask channel, a masked pixel's point fell in the cell (any height).
+
+With ``MapConfig.count_labels`` it also counts, per cell, every point that fell in it
+(``point_hits``, (B, G, G) int32) and, per channel, the masked ones (``label_hits``, (B, C, G, G)
+int32), over the episode: their ratio is the share of the cell's views that labelled it.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ class MapConfig:
         is an obstacle (below: floor; above: overhanging, ignored for obstacles).
     max_depth_m: depth beyond this is not trusted (ignored).
     robot_radius_m: the footprint marked explored (free) at every update.
+    count_labels: also count the points and the labelled points per cell (``SemanticMap.label_hits``).
     """
 
     size_cells: int = 480
@@ -49,6 +54,7 @@ class MapConfig:
     obstacle_max_height_m: float = 1.50
     max_depth_m: float = 6.0
     robot_radius_m: float = 0.17
+    count_labels: bool = False
 
 
 @wp.func
@@ -130,11 +136,15 @@ def mark_points_kernel(
     min_h: float,
     max_h: float,
     max_depth: float,
+    count: int,
     obstacle: wp.array3d(dtype=wp.uint8),
     explored: wp.array3d(dtype=wp.uint8),
     semantic: wp.array4d(dtype=wp.uint8),
+    point_hits: wp.array3d(dtype=wp.int32),
+    label_hits: wp.array4d(dtype=wp.int32),
 ):
-    """One thread per (env, image row): unproject each pixel and mark the cell its point falls in.
+    """One thread per (env, image row): unproject each pixel and mark the cell its point falls in
+    (with ``count`` 1, count it in ``point_hits`` and, per labelled channel, ``label_hits``).
 
     camera rows: (x m, y m, z m above floor, yaw rad, pitch rad) in the map frame; basis rows: its
     axes (``camera_basis_kernel``). A thread walks a whole row because on the CPU a thread per
@@ -162,9 +172,13 @@ def mark_points_kernel(
                     explored[b, row, col] = wp.uint8(1)
                     if pz >= min_h:
                         obstacle[b, row, col] = wp.uint8(1)
+                if count != 0:
+                    wp.atomic_add(point_hits, b, row, col, 1)
                 for ch in range(masks.shape[1]):
                     if masks[b, ch, v, u] != wp.uint8(0):
                         semantic[b, ch, row, col] = wp.uint8(1)
+                        if count != 0:
+                            wp.atomic_add(label_hits, b, ch, row, col, 1)
 
 
 @wp.kernel
@@ -282,6 +296,9 @@ class SemanticMap:
         obstacle: (B, G, G) uint8 wp.array, 1 = obstacle seen.
         explored: (B, G, G) uint8 wp.array, 1 = seen.
         semantic: (B, C, G, G) uint8 wp.array, 1 = a point of mask channel c fell here.
+        point_hits: (B, G, G) int32 wp.array, the points that fell here (``count_labels``; else
+            (B, 1, 1), unused).
+        label_hits: (B, C, G, G) int32 wp.array, those of them in mask channel c (likewise).
     """
 
     def __init__(
@@ -304,6 +321,9 @@ class SemanticMap:
         self.obstacle = wp.zeros((num_envs, g, g), dtype=wp.uint8, device=device)
         self.explored = wp.zeros((num_envs, g, g), dtype=wp.uint8, device=device)
         self.semantic = wp.zeros((num_envs, max(num_channels, 1), g, g), dtype=wp.uint8, device=device)
+        k = g if config.count_labels else 1
+        self.point_hits = wp.zeros((num_envs, k, k), dtype=wp.int32, device=device)
+        self.label_hits = wp.zeros((num_envs, max(num_channels, 1), k, k), dtype=wp.int32, device=device)
 
     @property
     def half(self) -> int:
@@ -328,7 +348,10 @@ class SemanticMap:
         ids = np.asarray(env_ids, dtype=np.int64).reshape(-1)
         if ids.size == 0:
             return
-        for layer in (self.obstacle, self.explored, self.semantic):
+        layers = (self.obstacle, self.explored, self.semantic)
+        if self.config.count_labels:
+            layers += (self.point_hits, self.label_hits)
+        for layer in layers:
             host = layer.numpy()
             host[ids] = 0
             layer.assign(host)
@@ -387,8 +410,8 @@ class SemanticMap:
             mark_points_kernel,
             dim=(b, h),
             inputs=[depth_wp, masks_wp, camera_wp, basis_wp, active_wp, cx, cy, f, cfg.cell_m, self.half,
-                    cfg.obstacle_min_height_m, cfg.obstacle_max_height_m, cfg.max_depth_m],
-            outputs=[self.obstacle, self.explored, self.semantic],
+                    cfg.obstacle_min_height_m, cfg.obstacle_max_height_m, cfg.max_depth_m, int(cfg.count_labels)],
+            outputs=[self.obstacle, self.explored, self.semantic, self.point_hits, self.label_hits],
             device=dev,
         )
         rad = int(np.ceil(cfg.robot_radius_m / cfg.cell_m))
