@@ -237,10 +237,10 @@ class NavController:
             win = _Window(rows, cols, self.map)
             blocked = (obstacle[e] | self.bumps[e])[rows, cols]
             labelled = semantic[e][:, rows, cols]
-            if share > 0:  # only the cells enough of whose views labelled them
+            if share > 0:  # only the cells enough of whose points were labelled so
                 k = self._share_rows
                 labelled = labelled.copy()
-                labelled[k] &= label_hits[e][k][:, rows, cols] >= share * point_hits[e][None, rows, cols]
+                labelled[k] &= label_hits[e][:, rows, cols][k] >= share * point_hits[e][None, rows, cols]
             actions[e] = self._decide(e, win, blocked, explored[e][rows, cols], labelled,
                                       ob.xy[e], ob.cam_yaw[e], ob.yaw[e])
         self.memory.record(actions, ob.xy, active)

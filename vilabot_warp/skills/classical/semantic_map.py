@@ -19,7 +19,8 @@ Per env the map holds three uint8 layers (0/1):
 
 With ``MapConfig.count_labels`` it also counts, per cell, every point that fell in it
 (``point_hits``, (B, G, G) int32) and, per channel, the masked ones (``label_hits``, (B, C, G, G)
-int32), over the episode: their ratio is the share of the cell's views that labelled it.
+int32), over the episode: their ratio is the share of the cell's points that were labelled, so
+a cell that only a few of the frames that saw it labelled has a low one.
 """
 
 from __future__ import annotations
